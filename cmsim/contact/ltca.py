@@ -15,12 +15,17 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.pair import PairGeometry, pair_geometry
 from .candidates import ContactGeometry, candidate_contacts
+from ..faults.gear import RootCrack
 from .compliance import PLANE_STRAIN, PLANE_STRESS, compliance_for_gear
+from .fe_compliance import FECompliance, FESettings, cached_fe_influence
 from .hertz import LocalContactLaw
 from .load_sharing import solve_load_sharing
 from .tooth_faults import ToothFaults
 
-__all__ = ["ContactModel", "LoadedContacts"]
+__all__ = ["METHODS", "ContactModel", "LoadedContacts"]
+
+#: global compliance models
+METHODS = ("analytic", "fe")
 
 #: a pair farther apart than this is not considered for load sharing [m]
 _GAP_LIMIT_M = 1e-3
@@ -51,11 +56,18 @@ class ContactModel:
     Parameters
     ----------
     transmission : cmsim.transmission.Transmission
-    method : {"analytic"}
-        Global compliance model.
+    method : {"analytic", "fe"}
+        Global compliance model: the analytic beam and fillet-foundation model
+        (:mod:`cmsim.contact.compliance`) or the plane finite-element model
+        (:mod:`cmsim.contact.fe_compliance`), whose influence tensors come
+        from the disk cache when present.
     plane : {"plane_strain", "plane_stress"}
     spacing_m : float, optional
         Point spacing of the generated profiles (sets the beam integrals' resolution).
+    faults : tuple
+        Gear faults (:mod:`cmsim.faults.gear`).
+    fe : FESettings, optional
+        Mesh settings of the finite-element compliance (method "fe").
     """
 
     def __init__(
@@ -66,17 +78,25 @@ class ContactModel:
         plane: str = PLANE_STRAIN,
         spacing_m: float | None = None,
         faults: tuple = (),
+        fe: FESettings | None = None,
     ):
-        if method != "analytic":
-            raise InputError("method", f"'{method}' is not available; allowed: 'analytic'")
+        if method not in METHODS:
+            raise InputError("method", f"{method!r} is not allowed; allowed: 'analytic', 'fe'")
         if plane not in (PLANE_STRAIN, PLANE_STRESS):
             raise InputError("plane", f"'{plane}' is not allowed; allowed: '{PLANE_STRAIN}', '{PLANE_STRESS}'")
         self.transmission = transmission
         self.method, self.plane = method, plane
         self.pair: PairGeometry = pair_geometry(transmission, spacing_m=spacing_m)
         g1, g2 = transmission.gear1, transmission.gear2
-        self.compliance1 = compliance_for_gear(self.pair.tooth1, g1, plane)
-        self.compliance2 = compliance_for_gear(self.pair.tooth2, g2, plane)
+        self.fe_settings = (fe or FESettings()) if method == "fe" else None
+        if method == "fe":
+            if any(isinstance(f, RootCrack) for f in faults):
+                raise InputError("method", "'fe' does not model a root crack; allowed with a root crack: 'analytic'")
+            self.compliance1 = FECompliance(cached_fe_influence(self.pair.tooth1, g1, plane, self.fe_settings)[0])
+            self.compliance2 = FECompliance(cached_fe_influence(self.pair.tooth2, g2, plane, self.fe_settings)[0])
+        else:
+            self.compliance1 = compliance_for_gear(self.pair.tooth1, g1, plane)
+            self.compliance2 = compliance_for_gear(self.pair.tooth2, g2, plane)
         self.face_width_m = min(g1.face_width_m, g2.face_width_m)
         self.faults = ToothFaults(self, tuple(faults)) if faults else None
         if self.faults is not None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-
+from ..contact.fe_compliance import FE_MODEL_VERSION, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission import transmission_to_mapping
 from .table_cache import cached_table
@@ -13,10 +13,21 @@ __all__ = ["mesh_table", "mesh_table_inputs"]
 
 
 def mesh_table_inputs(
-    transmission, torque_nm: float, positions: int, method: str, plane: str, spacing_m: float | None, faults: tuple = ()
+    transmission,
+    torque_nm: float,
+    positions: int,
+    method: str,
+    plane: str,
+    spacing_m: float | None,
+    faults: tuple = (),
+    fe: FESettings | None = None,
 ) -> dict:
     """Everything a mesh table depends on, as a JSON-able dict (the cache key's source)."""
+    extra = {}
+    if method == "fe":
+        extra = {"fe": dataclasses.asdict(fe or FESettings()), "fe_model_version": FE_MODEL_VERSION}
     return {
+        **extra,
         "faults": [{"type": type(f).__name__, **dataclasses.asdict(f)} for f in faults],
         "transmission": transmission_to_mapping(transmission),
         "torque_nm": float(torque_nm),
@@ -45,6 +56,7 @@ def mesh_table(
     plane: str = "plane_strain",
     spacing_m: float | None = None,
     faults: tuple = (),
+    fe: FESettings | None = None,
     cache: bool = True,
     folder=None,
 ) -> tuple[MeshTable, bool]:
@@ -63,9 +75,10 @@ def mesh_table(
             plane=plane,
             spacing_m=spacing_m,
             faults=tuple(faults),
+            fe=fe,
         )
 
     if not cache:
         return compute(), False
-    inputs = mesh_table_inputs(transmission, torque_nm, positions, method, plane, spacing_m, tuple(faults))
+    inputs = mesh_table_inputs(transmission, torque_nm, positions, method, plane, spacing_m, tuple(faults), fe)
     return cached_table(inputs, compute, _to_arrays, _from_arrays, folder=folder)

@@ -90,7 +90,15 @@ def _write(path: Path, key: str, arrays: dict[str, np.ndarray], meta: dict) -> N
         np.savez(fh, __header__=np.frombuffer(header, dtype=np.uint8), **arrays)
 
 
-def cached_table(inputs: dict, compute: Callable[[], object], to_arrays, from_arrays, *, folder: Path | None = None):
+def cached_table(
+    inputs: dict,
+    compute: Callable[[], object],
+    to_arrays,
+    from_arrays,
+    *,
+    folder: Path | None = None,
+    kind: str = "mesh_tables",
+):
     """Return the table for ``inputs`` from the cache, or compute, store and return it.
 
     Parameters
@@ -103,6 +111,8 @@ def cached_table(inputs: dict, compute: Callable[[], object], to_arrays, from_ar
         ``obj -> (arrays, meta)`` and ``(arrays, meta) -> obj``.
     folder : Path, optional
         Cache folder (default :func:`cache_dir`).
+    kind : str
+        Sub-folder of the cache for this kind of table.
 
     Returns
     -------
@@ -112,7 +122,7 @@ def cached_table(inputs: dict, compute: Callable[[], object], to_arrays, from_ar
     if folder is None:
         return compute(), False
     key = table_key(inputs)
-    path = Path(folder) / "mesh_tables" / f"{key}.npz"
+    path = Path(folder) / kind / f"{key}.npz"
     if path.exists():
         found = _read(path, key)
         if found is not None:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 
 from ..contact.candidates import WORKING
 from ..contact.compliance import PLANE_STRAIN
+from ..contact.fe_compliance import FESettings
 from ..contact.ltca import ContactModel, LoadedContacts
 from ..errors import InputError
 from .table import FAR_GAP_M, FIELDS, MeshTable
@@ -83,6 +85,7 @@ def build_mesh_table(
     plane: str = PLANE_STRAIN,
     spacing_m: float | None = None,
     faults: tuple = (),
+    fe: FESettings | None = None,
     model: ContactModel | None = None,
 ) -> MeshTable:
     """LTCA at ``torque_nm`` on gear 1, as a :class:`MeshTable`.
@@ -103,12 +106,18 @@ def build_mesh_table(
         :class:`~cmsim.contact.ltca.ContactModel`).
     faults : tuple
         Gear faults.
+    fe : FESettings, optional
+        Mesh settings of the finite-element compliance (method "fe").
+    model : ContactModel, optional
+        A contact model to reuse (its method, plane and faults then apply).
     """
     if isinstance(positions, bool) or not isinstance(positions, int | np.integer) or positions < 8:
         raise InputError("positions", f"{positions!r} is not allowed; allowed: an integer >= 8")
     if not isinstance(torque_nm, int | float | np.floating) or not math.isfinite(torque_nm) or torque_nm <= 0:
         raise InputError("torque_nm", f"{torque_nm!r} is not allowed; allowed: a finite torque > 0")
-    model = model or ContactModel(transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults)
+    model = model or ContactModel(
+        transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults, fe=fe
+    )
     pair = model.pair
     z1, z2 = pair.tooth1.teeth, pair.tooth2.teeth
     pitch = 2.0 * math.pi / z1
@@ -158,6 +167,7 @@ def build_mesh_table(
             "plane": model.plane,
             "model_version": MODEL_VERSION,
             "faults": [repr(f) for f in faults],
+            **({"fe": dataclasses.asdict(model.fe_settings)} if model.fe_settings is not None else {}),
         },
     )
 
