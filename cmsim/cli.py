@@ -107,11 +107,18 @@ def _print_geometry(summary: dict) -> None:
 @click.option("--positions", type=int, default=128, show_default=True, help="Positions per mesh period (>= 8).")
 @click.option(
     "--method",
-    type=click.Choice(["analytic"]),
+    type=click.Choice(["analytic", "fe"]),
     default="analytic",
     show_default=True,
-    help="Global tooth compliance model.",
+    help="Global tooth compliance model: analytic beam + fillet foundation, or plane finite elements.",
 )
+@click.option(
+    "--compare",
+    default=None,
+    metavar="METHODS",
+    help="Compare compliance methods side by side, e.g. 'analytic,fe' (overrides --method).",
+)
+@click.option("--fe-density", type=int, default=2, show_default=True, help="Mesh density of the FE compliance (>= 1).")
 @click.option(
     "--plane",
     type=click.Choice(["plane_strain", "plane_stress"]),
@@ -122,9 +129,10 @@ def _print_geometry(summary: dict) -> None:
 @click.option("--no-cache", is_flag=True, help="Recompute instead of using the table cache.")
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
 @click.option("--plot", "plot_path", type=str, default=None, help="Draw STE, pair forces and stiffness to this PNG.")
-def mesh(torques, transmission_file, positions, method, plane, no_cache, as_json, plot_path):
+def mesh(torques, transmission_file, positions, method, compare, fe_density, plane, no_cache, as_json, plot_path):
     """Static transmission error, load sharing and per-pair mesh stiffness over one mesh period."""
-    from .contact.ltca import ContactModel
+    from .contact.fe_compliance import FESettings
+    from .contact.ltca import METHODS, ContactModel
     from .io.mesh_tables import mesh_table
     from .stiffness import single_pair_stiffness
     from .stiffness.summary import table_summary
@@ -135,29 +143,74 @@ def mesh(torques, transmission_file, positions, method, plane, no_cache, as_json
             raise InputError("--torque-nm", f"{t} is not allowed; allowed: a finite torque > 0")
     if positions < 8:
         raise InputError("--positions", f"{positions} is not allowed; allowed: >= 8")
+    methods = [method]
+    if compare is not None:
+        methods = [m.strip() for m in compare.split(",") if m.strip()]
+        allowed = ", ".join(f"'{m}'" for m in METHODS)
+        for m in methods:
+            if m not in METHODS:
+                raise InputError("--compare", f"'{m}' is not a compliance method; allowed: {allowed}")
+        if len(set(methods)) < 2:
+            raise InputError("--compare", f"'{compare}' names fewer than two methods; allowed: two of {allowed}")
+        methods = list(dict.fromkeys(methods))
+    fe = FESettings(density=fe_density) if "fe" in methods else None
     transmission = _load_transmission(transmission_file)
-    model = ContactModel(transmission, method=method, plane=plane)
-    tables, summaries = [], []
-    for torque in torques:
-        table, _ = mesh_table(transmission, torque, positions=positions, method=method, plane=plane, cache=not no_cache)
-        tables.append(table)
-        summaries.append(table_summary(table, single_pair_stiffness(model, torque)))
+    tables, summaries = [], {}
+    for m in methods:
+        if m == "fe" and not as_json:
+            click.echo("fe: influence matrices of both gears, from the cache or computed once per design", err=True)
+        model = ContactModel(transmission, method=m, plane=plane, fe=fe if m == "fe" else None)
+        summaries[m] = []
+        for torque in torques:
+            table, _ = mesh_table(
+                transmission,
+                torque,
+                positions=positions,
+                method=m,
+                plane=plane,
+                fe=fe if m == "fe" else None,
+                cache=not no_cache,
+            )
+            tables.append(table)
+            summaries[m].append(table_summary(table, single_pair_stiffness(model, torque)))
     if out is not None:
         from .plots.mesh import plot_mesh_tables
 
         plot_mesh_tables(tables, out)
-    if as_json:
-        _emit_json(summaries[0] if len(summaries) == 1 else {"tables": summaries})
-        return
-    for s in summaries:
-        click.echo(
-            f"{s['torque_nm']:g} N m: STE mean {s['ste_mean_m'] * 1e6:.3f} um, p-p {s['ste_pp_m'] * 1e6:.3f} um, "
-            f"mesh stiffness {s['mesh_stiffness_mean_n_per_m'] / 1e6:.2f} N/um, single pair "
-            f"{s['single_pair_stiffness_n_per_m'] / 1e6:.2f} N/um, loaded contact ratio "
-            f"{s['contact_ratio_loaded']:.3f}, up to {s['max_pairs_loaded']} pairs"
-        )
+    if compare is not None:
+        from .stiffness.summary import compare_summaries
+
+        report = compare_summaries(summaries)
+        if as_json:
+            _emit_json(report)
+            return
+        for m in methods:
+            for s in summaries[m]:
+                _echo_mesh_summary(s, prefix=f"{m:>8}  ")
+        for row in report["differences"]:
+            click.echo(
+                f"{row['method']} vs {methods[0]} at {row['torque_nm']:g} N m: mesh stiffness "
+                f"{row['mesh_stiffness_rel']:+.1%}, single pair {row['single_pair_stiffness_rel']:+.1%}, "
+                f"STE p-p {row['ste_pp_rel']:+.1%}"
+            )
+    else:
+        flat = summaries[method]
+        if as_json:
+            _emit_json(flat[0] if len(flat) == 1 else {"tables": flat})
+            return
+        for s in flat:
+            _echo_mesh_summary(s)
     if out is not None:
         click.echo(f"plot written to {out}")
+
+
+def _echo_mesh_summary(s: dict, prefix: str = "") -> None:
+    click.echo(
+        f"{prefix}{s['torque_nm']:g} N m: STE mean {s['ste_mean_m'] * 1e6:.3f} um, p-p {s['ste_pp_m'] * 1e6:.3f} um, "
+        f"mesh stiffness {s['mesh_stiffness_mean_n_per_m'] / 1e6:.2f} N/um, single pair "
+        f"{s['single_pair_stiffness_n_per_m'] / 1e6:.2f} N/um, loaded contact ratio "
+        f"{s['contact_ratio_loaded']:.3f}, up to {s['max_pairs_loaded']} pairs"
+    )
 
 
 @cli.command(short_help="Integrate the 19-dof model at one operating point and write its record.")

@@ -78,7 +78,7 @@ def test_splits_keep_repeats_together_and_hold_out_a_torque():
     assert {c.split for c in cases if c.params["torque_nm"] == 10.0} == {"train"}
     many = scenario_from_mapping(
         with_(
-            sweep__torque_nm=[float(t) for t in range(10, 410, 10)], split={"method": "random", "test_fraction": 0.25}
+            sweep__torque_nm=[float(t) for t in range(1, 401)], split={"method": "random", "test_fraction": 0.25}
         )
     )
     cases = expand_cases(many)
@@ -87,7 +87,7 @@ def test_splits_keep_repeats_together_and_hold_out_a_torque():
         by_group.setdefault(c.group_id, set()).add(c.split)
     assert all(len(s) == 1 for s in by_group.values())
     frac = sum(s == {"test"} for s in by_group.values()) / len(by_group)
-    assert 0.1 < frac < 0.4
+    assert 0.15 < frac < 0.35  # binomial(400, 0.25): standard deviation 0.022
 
 
 def test_random_and_lhs_sampling_cover_the_ranges():

@@ -41,7 +41,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..fe.elasticity import PlaneElasticBody
 from ..fe.gear_mesh import LEFT, RIGHT, gear_mesh
 from ..geometry.tooth import ToothProfile
 
@@ -145,6 +144,8 @@ def fe_influence(
     settings: FESettings = FESettings(),
 ) -> FEInfluence:
     """Compute the influence tensor of one gear by plane finite elements (see module doc)."""
+    from ..fe.elasticity import PlaneElasticBody  # scikit-fem, imported when needed
+
     mesh = gear_mesh(tooth, bore_radius_m, density=settings.density, sector_teeth=settings.sector_teeth)
     z = tooth.teeth
     d_max = settings.neighbours

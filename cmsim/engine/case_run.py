@@ -215,6 +215,15 @@ def _shaft_of_channel(name: str) -> int:
     return int(node[0]) if node else 1
 
 
+def compliance_options(scenario: Scenario) -> dict:
+    """The mesh-table arguments of the scenario's compliance model (``method`` and ``fe``)."""
+    if scenario.model.get("compliance", "analytic") != "fe":
+        return {"method": "analytic"}
+    from ..contact.fe_compliance import FESettings
+
+    return {"method": "fe", "fe": FESettings(density=scenario.model["fe_density"])}
+
+
 def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
     """Record (kept channels only) and features of one case."""
     transmission = scenario.transmission
@@ -225,6 +234,7 @@ def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
         positions=options.positions,
         plane=scenario.model["plane"],
         faults=options.gear_faults,
+        **compliance_options(scenario),
     )
     record = simulate(transmission, options, table=table, case=case.record_id)
     add_sensors(record, scenario, np.random.default_rng(case.seed(scenario.seed, 1)))

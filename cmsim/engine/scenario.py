@@ -119,7 +119,15 @@ _SWEEP = ("mode", "samples", "repeats", *AXES)
 _SPLIT = ("method", "test_fraction", "axis", "values")
 _SENSORS = ("resonance_hz", "damping_ratio", "effective_mass_kg", "snr_db", "noise", "direction")
 _FEATURES = ("channels", "gmf_harmonics", "sidebands", "envelope_band_hz", "tsa_points_per_rev")
-_MODEL = ("positions", "plane", "friction_threshold_m_s", "film_thickness_min_m", "substeps")
+_MODEL = (
+    "positions",
+    "plane",
+    "compliance",
+    "fe_density",
+    "friction_threshold_m_s",
+    "film_thickness_min_m",
+    "substeps",
+)
 
 
 @dataclass(frozen=True)
@@ -170,6 +178,10 @@ class Scenario:
 
     def axis(self, name: str) -> SweepAxis | None:
         return next((a for a in self.axes if a.name == name), None)
+
+
+def _has_root_crack(variant: dict) -> bool:
+    return variant.get("type") == "root_crack" or any(_has_root_crack(p) for p in variant.get("parts", ()))
 
 
 def _string(path: str, value: Any, allowed: tuple[str, ...] | None = None) -> str:
@@ -308,6 +320,7 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     model = {
         "positions": check_int("model.positions", model_t.get("positions", 128), ge=8, le=4096),
         "plane": _string("model.plane", model_t.get("plane", "plane_strain"), ("plane_strain", "plane_stress")),
+        "compliance": _string("model.compliance", model_t.get("compliance", "analytic"), ("analytic", "fe")),
         "friction_threshold_m_s": check_real(
             "model.friction_threshold_m_s", model_t.get("friction_threshold_m_s", 0.01), gt=0.0, le=10.0
         ),
@@ -317,11 +330,17 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     }
     if "substeps" in model_t:
         model["substeps"] = check_int("model.substeps", model_t["substeps"], ge=1, le=10000)
+    if model["compliance"] == "fe":
+        model["fe_density"] = check_int("model.fe_density", model_t.get("fe_density", 2), ge=1, le=16)
+    elif "fe_density" in model_t:
+        raise InputError("model.fe_density", "is only for model.compliance 'fe'")
 
     faults_t = data.get("faults", [{"type": "healthy"}])
     from .faults import parse_faults
 
     faults = parse_faults(faults_t, transmission)
+    if model["compliance"] == "fe" and any(_has_root_crack(v) for v in faults):
+        raise InputError("model.compliance", "'fe' does not model a root crack; allowed with root_crack faults: 'analytic'")
 
     resolved = {
         "name": name,

@@ -1,6 +1,6 @@
-"""Plane finite elements of a gear: mapped quadrilateral mesh and plane elasticity (scikit-fem)."""
+"""Plane finite elements of a gear: mapped quadrilateral mesh (:mod:`.gear_mesh`) and plane
+elasticity with scikit-fem (:mod:`.elasticity`, imported on first use)."""
 
-from .elasticity import PLANE_STRAIN, PLANE_STRESS, PlaneElasticBody, lame_constants
 from .gear_mesh import GearMesh, gear_mesh
 
-__all__ = ["PLANE_STRAIN", "PLANE_STRESS", "PlaneElasticBody", "lame_constants", "GearMesh", "gear_mesh"]
+__all__ = ["GearMesh", "gear_mesh"]
