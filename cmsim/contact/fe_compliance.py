@@ -44,7 +44,7 @@ from ..errors import InputError
 from ..fe.gear_mesh import LEFT, RIGHT, gear_mesh
 from ..geometry.tooth import ToothProfile
 
-__all__ = ["FE_MODEL_VERSION", "FESettings", "FEInfluence", "FECompliance", "fe_influence", "reference_points"]
+__all__ = ["FE_MODEL_VERSION", "FECompliance", "FEInfluence", "FESettings", "fe_influence", "reference_points"]
 
 #: bump when a change alters the influence numbers (invalidates the cache)
 FE_MODEL_VERSION = "fe-1"
@@ -151,7 +151,9 @@ def fe_influence(
     d_max = settings.neighbours
     if d_max > z // 2:
         raise InputError("fe_neighbours", f"{d_max} is not allowed; allowed: at most z/2 = {z // 2}")
-    body = PlaneElasticBody(mesh.points_m, mesh.quads, mesh.fixed, youngs_modulus_pa, poisson_ratio, face_width_m, plane)
+    body = PlaneElasticBody(
+        mesh.points_m, mesh.quads, mesh.fixed, youngs_modulus_pa, poisson_ratio, face_width_m, plane
+    )
     # load nodes of the right flank of tooth 0: vertices and edge midpoints, from the last node
     # below the form circle up to the tip rounding; the left flank mirrors them
     right = mesh.points_m[mesh.flank_vertices[(0, RIGHT)]]
@@ -188,9 +190,9 @@ def fe_influence(
                 tensor[di, fi, fj] = np.stack([ux, uy], axis=-1).transpose(0, 2, 1, 3)
     meta = {
         "dofs": body.dofs,
-        "elements": int(len(mesh.quads)),
+        "elements": len(mesh.quads),
         "teeth_meshed": len(mesh.teeth),
-        "fillet_edges": mesh.fillet_edges,
+        "fillet_turn_deg": mesh.fillet_turn_deg,
         "model_version": FE_MODEL_VERSION,
     }
     return FEInfluence(radius, tensor, z, meta)
@@ -208,7 +210,9 @@ def influence_inputs(tooth: ToothProfile, gear, plane: str, settings: FESettings
     }
 
 
-def cached_fe_influence(tooth: ToothProfile, gear, plane: str, settings: FESettings, *, cache: bool = True, folder=None):
+def cached_fe_influence(
+    tooth: ToothProfile, gear, plane: str, settings: FESettings, *, cache: bool = True, folder=None
+):
     """:func:`fe_influence` of a :class:`~cmsim.transmission.SpurGear`, through the disk cache.
 
     Returns (influence, hit).

@@ -24,7 +24,7 @@ from scipy.sparse.linalg import splu
 from skfem import Basis, ElementQuad2, ElementVector, MeshQuad, asm, condense
 from skfem.models.elasticity import linear_elasticity
 
-__all__ = ["PLANE_STRAIN", "PLANE_STRESS", "lame_constants", "PlaneElasticBody"]
+__all__ = ["PLANE_STRAIN", "PLANE_STRESS", "PlaneElasticBody", "lame_constants"]
 
 PLANE_STRAIN, PLANE_STRESS = "plane_strain", "plane_stress"
 

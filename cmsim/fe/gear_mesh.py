@@ -34,12 +34,12 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.tooth import FILLET, INVOLUTE, TIP_LAND, TIP_ROUNDING, ToothProfile
 
-__all__ = ["FILLET_SPLIT_DEG", "RIM_GROWTH", "GearMesh", "gear_mesh", "MIN_FILLET_EDGES"]
+__all__ = ["FILLET_SPLIT_DEG", "MAX_FILLET_TURN_DEG", "RIM_GROWTH", "GearMesh", "gear_mesh"]
 
 #: the fillet point F where tooth and rim blocks meet: fillet inclined this much [deg]
 FILLET_SPLIT_DEG = 60.0
-#: fewest element edges along the fillet (root circle to form circle) accepted
-MIN_FILLET_EDGES = 3
+#: largest turn of the fillet's normal over one element edge accepted [deg]
+MAX_FILLET_TURN_DEG = 20.0
 #: growth of the radial element size from the root down to the bore
 RIM_GROWTH = 1.3
 #: flank of a tooth in the body frame: the left flank (x < 0) and the right flank (x > 0)
@@ -58,7 +58,7 @@ class GearMesh:
         2 pi k / z counter-clockwise).
     flank_vertices : dict (tooth, flank) -> vertex numbers along that flank, root to tip.
     bore_radius_m, sector : the bore and whether the cut faces of a sector are fixed.
-    fillet_edges : element edges along the fillet of one flank.
+    fillet_turn_deg : the largest turn of the fillet's normal over one element edge [deg].
     """
 
     points_m: np.ndarray
@@ -68,7 +68,7 @@ class GearMesh:
     flank_vertices: dict
     bore_radius_m: float
     sector: bool
-    fillet_edges: int
+    fillet_turn_deg: float
 
     def fixed(self, x: np.ndarray) -> np.ndarray:
         """Boundary facets held fixed: the bore, and a sector's two cut faces (x: (2, k))."""
@@ -161,10 +161,13 @@ def _half_pitch(tooth: ToothProfile, bore_radius_m: float, density: int):
     radial = np.concatenate([[0.0], np.cumsum(steps)]) / steps.sum()
     radius = bore_radius_m + radial[:, None] * (rho[None, :] - bore_radius_m)
     rim_grid = np.stack([radius * np.sin(phi)[None, :], radius * np.cos(phi)[None, :]], axis=-1)
-    # element edges along the fillet (root circle to form circle)
-    nodes = np.concatenate([s_lower, s_f + (s_e - s_f) * up])
-    fillet_edges = int(np.sum((nodes > s_root_end + 1e-12) & (nodes < s_form - 1e-12))) + 1
-    return tooth_grid, rim_grid, fillet_edges
+    # the largest turn of the outline's normal over one element edge on the fillet (root circle
+    # to form circle): straight edges resolve the fillet when it is small
+    nodes = np.unique(np.concatenate([s_lower, s_f + (s_e - s_f) * up, [s_root_end, s_form]]))
+    nodes = nodes[(nodes >= s_root_end - 1e-12) & (nodes <= s_form + 1e-12)]
+    angle = np.unwrap(np.arctan2(normals[:, 1], normals[:, 0]))
+    fillet_turn = float(np.degrees(np.max(np.abs(np.diff(np.interp(nodes, arc, angle))))))
+    return tooth_grid, rim_grid, fillet_turn
 
 
 def _quads_of_grid(rows: int, cols: int, offset: int) -> np.ndarray:
@@ -207,12 +210,16 @@ def gear_mesh(
             raise InputError("sector_teeth", f"{sector_teeth} is not allowed; allowed: an odd integer in [3, {z}]")
         half = sector_teeth // 2
         teeth = tuple(range(-half, half + 1))
-    tooth_grid, rim_grid, fillet_edges = _half_pitch(tooth, bore_radius_m, density)
-    if fillet_edges < MIN_FILLET_EDGES:
+    tooth_grid, rim_grid, fillet_turn = _half_pitch(tooth, bore_radius_m, density)
+    if fillet_turn > MAX_FILLET_TURN_DEG:
+        finer = next(
+            (d for d in range(density + 1, 65) if _half_pitch(tooth, bore_radius_m, d)[2] <= MAX_FILLET_TURN_DEG), None
+        )
         raise InputError(
             "fe_density",
-            f"{density} puts {fillet_edges} element edges along the fillet, too coarse to resolve it; "
-            f"allowed: a density giving >= {MIN_FILLET_EDGES}",
+            f"{density} is too coarse to resolve the fillet (its normal turns {fillet_turn:.0f} deg over one "
+            f"element edge); allowed: a density "
+            + (f">= {finer}" if finer else f"turning at most {MAX_FILLET_TURN_DEG:g} deg"),
         )
     # one pitch: right half, then the mirrored left half (columns reversed to keep the orientation)
     blocks = []
@@ -257,7 +264,7 @@ def gear_mesh(
         flank_vertices=flank_vertices,
         bore_radius_m=float(bore_radius_m),
         sector=sector_teeth is not None and len(teeth) < z,
-        fillet_edges=fillet_edges,
+        fillet_turn_deg=fillet_turn,
     )
 
 
