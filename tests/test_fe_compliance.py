@@ -13,9 +13,10 @@ import math
 import numpy as np
 import pytest
 from skfem import FacetBasis, LinearForm, MeshQuad, asm
+from test_contact_literature import iso6336_stiffness
 
 from cmsim.contact import ContactModel
-from cmsim.contact.fe_compliance import FECompliance, FESettings, cached_fe_influence, fe_influence
+from cmsim.contact.fe_compliance import FECompliance, FESettings, cached_fe_influence
 from cmsim.errors import InputError
 from cmsim.fe.elasticity import PlaneElasticBody
 from cmsim.fe.gear_mesh import gear_mesh
@@ -23,7 +24,6 @@ from cmsim.geometry import pair_geometry
 from cmsim.io.mesh_tables import mesh_table
 from cmsim.stiffness import single_pair_stiffness
 from cmsim.transmission import paper_transmission
-from test_contact_literature import iso6336_stiffness
 
 E, NU = 210e9, 0.3
 
@@ -132,7 +132,8 @@ def test_coupling_is_why_fe_single_pair_is_stiffer_but_mesh_stiffness_agrees(pap
     assert with_coupling / analytic - 1 < 0.5 * (single_gain - 1)
 
 
-def _influence(gear, settings=FESettings()):
+def _influence(gear, settings=None):
+    settings = settings or FESettings()
     pair = pair_geometry(dataclasses.replace(paper_transmission(), gear1=gear, gear2=gear))
     return pair.tooth1, cached_fe_influence(pair.tooth1, gear, "plane_strain", settings)[0]
 

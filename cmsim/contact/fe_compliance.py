@@ -141,9 +141,10 @@ def fe_influence(
     face_width_m: float,
     bore_radius_m: float,
     plane: str,
-    settings: FESettings = FESettings(),
+    settings: FESettings | None = None,
 ) -> FEInfluence:
     """Compute the influence tensor of one gear by plane finite elements (see module doc)."""
+    settings = settings or FESettings()
     from ..fe.elasticity import PlaneElasticBody  # scikit-fem, imported when needed
 
     mesh = gear_mesh(tooth, bore_radius_m, density=settings.density, sector_teeth=settings.sector_teeth)
