@@ -490,6 +490,54 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
         click.echo(f"report written to {output}")
 
 
+@cli.command(short_help="Reproduce the seed paper's sections 4 and 5: figures 3-8 and a report.")
+@click.option("-o", "--output", required=True, help="Report folder (created if missing).")
+@click.option(
+    "--torque-nm", "torques", type=float, multiple=True, help="Torque of the sweep [N m]; repeat (default 10-100)."
+)
+@click.option("--duration-s", type=float, default=0.48, show_default=True, help="Recorded duration per run [s].")
+@click.option("--settle-s", type=float, default=0.1, show_default=True, help="Integrated and discarded [s].")
+@click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
+def paper(output, torques, duration_s, settle_s, workers):
+    """DTE with the right and the wrong mesh table (figure 3), orbits against torque and friction
+    (figures 4, 5), per-pair mesh forces (6), bearing-force spectra and GMF harmonics against torque
+    (7, 8), with report.md and report.json holding the numbers."""
+    import os
+    import time
+
+    from .io.paper_report import check_report_folder, write_paper_report
+    from .studies.paper import PaperOptions, paper_study
+
+    if workers is not None and workers < 1:
+        raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")
+    folder = check_report_folder(output)
+    chosen = {"torques_nm": torques} if torques else {}
+    options = PaperOptions(
+        duration_s=duration_s, settle_s=settle_s, workers=workers or os.cpu_count() or 1, **chosen
+    )
+    wall = time.perf_counter()
+    bar = None
+    if sys.stderr.isatty():
+        bar = click.progressbar(length=1, label="paper", file=sys.stderr, show_pos=True)
+        bar.__enter__()
+
+    def progress(done, total, label):
+        if bar is not None:
+            bar.length = total
+            bar.update(done - bar.pos)
+
+    try:
+        study = paper_study(options, progress=progress)
+    finally:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+    paths = write_paper_report(study, folder)
+    click.echo(
+        f"{len(set(r.spec for r in study.runs.values()))} runs in {time.perf_counter() - wall:.1f} s; "
+        f"{len(paths)} files written to {folder}"
+    )
+
+
 @cli.command(short_help="Benchmarks: speed and memory figures of the pipeline.")
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
 def bench(as_json):

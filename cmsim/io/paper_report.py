@@ -1,0 +1,83 @@
+"""Writing the paper report folder: six PNG figures, report.md and report.json, all or nothing.
+
+Everything is written into a hidden staging folder first (beside the target
+when it does not exist yet, inside it when it does) and moved into place only
+when every file is complete, so a failure leaves no partial report behind.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from ..errors import InputError
+
+__all__ = ["check_report_folder", "write_paper_report", "REPORT_FILES"]
+
+REPORT_FILES = ("report.md", "report.json")
+_STAGING = ".cmsim-paper-"
+
+
+def check_report_folder(folder, field: str = "-o") -> Path:
+    """The report folder as a Path, after checking that it is (or can be made) a writable folder.
+
+    Raises :class:`InputError` for a path that is a file, a missing parent
+    folder or a folder that cannot be written.
+    """
+    folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(field, f"'{folder}' exists and is not a folder")
+    place = folder if folder.is_dir() else folder.parent
+    if str(place) == "":
+        place = Path(".")
+    if not place.is_dir():
+        raise InputError(field, f"folder '{place}' does not exist")
+    try:
+        probe = tempfile.mkdtemp(prefix=_STAGING, dir=place)
+    except OSError as exc:
+        raise InputError(field, f"cannot write to '{place}': {exc.strerror or exc}") from None
+    os.rmdir(probe)
+    return folder
+
+
+def write_paper_report(study, folder, field: str = "-o") -> list[Path]:
+    """Write the figures, report.md and report.json of ``study`` into ``folder``; returns the paths."""
+    from ..plots.paper import FIGURES, plot_paper_figures
+    from ..studies.paper import study_numbers
+    from ..studies.paper_markdown import report_markdown
+
+    folder = check_report_folder(folder, field)
+    exists = folder.is_dir()
+    place = folder if exists else (folder.parent if str(folder.parent) else Path("."))
+    for old in place.glob(f"{_STAGING}*"):  # left by a killed run (an hour old: not a run in progress)
+        if time.time() - old.stat().st_mtime > 3600.0:
+            shutil.rmtree(old, ignore_errors=True)
+    try:
+        staging = Path(tempfile.mkdtemp(prefix=_STAGING, dir=place))
+    except OSError as exc:
+        raise InputError(field, f"cannot write to '{place}': {exc.strerror or exc}") from None
+    try:
+        numbers = study_numbers(study)
+        plot_paper_figures(study, staging)
+        (staging / "report.json").write_text(json.dumps(numbers, indent=2) + "\n")
+        (staging / "report.md").write_text(report_markdown(numbers, FIGURES))
+        names = [*FIGURES.values(), *REPORT_FILES]
+        if exists:
+            for name in names:
+                os.replace(staging / name, folder / name)
+            staging.rmdir()
+        else:
+            mask = os.umask(0)
+            os.umask(mask)
+            os.chmod(staging, 0o777 & ~mask)
+            os.rename(staging, folder)
+    except OSError as exc:
+        raise InputError(field, f"cannot write to '{folder}': {exc.strerror or exc}") from None
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)
+    return [folder / name for name in names]
