@@ -512,9 +512,14 @@ def paper(output, torques, duration_s, settle_s, workers):
         raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")
     folder = check_report_folder(output)
     chosen = {"torques_nm": torques} if torques else {}
-    options = PaperOptions(
-        duration_s=duration_s, settle_s=settle_s, workers=workers or os.cpu_count() or 1, **chosen
-    )
+    try:
+        options = PaperOptions(
+            duration_s=duration_s, settle_s=settle_s, workers=workers or os.cpu_count() or 1, **chosen
+        )
+    except InputError as exc:
+        names = {"torques_nm": "--torque-nm", "duration_s": "--duration-s", "settle_s": "--settle-s"}
+        base = exc.field.split("[")[0]
+        raise InputError(names.get(base, base) + exc.field[len(base) :], exc.reason) from None
     wall = time.perf_counter()
     bar = None
     if sys.stderr.isatty():
@@ -533,7 +538,7 @@ def paper(output, torques, duration_s, settle_s, workers):
             bar.__exit__(None, None, None)
     paths = write_paper_report(study, folder)
     click.echo(
-        f"{len(set(r.spec for r in study.runs.values()))} runs in {time.perf_counter() - wall:.1f} s; "
+        f"{len({r.spec for r in study.runs.values()})} runs in {time.perf_counter() - wall:.1f} s; "
         f"{len(paths)} files written to {folder}"
     )
 

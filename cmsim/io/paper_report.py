@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..errors import InputError
 
-__all__ = ["check_report_folder", "write_paper_report", "REPORT_FILES"]
+__all__ = ["REPORT_FILES", "check_report_folder", "write_paper_report"]
 
 REPORT_FILES = ("report.md", "report.json")
 _STAGING = ".cmsim-paper-"
@@ -34,6 +34,8 @@ def check_report_folder(folder, field: str = "-o") -> Path:
     place = folder if folder.is_dir() else folder.parent
     if str(place) == "":
         place = Path(".")
+    if place.exists() and not place.is_dir():
+        raise InputError(field, f"'{place}' is not a folder")
     if not place.is_dir():
         raise InputError(field, f"folder '{place}' does not exist")
     try:

@@ -121,7 +121,9 @@ def _figure5(study, path: Path) -> Path:
 
 def _figure6(study, path: Path) -> Path:
     o = study.options
-    fig, axes = new_figure(1, len(o.mesh_force_torques_nm), figsize=(6 * len(o.mesh_force_torques_nm), 4.2), squeeze=False)
+    fig, axes = new_figure(
+        1, len(o.mesh_force_torques_nm), figsize=(6 * len(o.mesh_force_torques_nm), 4.2), squeeze=False
+    )
     for ax, t in zip(axes[0], o.mesh_force_torques_nm):
         r, q = study[f"mesh:{t:g}"], study[f"quasi_static:{t:g}"]
         start = np.floor(r.pair_position[0])

@@ -36,12 +36,12 @@ from ..validation import check_int, check_real
 
 __all__ = [
     "PaperOptions",
+    "PaperStudy",
     "RunSpec",
     "RunSummary",
-    "PaperStudy",
     "original_model_available",
-    "plan_runs",
     "paper_study",
+    "plan_runs",
     "study_numbers",
 ]
 
@@ -496,9 +496,7 @@ def study_numbers(study: PaperStudy) -> dict:
     }
     numbers["figure5"] = {
         "torque_nm": o.friction_torque_nm,
-        "frictions": [
-            {"friction": f, "bearings": orbit_numbers(study[f"friction:{f:g}"])} for f in o.frictions
-        ],
+        "frictions": [{"friction": f, "bearings": orbit_numbers(study[f"friction:{f:g}"])} for f in o.frictions],
     }
 
     # figure 6: normalised pair forces
@@ -546,4 +544,3 @@ def study_numbers(study: PaperStudy) -> dict:
     numbers["figure7"] = {"bearing": FORCE_BEARING, "torques": spectra}
     numbers["figure8"] = {"bearing": FORCE_BEARING, "torques": bars}
     return numbers
-

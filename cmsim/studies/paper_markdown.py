@@ -52,8 +52,7 @@ def report_markdown(numbers: dict, figures: dict[int, str]) -> str:
         )
     lines += [
         "",
-        "Seed: the table at the run's torque reproduces the original model; the table at 10 N m "
-        "overestimates the DTE.",
+        "Seed: the table at the run's torque reproduces the original model; the table at 10 N m overestimates the DTE.",
         "",
     ]
 
@@ -95,9 +94,7 @@ def report_markdown(numbers: dict, figures: dict[int, str]) -> str:
     ]
     for row in f5["frictions"]:
         b = row["bearings"]["1b1"]
-        lines.append(
-            f"| {row['friction']:g} | {_um(b['loa_pp_m'])} | {_um(b['oloa_pp_m'])} | {_um(b['oloa_std_m'])} |"
-        )
+        lines.append(f"| {row['friction']:g} | {_um(b['loa_pp_m'])} | {_um(b['oloa_pp_m'])} | {_um(b['oloa_std_m'])} |")
     lines += ["", "Seed: friction widens the orbit off the line of action.", ""]
 
     f6 = numbers["figure6"]
