@@ -68,13 +68,15 @@ def write_paper_report(study, folder, field: str = "-o") -> list[Path]:
         (staging / "report.json").write_text(json.dumps(numbers, indent=2) + "\n")
         (staging / "report.md").write_text(report_markdown(numbers, FIGURES))
         names = [*FIGURES.values(), *REPORT_FILES]
+        mask = os.umask(0)
+        os.umask(mask)
+        for name in names:  # temporary files are private; the report is not
+            os.chmod(staging / name, 0o666 & ~mask)
         if exists:
             for name in names:
                 os.replace(staging / name, folder / name)
             staging.rmdir()
         else:
-            mask = os.umask(0)
-            os.umask(mask)
             os.chmod(staging, 0o777 & ~mask)
             os.rename(staging, folder)
     except OSError as exc:
