@@ -217,3 +217,33 @@ def test_bad_output_paths_and_options_exit_2_with_one_line(tmp_path):
         assert proc.returncode == 2, (args, proc.stderr)
         assert proc.stderr.startswith("cmsim: error: ") and proc.stderr.count("\n") == 1, proc.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_report_with_an_original_model_draws_three_curves(tmp_path, monkeypatch):
+    """The three-curve path of figure 3, with the pre-calculated model standing in for the original."""
+    import cmsim.studies.paper as paper
+    from cmsim.io.paper_report import write_paper_report
+
+    real = paper._run_options
+    monkeypatch.setattr(paper, "original_model_available", lambda: True)
+    monkeypatch.setattr(
+        paper, "_run_options", lambda spec, options: real(dataclasses.replace(spec, original=False), options)
+    )
+    small = PaperOptions(
+        torques_nm=(100.0,),
+        frictions=(0.0,),
+        mesh_force_torques_nm=(100.0,),
+        duration_s=0.06,
+        settle_s=0.02,
+        quasi_static_duration_s=0.1,
+    )
+    study = paper.paper_study(small)
+    write_paper_report(study, tmp_path / "r")
+    numbers = json.loads((tmp_path / "r" / "report.json").read_text())
+    curves = {c["role"]: c for c in numbers["figure3"]["curves"]}
+    assert list(curves) == ["original", "table", "wrong_table"]
+    assert curves["table"]["dte_rms_m"] == curves["original"]["dte_rms_m"]  # the same model here
+    pairs = {(d["curve"], d["against"]) for d in numbers["figure3"]["relative_differences"]}
+    assert pairs == {("table", "original"), ("wrong_table", "original"), ("wrong_table", "table")}
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert "| original model |" in text and "not available" not in text
