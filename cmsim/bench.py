@@ -7,6 +7,11 @@ Figures (keys of ``cmsim bench --json``):
   median of 5 builds.
 - ``mesh_table_cached_s``: the same table read back from the disk cache;
   median of 20 reads.
+- ``fe_influence_s``: the finite-element influence tensor of one gear of the
+  paper's transmission (whole gear, default density, ``fe_dofs`` unknowns),
+  cache cold (SuperLU factorisation and solves run on one core), and
+  ``fe_mesh_table_s``: a mesh table at 100 N m with method "fe" from the
+  cached tensors (the table itself not cached).
 - ``seconds_per_simulated_second``: wall time of the compiled RK4 kernel per
   second of 75 kHz record of the paper's model at 100 N m and 1000 rpm
   (1 s record; kernel compiled beforehand; best of 3), and
@@ -59,6 +64,29 @@ def bench_mesh_table(folder: Path) -> dict:
     mesh_table(transmission, 100.0, folder=folder)
     hit = _median_time(lambda: mesh_table(transmission, 100.0, folder=folder), 20)
     return {"mesh_table_s": cold, "mesh_table_cached_s": hit}
+
+
+def bench_fe(folder: Path) -> dict:
+    from .contact.fe_compliance import FESettings, cached_fe_influence
+    from .geometry.pair import pair_geometry
+    from .io.mesh_tables import mesh_table
+    from .transmission import paper_transmission
+
+    transmission = paper_transmission()
+    tooth, gear = pair_geometry(transmission).tooth1, transmission.gear1
+    t0 = time.perf_counter()
+    influence, _ = cached_fe_influence(tooth, gear, "plane_strain", FESettings(), folder=folder)
+    cold = time.perf_counter() - t0
+    previous = os.environ.get("CMSIM_CACHE_DIR")
+    os.environ["CMSIM_CACHE_DIR"] = str(folder)  # the contact model finds the tensors there
+    try:
+        table_s = _median_time(lambda: mesh_table(transmission, 100.0, method="fe", cache=False), 3)
+    finally:
+        if previous is None:
+            del os.environ["CMSIM_CACHE_DIR"]
+        else:
+            os.environ["CMSIM_CACHE_DIR"] = previous
+    return {"fe_influence_s": cold, "fe_dofs": influence.meta["dofs"], "fe_mesh_table_s": table_s}
 
 
 def bench_dynamics(folder: Path) -> dict:
@@ -123,7 +151,13 @@ def run_benchmarks(progress: Callable[[str], None] | None = None) -> dict:
     """Run every benchmark; report each figure through ``progress`` as it comes."""
     figures: dict[str, float] = {}
     with tempfile.TemporaryDirectory(prefix="cmsim-bench-") as tmp:
-        for name, fn in (("mesh table", bench_mesh_table), ("dynamics", bench_dynamics), ("datasets", bench_datasets)):
+        benches = (
+            ("mesh table", bench_mesh_table),
+            ("fe compliance", bench_fe),
+            ("dynamics", bench_dynamics),
+            ("datasets", bench_datasets),
+        )
+        for name, fn in benches:
             result = fn(Path(tmp))
             figures.update(result)
             if progress is not None:
