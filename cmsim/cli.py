@@ -157,7 +157,7 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
     transmission = _load_transmission(transmission_file)
     tables, summaries = [], {}
     for m in methods:
-        if m == "fe" and not as_json:
+        if m == "fe" and sys.stderr.isatty():
             click.echo("fe: influence matrices of both gears, from the cache or computed once per design", err=True)
         model = ContactModel(transmission, method=m, plane=plane, fe=fe if m == "fe" else None)
         summaries[m] = []

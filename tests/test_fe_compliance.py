@@ -245,3 +245,73 @@ def test_sector_and_whole_gear_meshes_share_the_loaded_tooth(paper, paper_pair):
     half_tooth = 0.5 * abs(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))  # sector from the centre: origin-closed
     expected = 28 * 2 * half_tooth - math.pi * paper.gear1.bore_radius_m**2
     assert area == pytest.approx(expected, rel=2e-3)
+
+
+def test_cli_mesh_with_fe_and_the_comparison(tmp_path):
+    import json
+
+    from cli_helpers import cmsim
+
+    out = cmsim("mesh", "--method", "fe", "--torque-nm", "50", "--json")
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["method"] == "fe"
+    png = tmp_path / "compare.png"
+    out = cmsim(
+        "mesh", "--compare", "analytic,fe", "--torque-nm", "10", "--torque-nm", "100", "--plot", str(png), "--json"
+    )
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert set(report["methods"]) == {"analytic", "fe"}
+    assert [r["torque_nm"] for r in report["differences"]] == [10.0, 100.0]
+    for row in report["differences"]:
+        assert abs(row["mesh_stiffness_rel"]) < 0.15 and abs(row["single_pair_stiffness_rel"]) < 0.15
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for args, words in (
+        (("--compare", "analytic"), "fewer than two"),
+        (("--compare", "analytic,bem"), "'bem' is not a compliance method"),
+        (("--method", "fe", "--fe-density", "1"), "too coarse to resolve the fillet"),
+        (("--method", "fe", "--fe-density", "0"), "fe_density"),
+    ):
+        out = cmsim("mesh", "--torque-nm", "10", *args)
+        assert out.returncode == 2 and words in out.stderr, out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
+
+
+def test_scenario_selects_fe_and_the_manifest_records_it(tmp_path):
+    import json
+
+    from cmsim.engine.runner import generate
+    from cmsim.engine.scenario import scenario_from_mapping
+
+    base = {
+        "name": "fe_small",
+        "seed": 3,
+        "record": {"duration_s": 0.03, "settle_s": 0.01, "channels": ["dte", "housing_accel"]},
+        "sweep": {"torque_nm": [50.0], "speed_rpm": [1000.0], "repeats": 1},
+        "split": {"method": "none"},
+    }
+    with pytest.raises(InputError, match="model.compliance.*root crack"):
+        scenario_from_mapping(
+            {
+                **base,
+                "model": {"compliance": "fe"},
+                "faults": [{"type": "root_crack", "gear": 1, "tooth": 0, "depth_mm": 1}],
+            }
+        )
+    with pytest.raises(InputError, match="model.fe_density.*only for model.compliance 'fe'"):
+        scenario_from_mapping({**base, "model": {"fe_density": 3}})
+    with pytest.raises(InputError, match="model.compliance"):
+        scenario_from_mapping({**base, "model": {"compliance": "bem"}})
+    dte = {}
+    for method in ("analytic", "fe"):
+        out = tmp_path / method
+        generate(scenario_from_mapping({**base, "model": {"compliance": method}}), out, workers=1, progress=False)
+        manifest = json.loads((out / "manifest.json").read_text())
+        assert manifest["scenario"]["model"]["compliance"] == method
+        from cmsim.io.dataset import load_dataset
+
+        dte[method] = load_dataset(out).channel("dte_m")[1]
+    # the FE table's static transmission error sets the record's mean DTE (within the dynamic ripple)
+    fe_table, _ = mesh_table(paper_transmission(), 50.0, method="fe")
+    assert np.mean(dte["fe"]) == pytest.approx(np.mean(fe_table.transmission_error_m), rel=0.03)
+    assert not np.array_equal(dte["fe"], dte["analytic"])
