@@ -6,7 +6,8 @@ deviations from the nominal rigid-body motion and their rates
 packed by :func:`cmsim.dynamics.pack.pack_parameters`:
 
     p = (minv, lin_data, c_data, c_index, c_pointer, lin_index, lin_pointer, f_ext,
-         bearing_int, bearing_real, slip, mesh_int, mesh_real, curves)
+         bearing_int, bearing_real, slip, mesh_int, mesh_real, curves,
+         compliance_curves, torque_profile, speed_profile, table_torques)
 
 - minv (19,): 1 / mass; [K | C] (19 x 38, acting on y) as CSR (lin_*), C
   alone as CSR (c_*, for the dissipated power); f_ext (19,): constant
@@ -25,11 +26,30 @@ packed by :func:`cmsim.dynamics.pack.pack_parameters`:
 - mesh_int: positions per pitch N, samples per curve, slots, pair curves Q,
   teeth z1, first slot j_min, period of the pairs (pitches after which the
   same teeth meet again; curve = pair mod Q); mesh_real: see the M_* indices below;
-  curves (2 flanks, Q, samples, fields): the mesh table's pair curves
+  curves (tables T, 2 flanks, Q, samples, fields): the mesh tables' pair curves
   (:mod:`cmsim.stiffness.table`, fields last for locality), interpolated by
-  the same Catmull-Rom rule.
+  the same Catmull-Rom rule; T > 1 tables at the load torques table_torques
+  (T,) [N m] when the torque varies: their stiffness is interpolated linearly
+  in the instantaneous torque (the other fields are geometry, the same in all).
+- compliance_curves (2, Q, samples, 2 + 2 (2 S - 1)), the original model only
+  (mesh_int[I_MODEL] = 1; a (2, 1, 1, 1) placeholder otherwise): per pair curve
+  the Weber-Banaschek coefficients alpha [m/N], beta [m/N] of its local law
+  delta_H = F (alpha - beta ln F), then its global compliance [m/N] with the
+  pair d slots away on flank f' (f' = 0, 1; d = -(S-1) .. S-1)
+  (:mod:`cmsim.stiffness.compliance_table`).
+- torque_profile [N m], speed_profile [rad/s]: packed operating profiles
+  (:mod:`cmsim.dynamics.profiles`). The imposed rotation of gear 1 is the
+  integral Phi(t) of the speed; every kinematic angle (cages, races, ball
+  spin, slip knots) runs on the kinematic time tau = Phi(t) / omega_ref, so
+  that with a constant speed tau = t and nothing changes. The deviations q are
+  taken from the nominal motion Phi(t), whose angular acceleration enters as
+  the inertial term -J alpha(t) on the rotations.
 
-Force laws: the seed's mesh force k max(delta - g, 0) along each pair's normal,
+Force laws: the seed's mesh force k max(delta - g, 0) along each pair's normal
+(pre-calculated model), or the load sharing of the original model: the forces
+F_j >= 0 of all candidate contacts with
+delta_j - g_j - (C F)_j - F_j (alpha_j - beta_j ln F_j) = 0 where F_j > 0 and
+<= 0 where F_j = 0 (:func:`solve_contacts`, seed section 3),
 Coulomb friction smoothed by tanh(v / v0) (seed eq. 1), squeeze-film damping
 12 pi eta b (R' / (2 h))^1.5 v_n with h >= h_min (seed eq. 2); Hertzian balls
 K delta^1.5 with radial play (seed section 2; DESIGN section 4), the
@@ -64,7 +84,12 @@ M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT, M_SLIP_DT, M_TLOAD = 8, 9, 10, 1
 M_KIN, M_CIN = 16, 17
 N_MESH_REAL = 18
 # mesh_int indices
-I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD = 0, 1, 2, 3, 4, 5, 6
+I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD, I_MODEL = 0, 1, 2, 3, 4, 5, 6, 7
+N_MESH_INT = 8
+# mesh models (mesh_int[I_MODEL])
+MODEL_PRECALCULATED, MODEL_ORIGINAL = 0, 1
+# compliance-curve fields: alpha, beta, then the couplings (module doc)
+CC_ALPHA, CC_BETA, CC_FIRST = 0, 1, 2
 # curve field indices (cmsim.stiffness.table.FIELDS)
 F_K, F_GAP, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y, F_RHO1, F_RHO2 = range(12)
 N_FIELDS_USED = 12
@@ -77,7 +102,18 @@ CACHED_FIELDS = (F_K, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y)
 N_CACHED = len(CACHED_FIELDS)
 C_K, C_NX, C_NY, C_R1, C_R2, C_P1X, C_P1Y, C_P2X, C_P2Y = range(C_FIRST, C_FIRST + N_CACHED)
 C_SQMAX = C_FIRST + N_CACHED
-C_SIZE = C_SQMAX + 1
+# original model: the solved force (also the next solve's warm start), the pitch count m
+# of the slots it belongs to, the local-law coefficients
+C_FORCE, C_PITCH, C_ALPHA, C_BETA = C_SQMAX + 1, C_SQMAX + 2, C_SQMAX + 3, C_SQMAX + 4
+# time terms of the operating point, kept in row [0, 0] of a cache: omega(t) [rad/s], T(t) [N m],
+# d omega / dt [rad/s^2] of the nominal motion
+C_OMEGA, C_TORQUE, C_ACCEL = C_SQMAX + 5, C_SQMAX + 6, C_SQMAX + 7
+# then the row of global compliances to the 2 slots candidates (flank f' * slots + slot j')
+C_ROW = C_SQMAX + 8
+C_SIZE = C_ROW
+#: displacement tolerance of the contact solve [m]
+CONTACT_TOL_M = 1e-15
+CONTACT_MAX_ITERATIONS = 60
 #: a slot whose gap exceeds this carries no force and is not evaluated [m]
 FAR_SKIP_M = 5e-4
 # mesh diagnostics: working total, reverse total, squeeze total, friction torques on gear 1, 2,
@@ -116,12 +152,39 @@ def time_terms(t, p, balls_cs, mesh_cache):
 
     balls_cs (4, Zmax, 3): cos and sin of each ball's angle, its fault term; mesh_cache
     (2, slots, C_SIZE): the pair-curve fields of each slot at the imposed
-    rotation of gear 1, omega t (the seed's stiffness "as a function of the
-    angular position of the gear mounted on shaft 1").
+    rotation of gear 1, Phi(t) (the seed's stiffness "as a function of the
+    angular position of the gear mounted on shaft 1"), and the operating
+    point omega(t), T(t), alpha(t) in row [0, 0].
     """
-    ball_terms(t, p, balls_cs)
-    fault_terms(t, p, balls_cs)
+    tau = kinematic_time(t, p)
+    ball_terms(tau, p, balls_cs)
+    fault_terms(tau, p, balls_cs)
     mesh_terms(t, p, mesh_cache)
+
+
+@njit(cache=True)
+def kinematic_time(t, p):
+    """tau = Phi(t) / omega_ref [s]: the time at which the constant reference speed reaches the same angle."""
+    speed = p[15]
+    if speed[0] == PK_CONSTANT:
+        return t
+    return profile_integral(speed, t) / p[12][M_OMEGA]
+
+
+@njit(cache=True)
+def operating_point(t, p):
+    """Imposed rotation Phi(t) [rad], speed omega(t) [rad/s], acceleration [rad/s^2] and load torque T(t) [N m]."""
+    m_real, torque, speed = p[12], p[15], p[16]
+    if speed[0] == PK_CONSTANT:
+        theta = m_real[M_OMEGA] * t
+        omega = m_real[M_OMEGA]
+        accel = 0.0
+    else:
+        theta = profile_integral(speed, t)
+        omega = profile_value(speed, t)
+        accel = profile_rate(speed, t)
+    load = m_real[M_TLOAD] if torque[0] == PK_CONSTANT else profile_value(torque, t)
+    return theta, omega, accel, load
 
 
 @njit(cache=True)
@@ -249,8 +312,28 @@ def fault_terms(t, p, balls_cs):
 
 @njit(cache=True)
 def mesh_terms(t, p, mesh_cache):
-    """The pair-curve fields of every slot at the imposed rotation of gear 1, omega t."""
-    m_int, m_real, curves = p[11], p[12], p[13]
+    """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
+
+    With several tables (a varying torque, pre-calculated model) the
+    stiffness is interpolated linearly between the two tables around T(t).
+    With the original model also the local law and the row of global
+    compliances of each slot; the forces of the previous solve stay as the
+    next one's warm start, moved with their pairs when the slots turn a pitch.
+    """
+    m_int, m_real, curves, ccurves, grid = p[11], p[12], p[13], p[14], p[17]
+    theta, omega, accel, load = operating_point(t, p)
+    mesh_cache[0, 0, C_OMEGA] = omega
+    mesh_cache[0, 0, C_TORQUE] = load
+    mesh_cache[0, 0, C_ACCEL] = accel
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    tables = grid.shape[0]
+    ta = 0
+    tw = 0.0
+    if tables > 1:
+        while ta < tables - 2 and load > grid[ta + 1]:
+            ta += 1
+        tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
+        tw = 0.0 if tw < 0.0 else (1.0 if tw > 1.0 else tw)
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]
@@ -259,10 +342,11 @@ def mesh_terms(t, p, mesh_cache):
     jmin = m_int[I_JMIN]
     period = m_int[I_PERIOD]
     pitch = m_real[M_PITCH]
-    theta = m_real[M_OMEGA] * t
     m = math.floor(theta / pitch)
     x_base = (theta - m * pitch) / m_real[M_DU]
     first_pair = (jmin - int(m)) % period  # the pair in slot 0
+    if original:
+        shift_warm_start(mesh_cache, slots, m)
     for flank in range(2):
         for j in range(slots):
             c = mesh_cache[flank, j]
@@ -278,7 +362,7 @@ def mesh_terms(t, p, mesh_cache):
             if pair >= period:
                 pair -= period
             tooth = pair % z1 if pair >= z1 else pair
-            data = curves[flank, pair if ncurves > 1 else 0]
+            data = curves[0, flank, pair if ncurves > 1 else 0]
             if data[k, F_FAR] > 0.5:
                 c[C_VALID] = 0.0
                 continue
@@ -292,6 +376,7 @@ def mesh_terms(t, p, mesh_cache):
             gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
             if gap > FAR_SKIP_M:
                 c[C_VALID] = 0.0
+                c[C_FORCE] = 0.0
                 continue
             c[C_VALID] = 1.0
             c[C_TOOTH] = tooth
@@ -299,6 +384,25 @@ def mesh_terms(t, p, mesh_cache):
             for f in range(N_CACHED):
                 fi = CACHED_FIELDS[f]
                 c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
+            if tables > 1:
+                other = curves[ta + 1, flank, pair if ncurves > 1 else 0]
+                low = curves[ta, flank, pair if ncurves > 1 else 0]
+                k_low = w0 * low[km1, F_K] + w1 * low[k, F_K] + w2 * low[k + 1, F_K] + w3 * low[kp2, F_K]
+                k_high = w0 * other[km1, F_K] + w1 * other[k, F_K] + w2 * other[k + 1, F_K] + w3 * other[kp2, F_K]
+                c[C_K] = (1.0 - tw) * k_low + tw * k_high
+            if original:
+                cd = ccurves[flank, pair if ncurves > 1 else 0]
+                s0 = cd[km1]
+                s1 = cd[k]
+                s2 = cd[k + 1]
+                s3 = cd[kp2]
+                c[C_ALPHA] = w0 * s0[CC_ALPHA] + w1 * s1[CC_ALPHA] + w2 * s2[CC_ALPHA] + w3 * s3[CC_ALPHA]
+                c[C_BETA] = w0 * s0[CC_BETA] + w1 * s1[CC_BETA] + w2 * s2[CC_BETA] + w3 * s3[CC_BETA]
+                span = 2 * slots - 1
+                for f2 in range(2):
+                    for j2 in range(slots):
+                        fi = CC_FIRST + f2 * span + (j2 - j + slots - 1)
+                        c[C_ROW + f2 * slots + j2] = w0 * s0[fi] + w1 * s1[fi] + w2 * s2[fi] + w3 * s3[fi]
             rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
             rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
             # the curvature radii jump where a contact moves onto a tip rounding;
@@ -337,21 +441,25 @@ def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
 
 
 @njit(cache=True)
-def contact_normal_force(q, qd, c, m_real):
+def contact_normal_force(q, qd, c, m_real, original=False):
     """Penetration, normal approach rate, elastic force k max(pen, 0) and squeeze-film force of one slot.
 
     ``c`` is the slot's cache row. pen = approach - gap, the approach from the
     deviations (gear 1 relative to its kinematic position); the squeeze film
     (seed eq. 2) uses the film thickness -pen, held at the threshold h_min
     in contact. :func:`mesh_forces` writes the same law out in its loop (a
-    call there costs a tenth of a run); the energy audit calls this.
+    call there costs a tenth of a run); the energy audit calls this. With
+    ``original`` the elastic force is the slot's solved load-sharing force.
     """
     nx, ny, r1, r2 = c[C_NX], c[C_NY], c[C_R1], c[C_R2]
     pen = (q[G1X] - q[G2X]) * nx + (q[G1Y] - q[G2Y]) * ny + r1 * q[G1T] - r2 * q[G2T] - c[C_GAP]
     if pen < -m_real[M_HCUT]:
         return pen, 0.0, 0.0, 0.0
     vn = (qd[G1X] - qd[G2X]) * nx + (qd[G1Y] - qd[G2Y]) * ny + r1 * qd[G1T] - r2 * qd[G2T]
-    f_el = c[C_K] * pen if pen > 0.0 else 0.0
+    if original:
+        f_el = c[C_FORCE]
+    else:
+        f_el = c[C_K] * pen if pen > 0.0 else 0.0
     if -pen > m_real[M_HMIN]:  # separated by a film thicker than the threshold
         ratio_h = c[C_REFF] / (-2.0 * pen)
         f_sq = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h) * vn
@@ -364,7 +472,7 @@ def contact_normal_force(q, qd, c, m_real):
 def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
     """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
     slots = m_int[I_SLOTS]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
     mu = m_real[M_FRICTION]
     v0 = m_real[M_V0]
@@ -381,6 +489,9 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
     if with_diag:
         for i in range(diag.shape[0]):
             diag[i] = 0.0
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    if original:
+        mesh_contact_forces(q, m_int, m_real, mesh_cache)
     for flank in range(2):
         for j in range(slots):
             if mesh_cache[flank, j, C_VALID] == 0.0:
@@ -394,7 +505,10 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
             if pen < -hcut:
                 continue
             vn = dvx * nx + dvy * ny + r1 * qd[G1T] - r2 * qd[G2T]
-            f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
+            if original:
+                f_el = mesh_cache[flank, j, C_FORCE]
+            else:
+                f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
             if -pen > hmin:  # separated by a film thicker than the threshold
                 ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
                 f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
@@ -437,7 +551,10 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
 
 @njit(cache=True)
 def potential_energy(q, p, balls_cs, mesh_cache):
-    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth, k pen^2 / 2 [J]."""
+    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth [J].
+
+    The teeth: k pen^2 / 2 (pre-calculated model) or :func:`contact_energy` (original model).
+    """
     b_int, b_real, m_int = p[8], p[9], p[11]
     energy = 0.0
     for b in range(b_int.shape[0]):
@@ -446,6 +563,8 @@ def potential_energy(q, p, balls_cs, mesh_cache):
             d = q[ix] * balls_cs[b, j, 0] + q[ix + 1] * balls_cs[b, j, 1] - b_real[b, 1] - balls_cs[b, j, B_E]
             if d > 0.0:
                 energy += 0.4 * b_real[b, 0] * d * d * math.sqrt(d)
+    if m_int[I_MODEL] == MODEL_ORIGINAL:
+        return energy + contact_energy(q, m_int, p[12], mesh_cache)
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]
     for flank in range(2):
@@ -467,15 +586,18 @@ def rigid_normal_power(q, qd, p, mesh_cache):
     motion exchanges with contacts on the tip roundings.
     """
     m_int, m_real = p[11], p[12]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    if original:
+        mesh_contact_forces(q, m_int, m_real, mesh_cache)
     power = 0.0
     for flank in range(2):
         for j in range(m_int[I_SLOTS]):
             c = mesh_cache[flank, j]
             if c[C_VALID] == 0.0:
                 continue
-            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real)
+            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, original)
             power -= (f_el + f_sq) * omega * (c[C_R1] + ratio * c[C_R2])
     return power
 
@@ -484,7 +606,7 @@ def rigid_normal_power(q, qd, p, mesh_cache):
 def mechanical_energy(y, p, balls_cs, mesh_cache):
     """Kinetic energy of the total motion plus every elastic energy [J]."""
     minv, lin_data, lin_index, lin_pointer, m_real = p[0], p[1], p[5], p[6], p[12]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
     energy = potential_energy(y[:N_DOF], p, balls_cs, mesh_cache)
     for i in range(N_DOF):
@@ -507,10 +629,14 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
 
     dE/dt = P_in - P_out - P_dissipated + P_parametric holds for the total
     mechanical energy E: the explicit time derivative of the elastic energy at
-    fixed q (central difference) plus :func:`rigid_normal_power`.
+    fixed q (central difference) plus :func:`rigid_normal_power`. With a
+    varying speed the kinetic energy is that of the total motion, so the
+    nominal acceleration's power is part of P_in, P_out and the elastic terms.
     """
     q = y[:N_DOF]
     eps = 1e-7 / max(p[12][M_OMEGA], 1e-9)
+    work_mesh[:, :, C_FORCE] = mesh_cache[:, :, C_FORCE]
+    work_mesh[0, 0, C_PITCH] = mesh_cache[0, 0, C_PITCH]
     time_terms(t + eps, p, work_balls, work_mesh)
     up = potential_energy(q, p, work_balls, work_mesh)
     time_terms(t - eps, p, work_balls, work_mesh)
@@ -531,17 +657,26 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
             s -= lin_data[k] * y[lin_index[k]]
         acc[i] = s
         dydt[i] = qd[i]
+    if p[15][0] != PK_CONSTANT:  # the load torque of the profile instead of the constant one
+        acc[T_OUT] += mesh_cache[0, 0, C_TORQUE] - f_ext[T_OUT]
     bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
     mesh_forces(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
     for i in range(N_DOF):
         acc[i] *= minv[i]
+    if p[16][0] != PK_CONSTANT:  # inertia of the nominal motion's acceleration
+        accel = mesh_cache[0, 0, C_ACCEL]
+        ratio = p[12][M_RATIO]
+        for i in range(2, N_DOF, 3):
+            acc[i] -= accel if i < 9 else -ratio * accel
+        acc[T_OUT] += ratio * accel
 
 
 @njit(cache=True)
 def new_caches(p, count):
     """Work arrays of ``count`` time-term caches."""
     zmax = p[10].shape[1]
-    return np.zeros((count, 4, zmax, N_BALL_CACHE)), np.zeros((count, 2, p[11][I_SLOTS], C_SIZE))
+    slots = p[11][I_SLOTS]
+    return np.zeros((count, 4, zmax, N_BALL_CACHE)), np.zeros((count, 2, slots, C_ROW + 2 * slots))
 
 
 @njit(cache=True)
@@ -556,11 +691,11 @@ def rhs(t, y, dydt, p):
 def diagnostics(y, p, balls_cs, mesh_cache, out, work, housing, mdiag):
     """Fill one output row: q, dq/dt, housing forces, mesh totals, powers, per-pair forces."""
     rhs_cached(y, work, p, balls_cs, mesh_cache, housing, mdiag, True)
-    write_row(y, p, out, housing, mdiag)
+    write_row(y, p, out, housing, mdiag, mesh_cache)
 
 
 @njit(cache=True)
-def write_row(y, p, out, housing, mdiag):
+def write_row(y, p, out, housing, mdiag, mesh_cache):
     """The output row of state y from the housing forces and mesh diagnostics of its rhs."""
     cd, ci, cp, b_int, b_real, m_int, m_real = p[2], p[3], p[4], p[8], p[9], p[11], p[12]
     for i in range(2 * N_DOF):
@@ -576,11 +711,11 @@ def write_row(y, p, out, housing, mdiag):
         out[D_MESH + i] = mdiag[i]
     for j in range(m_int[I_SLOTS]):
         out[D_PAIRS + j] = mdiag[N_MESH_DIAG + j]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     # input: the torque the imposed rotation sends through the coupling, times its speed
     out[D_POWER] = -(m_real[M_KIN] * q[2] + m_real[M_CIN] * qd[2]) * omega
     # output: the load torque absorbs T (ratio omega - dq_out/dt)
-    out[D_POWER + 1] = m_real[M_TLOAD] * (m_real[M_RATIO] * omega - qd[T_OUT])
+    out[D_POWER + 1] = mesh_cache[0, 0, C_TORQUE] * (m_real[M_RATIO] * omega - qd[T_OUT])
     diss = mdiag[5]
     for i in range(N_DOF):
         s = 0.0
@@ -632,6 +767,7 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
     for b in range(p[8].shape[0]):
         if p[8][b, BI_FAULTS] > 0:
             faulty = True
+    steady = p[16][0] == PK_CONSTANT
     interval_end = -1.0
     now, mid, end = 0, 1, 2
     time_terms(t0, p, balls_cs[now], mesh_cache[now])
@@ -639,7 +775,15 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
         base = t0 + s * sample_dt
         for sub in range(substeps):
             t = base + sub * h
-            if t + h < interval_end:
+            if not steady:  # the kinematic angles are not linear in t: evaluated at the stage times
+                tau_mid = kinematic_time(t + 0.5 * h, p)
+                tau_end = kinematic_time(t + h, p)
+                ball_terms(tau_mid, p, balls_cs[mid])
+                ball_terms(tau_end, p, balls_cs[end])
+                if faulty:
+                    fault_terms(tau_mid, p, balls_cs[mid])
+                    fault_terms(tau_end, p, balls_cs[end])
+            elif t + h < interval_end:
                 # inside a slip-knot interval the balls turn at constant rates
                 rotate_balls(balls_cs[now], rot_half, balls_cs[mid])
                 rotate_balls(balls_cs[now], rot_full, balls_cs[end])
@@ -658,7 +802,7 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
             first = record > 0 and sub == 0
             rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
             if first:  # the first stage at a sample is that sample's output
-                write_row(y, p, out[s], housing, mdiag)
+                write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
                 if record == 2:
                     out[s, D_POWER + 3] = parametric_power(
                         base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
@@ -801,3 +945,199 @@ def profile_values(prof, times, which):
         else:
             out[i] = profile_rate(prof, times[i])
     return out
+
+
+# ---------------------------------------------------------------------------
+# original mesh model: load sharing of the candidate contacts at every evaluation
+
+
+@njit(cache=True)
+def shift_warm_start(mesh_cache, slots, m):
+    """Move the cached forces with their pairs: a pair in slot j at pitch count m0 is in slot j + m - m0 at m."""
+    old = mesh_cache[0, 0, C_PITCH]
+    if old == m:
+        return
+    d = int(m - old)
+    for flank in range(2):
+        if d >= slots or -d >= slots:
+            for j in range(slots):
+                mesh_cache[flank, j, C_FORCE] = 0.0
+        elif d > 0:
+            for j in range(slots - 1, -1, -1):
+                mesh_cache[flank, j, C_FORCE] = mesh_cache[flank, j - d, C_FORCE] if j - d >= 0 else 0.0
+        else:
+            for j in range(slots):
+                mesh_cache[flank, j, C_FORCE] = mesh_cache[flank, j - d, C_FORCE] if j - d < slots else 0.0
+    mesh_cache[0, 0, C_PITCH] = m
+
+
+@njit(cache=True)
+def _solve_small(a, b, n):
+    """Solve a x = b in place (b becomes x) for the leading n x n block, Gaussian elimination with pivoting."""
+    for col in range(n):
+        piv = col
+        for r in range(col + 1, n):
+            if abs(a[r, col]) > abs(a[piv, col]):
+                piv = r
+        if piv != col:
+            for c in range(n):
+                tmp = a[col, c]
+                a[col, c] = a[piv, c]
+                a[piv, c] = tmp
+            tmp = b[col]
+            b[col] = b[piv]
+            b[piv] = tmp
+        inv = 1.0 / a[col, col]
+        for r in range(col + 1, n):
+            f = a[r, col] * inv
+            if f != 0.0:
+                for c in range(col, n):
+                    a[r, c] -= f * a[col, c]
+                b[r] -= f * b[col]
+    for r in range(n - 1, -1, -1):
+        s = b[r]
+        for c in range(r + 1, n):
+            s -= a[r, c] * b[c]
+        b[r] = s / a[r, r]
+
+
+@njit(cache=True)
+def solve_contacts(approach, cmat, alpha, beta, force, n, tol, max_iterations):
+    """Load sharing of n candidate contacts for given approaches: forces >= 0 (in place), iterations used.
+
+    Solves the complementarity problem of the seed's quasi-static model (its
+    section 3; :mod:`cmsim.contact.load_sharing` with the approach imposed
+    instead of the torque):
+
+        r_j = a_j - (C F)_j - F_j (alpha_j - beta_j ln F_j) = 0   where F_j > 0,
+        s_j = a_j - (C F)_j <= 0                                 where F_j = 0,
+
+    a_j = delta_j - g_j [m] the approach beyond the unloaded gap, C [m/N] the
+    global compliance among the candidates, delta_H = F (alpha - beta ln F)
+    the Weber-Banaschek local approach. Newton's method on the active set from
+    the forces given (the previous step's: one or two iterations suffice);
+    a contact whose room s_j > tol [m] at zero force enters with the force its
+    own compliance gives, one whose Newton step ends at F <= 0 leaves when its
+    room without its own force is <= 0 and is otherwise shrunk tenfold.
+    """
+    room = np.empty(n)
+    jac = np.empty((n, n))
+    rhs = np.empty(n)
+    act = np.empty(n, np.int64)
+    for it in range(max_iterations):
+        entered = False
+        for i in range(n):
+            s = approach[i]
+            for k in range(n):
+                s -= cmat[i, k] * force[k]
+            room[i] = s
+        for i in range(n):
+            if force[i] <= 0.0 and room[i] > tol:
+                f = 2e8 * room[i]
+                for _ in range(4):
+                    f = room[i] / (cmat[i, i] + alpha[i] - beta[i] * math.log(f))
+                force[i] = f
+                entered = True
+        if entered:
+            continue
+        m = 0
+        worst = 0.0
+        for i in range(n):
+            if force[i] > 0.0:
+                r = room[i] - force[i] * (alpha[i] - beta[i] * math.log(force[i]))
+                act[m] = i
+                rhs[m] = -r
+                if abs(r) > worst:
+                    worst = abs(r)
+                m += 1
+        if m == 0 or worst <= tol:
+            return it
+        for a in range(m):
+            i = act[a]
+            for b in range(m):
+                jac[a, b] = -cmat[i, act[b]]
+            jac[a, a] -= alpha[i] - beta[i] * (math.log(force[i]) + 1.0)
+        _solve_small(jac, rhs, m)
+        for a in range(m):
+            i = act[a]
+            f = force[i] + rhs[a]
+            if f > 0.0:
+                force[i] = f
+            elif room[i] + cmat[i, i] * force[i] <= 0.0:
+                force[i] = 0.0
+            else:
+                force[i] *= 0.1
+    return max_iterations
+
+
+@njit(cache=True)
+def mesh_contact_forces(q, m_int, m_real, mesh_cache):
+    """Solve the original model's load sharing at q; each valid slot's force goes to its C_FORCE."""
+    slots = m_int[I_SLOTS]
+    hcut = m_real[M_HCUT]
+    nmax = 2 * slots
+    index = np.empty(nmax, np.int64)
+    approach = np.empty(nmax)
+    alpha = np.empty(nmax)
+    beta = np.empty(nmax)
+    force = np.empty(nmax)
+    dx = q[G1X] - q[G2X]
+    dy = q[G1Y] - q[G2Y]
+    n = 0
+    for flank in range(2):
+        for j in range(slots):
+            c = mesh_cache[flank, j]
+            if c[C_VALID] == 0.0:
+                c[C_FORCE] = 0.0
+                continue
+            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP]
+            if pen < -hcut:
+                c[C_FORCE] = 0.0
+                continue
+            index[n] = flank * slots + j
+            approach[n] = pen
+            alpha[n] = c[C_ALPHA]
+            beta[n] = c[C_BETA]
+            force[n] = c[C_FORCE] if c[C_FORCE] > 0.0 else 0.0
+            n += 1
+    if n == 0:
+        return
+    cmat = np.empty((n, n))
+    for a in range(n):
+        fa = index[a] // slots
+        ja = index[a] % slots
+        for b in range(n):
+            cmat[a, b] = mesh_cache[fa, ja, C_ROW + index[b]]
+    solve_contacts(approach, cmat, alpha, beta, force, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS)
+    for a in range(n):
+        mesh_cache[index[a] // slots, index[a] % slots, C_FORCE] = force[a]
+
+
+@njit(cache=True)
+def contact_energy(q, m_int, m_real, mesh_cache):
+    """Elastic energy [J] of the original model's contacts at q: max over F >= 0 of F.a - W*(F).
+
+    W*(F) = F.C F / 2 + sum_j F_j^2 / 2 (alpha_j - beta_j ln F_j + beta_j / 2) is the
+    complementary energy of the global compliance and of the Weber-Banaschek
+    law (int_0^F f (alpha - beta ln f) df); the maximum is at the solved forces,
+    whose error therefore enters only to second order.
+    """
+    mesh_contact_forces(q, m_int, m_real, mesh_cache)
+    slots = m_int[I_SLOTS]
+    dx = q[G1X] - q[G2X]
+    dy = q[G1Y] - q[G2Y]
+    energy = 0.0
+    for flank in range(2):
+        for j in range(slots):
+            c = mesh_cache[flank, j]
+            f = c[C_FORCE]
+            if c[C_VALID] == 0.0 or f <= 0.0:
+                continue
+            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP]
+            energy += f * pen - 0.5 * f * f * (c[C_ALPHA] - c[C_BETA] * math.log(f) + 0.5 * c[C_BETA])
+            for f2 in range(2):
+                for j2 in range(slots):
+                    g = mesh_cache[f2, j2, C_FORCE]
+                    if g > 0.0 and mesh_cache[f2, j2, C_VALID] != 0.0:
+                        energy -= 0.5 * f * c[C_ROW + f2 * slots + j2] * g
+    return energy

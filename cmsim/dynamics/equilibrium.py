@@ -120,7 +120,7 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
     InputError
         If no strategy converges.
     """
-    table = packed.table
+    k_mesh = packed.mesh_stiffness_guess_n_per_m
     f_ext = packed.params[7]
     tol = tol_n * max(1.0, float(np.abs(f_ext).max()))
     scale = _scales()
@@ -142,11 +142,11 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
     def ok(q):
         return np.all(np.isfinite(q)) and np.max(np.abs(net_forces(packed, q))) <= tol
 
-    q = solve(_linear_guess(packed, table.mesh_stiffness_mean_n_per_m, 2e8))
+    q = solve(_linear_guess(packed, k_mesh, 2e8))
     if not ok(q):
         original = f_ext.copy()
         try:
-            q = _linear_guess(packed, table.mesh_stiffness_mean_n_per_m, 2e8) * 4.0
+            q = _linear_guess(packed, k_mesh, 2e8) * 4.0
             for factor in (4.0, 3.0, 2.2, 1.6, 1.3, 1.1, 1.0):
                 f_ext[:] = original * factor
                 q = solve(q)

@@ -8,7 +8,10 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..validation import check_int, check_real
 
-__all__ = ["RunOptions"]
+__all__ = ["RunOptions", "MESH_MODELS"]
+
+#: the mesh models of the dynamic run
+MESH_MODELS = ("precalculated", "original")
 
 
 @dataclass(frozen=True)
@@ -18,9 +21,12 @@ class RunOptions:
     Attributes
     ----------
     torque_nm : float
-        Load torque on the output inertia [N m], > 0 (the seed's 10-100 N m).
+        Load torque on the output inertia [N m], > 0 (the seed's 10-100 N m);
+        with a torque profile, its nominal value (a label).
     speed_rpm : float
-        Imposed input speed [rpm], > 0 (the seed's 1000 rpm).
+        Imposed input speed [rpm], > 0 (the seed's 1000 rpm); with a speed
+        profile, the reference speed omega_ref of the kinematic time
+        (:mod:`cmsim.dynamics._kernels`), conventionally the profile's largest.
     duration_s : float
         Recorded duration [s], after the settle time.
     friction : float
@@ -84,6 +90,23 @@ class RunOptions:
         BallDefect, Waviness, ExtraClearance), any number on any bearing;
         () is a healthy transmission. A list is taken as a tuple; the checks
         against the bearings' geometry are made when the run is packed.
+    mesh_model : {"precalculated", "original"}
+        The mesh force from the pre-calculated table at one torque (seed
+        section 4), or from the load sharing of the candidate contacts solved
+        at every evaluation for the current displacements (the seed's
+        original model: global compliance + Weber-Banaschek local approach,
+        forces >= 0), exact at any torque.
+    torque_profile : OperatingProfile or None
+        Load torque over time [N m] (:mod:`cmsim.dynamics.profiles`), > 0 at
+        all times; None: constant ``torque_nm``. With the pre-calculated
+        model the stiffness is interpolated between ``profile_tables`` tables
+        spanning the profile's range (an approximation; the original model is
+        exact).
+    speed_profile : OperatingProfile or None
+        Input speed over time [rpm], >= 0 at all times; the imposed input
+        rotation is its integral. None: constant ``speed_rpm``.
+    profile_tables : int
+        Mesh tables across a varying torque (pre-calculated model), >= 2.
     """
 
     torque_nm: float
@@ -107,6 +130,10 @@ class RunOptions:
     energy_audit: bool = False
     gear_faults: tuple = ()
     bearing_faults: tuple = ()
+    mesh_model: str = "precalculated"
+    torque_profile: object = None
+    speed_profile: object = None
+    profile_tables: int = 5
 
     def __post_init__(self):
         for name, bounds in (
@@ -157,6 +184,34 @@ class RunOptions:
             from ..faults.bearing import check_fault_tuple
 
             object.__setattr__(self, "bearing_faults", check_fault_tuple(self.bearing_faults))
+        if self.mesh_model not in MESH_MODELS:
+            from ..errors import did_you_mean
+
+            raise InputError(
+                "mesh_model",
+                f"{self.mesh_model!r} is not allowed{did_you_mean(str(self.mesh_model), MESH_MODELS)}; "
+                "allowed: 'precalculated', 'original'",
+            )
+        if self.mesh_model == "original" and self.mesh_torque_nm is not None:
+            raise InputError("mesh_torque_nm", "is only for mesh_model 'precalculated' (the original model has no table torque)")
+        from .profiles import OperatingProfile
+
+        for name, allow_zero in (("torque_profile", False), ("speed_profile", True)):
+            prof = getattr(self, name)
+            if prof is None:
+                continue
+            if not isinstance(prof, OperatingProfile):
+                raise InputError(name, f"{prof!r} is not allowed; allowed: an operating profile or None")
+            prof.check(name, allow_zero=allow_zero)
+            if prof.is_constant:  # a constant profile is the constant operating point
+                key = "torque_nm" if name == "torque_profile" else "speed_rpm"
+                if not prof.value > 0.0:
+                    raise InputError(name, f"a constant {prof.value!r} is not allowed; allowed: > 0")
+                object.__setattr__(self, key, float(prof.value))
+                object.__setattr__(self, name, None)
+        if self.torque_profile is not None and self.mesh_torque_nm is not None:
+            raise InputError("mesh_torque_nm", "cannot be combined with a torque profile; allowed: one or the other")
+        object.__setattr__(self, "profile_tables", check_int("profile_tables", self.profile_tables, ge=2, le=64))
 
     @property
     def speed_rad_s(self) -> float:

@@ -34,6 +34,8 @@ class Packed:
     base_radius2_m: float
     ratio: float  # z1 / z2
     bearing_cage_speed_rad_s: np.ndarray
+    mesh_stiffness_guess_n_per_m: float = 0.0  # a start for the static equilibrium
+    mesh_model: str = "precalculated"
 
 
 def _csr(matrix: np.ndarray):
@@ -152,13 +154,44 @@ def place_load_zone_defects(packed: Packed, solve) -> bool:
     return True
 
 
-def pack_parameters(transmission, table: MeshTable, options: RunOptions, seed, pair_geometry) -> Packed:
+def pack_profiles(options: RunOptions) -> tuple[np.ndarray, np.ndarray]:
+    """The packed load-torque [N m] and input-speed [rad/s] profiles of a run (constant ones when None)."""
+    torque = (
+        options.torque_profile.packed()
+        if options.torque_profile is not None
+        else np.array([K.PK_CONSTANT, 0.0, options.torque_nm])
+    )
+    speed = (
+        options.speed_profile.packed(2.0 * math.pi / 60.0)
+        if options.speed_profile is not None
+        else np.array([K.PK_CONSTANT, 0.0, options.speed_rad_s])
+    )
+    return np.ascontiguousarray(torque, dtype=float), np.ascontiguousarray(speed, dtype=float)
+
+
+def pack_parameters(
+    transmission,
+    table: MeshTable | None,
+    options: RunOptions,
+    seed,
+    pair_geometry,
+    *,
+    tables: list | None = None,
+    compliance=None,
+) -> Packed:
     """All kernel arrays for one run (see :mod:`cmsim.dynamics._kernels` for the layout).
 
     ``seed`` (an int, a sequence of ints or a SeedSequence) gives two
     independent streams: the cage phases of the four bearings, and the ball
     slip, so that changing the slip leaves the phases as they were.
+
+    ``tables``: (load torque [N m], MeshTable) pairs, ascending, for a varying
+    torque with the pre-calculated model (``table`` is then the first);
+    ``compliance``: the :class:`~cmsim.stiffness.compliance_table.ComplianceTable`
+    of the original model (its geometric table replaces ``table``).
     """
+    if compliance is not None:
+        table = compliance.mesh
     phase_seq, slip_seq = (
         np.random.SeedSequence(seed).spawn(2) if not isinstance(seed, np.random.SeedSequence) else seed.spawn(2)
     )
@@ -177,7 +210,10 @@ def pack_parameters(transmission, table: MeshTable, options: RunOptions, seed, p
     b_real = np.zeros((4, K.BR_FIRST + f_real.shape[1]))
     b_int[:, K.BI_FAULTS :] = f_int
     b_real[:, K.BR_FIRST :] = f_real
+    torque_prof, speed_prof = pack_profiles(options)
     span = options.settle_s + options.duration_s + 1.0 / options.sample_rate_hz
+    if options.speed_profile is not None:  # the kinematic angles run on tau = Phi(t) / omega_ref
+        span = max(float(K.profile_integral(speed_prof, span)) / omega, 1.0 / options.sample_rate_hz)
     slips, slip_dt = [], None
     cage_speeds = np.zeros(4)
     for b, node in enumerate(BEARING_NODES):
@@ -217,7 +253,19 @@ def pack_parameters(transmission, table: MeshTable, options: RunOptions, seed, p
     if samples < 4 or samples % n:
         raise ValueError("a mesh table needs whole periods of at least 4 samples")
     period = z1 if table.curves.shape[1] == 1 else table.curves.shape[1]
-    m_int = np.array([n, samples, samples // n, table.curves.shape[1], z1, table.first_sample // n, period], np.int64)
+    m_int = np.array(
+        [
+            n,
+            samples,
+            samples // n,
+            table.curves.shape[1],
+            z1,
+            table.first_sample // n,
+            period,
+            K.MODEL_ORIGINAL if compliance is not None else K.MODEL_PRECALCULATED,
+        ],
+        np.int64,
+    )
     m_real = np.zeros(K.N_MESH_REAL)
     face = min(transmission.gear1.face_width_m, transmission.gear2.face_width_m)
     m_real[K.M_OMEGA] = omega
@@ -241,9 +289,46 @@ def pack_parameters(transmission, table: MeshTable, options: RunOptions, seed, p
     far = curves[..., 1] > K.FAR_SKIP_M  # gap field
     pad = np.concatenate([far[..., :1], far, far[..., -1:], far[..., -1:]], axis=-1)
     far_all = pad[..., :-3] & pad[..., 1:-2] & pad[..., 2:-1] & pad[..., 3:]
-    curves = np.ascontiguousarray(np.concatenate([curves, far_all[..., None].astype(float)], axis=-1))
+    curves = np.concatenate([curves, far_all[..., None].astype(float)], axis=-1)
+    grid = np.array([options.torque_nm])
+    if tables:
+        grid = np.array([t for t, _ in tables], dtype=float)
+        stack = np.repeat(curves[None], len(tables), axis=0)
+        for i, (_, tab) in enumerate(tables):
+            stack[i, ..., K.F_K] = tab.curves[:, :, 0, :]
+        curves = stack
+    else:
+        curves = curves[None]
+    curves = np.ascontiguousarray(curves)
+    if compliance is not None:
+        ccurves = np.ascontiguousarray(np.swapaxes(compliance.curves, 2, 3))
+        guess = 1.6 * compliance.single_pair_stiffness_n_per_m(
+            options.torque_nm * ratio / pair_geometry.tooth1.base_radius_m
+        )
+    else:
+        ccurves = np.zeros((2, 1, 1, 1))
+        guess = table.mesh_stiffness_mean_n_per_m
     ld, li, lp = _csr(np.hstack([lin.stiffness, lin.damping]))
-    params = (1.0 / lin.mass, ld, cd, ci, cp, li, lp, f_ext, b_int, b_real, slip, m_int, m_real, curves)
+    params = (
+        1.0 / lin.mass,
+        ld,
+        cd,
+        ci,
+        cp,
+        li,
+        lp,
+        f_ext,
+        b_int,
+        b_real,
+        slip,
+        m_int,
+        m_real,
+        curves,
+        ccurves,
+        torque_prof,
+        speed_prof,
+        np.ascontiguousarray(grid),
+    )
     return Packed(
         params=params,
         linear=lin,
@@ -254,4 +339,6 @@ def pack_parameters(transmission, table: MeshTable, options: RunOptions, seed, p
         base_radius2_m=pair_geometry.tooth2.base_radius_m,
         ratio=ratio,
         bearing_cage_speed_rad_s=cage_speeds,
+        mesh_stiffness_guess_n_per_m=float(guess),
+        mesh_model="original" if compliance is not None else "precalculated",
     )

@@ -1,7 +1,9 @@
-"""``simulate()``: one run of the 19-dof model with the pre-calculated mesh (seed sections 2, 4, 5).
+"""``simulate()``: one run of the 19-dof model (seed sections 2-5).
 
-The chain: mesh table at the mesh torque -> kernel arrays -> static
-equilibrium -> settle (integrated, discarded) -> record on the sample grid.
+The chain: mesh table at the mesh torque (pre-calculated model; tables
+across the range of a varying torque), or the torque-independent compliance
+table (original model) -> kernel arrays -> static equilibrium -> settle
+(integrated, discarded) -> record on the sample grid.
 """
 
 from __future__ import annotations
@@ -42,7 +44,51 @@ def gear1_torque_nm(transmission, options: RunOptions) -> float:
     return options.torque_nm * transmission.gear1.teeth / transmission.gear2.teeth
 
 
-def prepare(transmission, options: RunOptions, table: MeshTable | None = None) -> tuple[Packed, np.ndarray, float]:
+def profile_table_torques_nm(transmission, options: RunOptions) -> list[float]:
+    """Gear-1 torques [N m] of the tables across a varying load torque (pre-calculated model).
+
+    ``options.profile_tables`` torques evenly spaced over the profile's range
+    (times z1 / z2); the kernel interpolates the stiffness linearly between them.
+    """
+    prof = options.torque_profile
+    ratio = transmission.gear1.teeth / transmission.gear2.teeth
+    low, high = prof.minimum(), prof.maximum()
+    if high <= low:
+        high = low * (1.0 + 1e-6)
+    return [float(v) * ratio for v in np.linspace(low, high, options.profile_tables)]
+
+
+def mesh_tables_of(transmission, options: RunOptions, *, table=None, get_table=None, get_compliance=None):
+    """What :func:`pack_parameters` needs for the run's mesh model: (table, tables, compliance).
+
+    ``get_table(torque_nm)`` and ``get_compliance()`` obtain the tables (the
+    engine passes its cached readers); by default they are built.
+    """
+    if get_table is None:
+
+        def get_table(torque):
+            return build_mesh_table(transmission, torque, positions=options.positions, faults=options.gear_faults)
+
+    if options.mesh_model == "original":
+        if get_compliance is None:
+            from ..stiffness.compliance_table import build_compliance_table
+
+            compliance = build_compliance_table(transmission, positions=options.positions, faults=options.gear_faults)
+        else:
+            compliance = get_compliance()
+        return None, None, compliance
+    if options.torque_profile is not None:
+        ratio = transmission.gear1.teeth / transmission.gear2.teeth
+        tables = [(t / ratio, get_table(t)) for t in profile_table_torques_nm(transmission, options)]
+        return tables[0][1], tables, None
+    if table is None:
+        table = get_table(gear1_torque_nm(transmission, options))
+    return table, None, None
+
+
+def prepare(
+    transmission, options: RunOptions, table: MeshTable | None = None, *, get_table=None, get_compliance=None
+) -> tuple[Packed, np.ndarray, float]:
     """Kernel arrays, the static-equilibrium state and the highest natural frequency [Hz] of a run.
 
     Outer-race defects without an angle are put in the load zone: at the
@@ -53,14 +99,12 @@ def prepare(transmission, options: RunOptions, table: MeshTable | None = None) -
     validate_bearing_faults(options.bearing_faults, transmission)
     validate_gear_faults(options.gear_faults, transmission)
     pair = pair_geometry(transmission)
-    if table is None:
-        table = build_mesh_table(
-            transmission,
-            gear1_torque_nm(transmission, options),
-            positions=options.positions,
-            faults=options.gear_faults,
-        )
-    packed = pack_parameters(transmission, table, options, options.seed, pair)
+    if table is not None and options.mesh_model == "original":
+        raise InputError("table", "a mesh table is only for mesh_model 'precalculated'")
+    table, tables, compliance = mesh_tables_of(
+        transmission, options, table=table, get_table=get_table, get_compliance=get_compliance
+    )
+    packed = pack_parameters(transmission, table, options, options.seed, pair, tables=tables, compliance=compliance)
     place_load_zone_defects(packed, static_equilibrium)
     q0 = static_equilibrium(packed)
     highest = float(natural_frequencies_hz(packed, q0).max())
@@ -93,7 +137,14 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     n = out.shape[0]
     fs = options.sample_rate_hz
     t = t0 + (first + np.arange(n)) / fs
-    omega = options.speed_rad_s
+    torque_prof, speed_prof = packed.params[15], packed.params[16]
+    if options.speed_profile is None:
+        omega = options.speed_rad_s
+        angle = omega * t
+    else:
+        omega = K.profile_values(speed_prof, t, 0)
+        angle = K.profile_values(speed_prof, t, 1)
+    torque = options.torque_nm if options.torque_profile is None else K.profile_values(torque_prof, t, 0)
     q, qd = out[:, :N_DOF], out[:, N_DOF : 2 * N_DOF]
     d = packed.line_of_action
     perp = np.array([d[1], -d[0]])
@@ -105,9 +156,11 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
         units[name] = unit
 
     add("time_s", t - t0, "s")
-    add("gear1_angle_rad", omega * t + q[:, K.G1T], "rad")
+    add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
+    add("speed_rpm", np.broadcast_to(omega * 60.0 / (2.0 * math.pi), t.shape), "rpm")
+    add("gear1_angle_rad", angle + q[:, K.G1T], "rad")
     add("gear1_speed_rad_s", omega + qd[:, K.G1T], "rad/s")
-    add("gear2_angle_rad", -packed.ratio * omega * t + q[:, K.G2T], "rad")
+    add("gear2_angle_rad", -packed.ratio * angle + q[:, K.G2T], "rad")
     add("gear2_speed_rad_s", -packed.ratio * omega + qd[:, K.G2T], "rad/s")
     rel = q[:, [K.G1X, K.G1Y]] - q[:, [K.G2X, K.G2Y]]
     add("dte_m", rel @ d + packed.base_radius2_m * (q[:, K.G2T] + packed.ratio * q[:, K.G1T]), "m")
@@ -127,7 +180,9 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     for node in NODES:
         add(f"{node}_x_m", q[:, dof(node, "x")], "m")
         add(f"{node}_y_m", q[:, dof(node, "y")], "m")
-    add("input_torque_nm", out[:, K.D_POWER] / omega, "N m")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        input_torque = -(packed.params[12][K.M_KIN] * q[:, 2] + packed.params[12][K.M_CIN] * qd[:, 2])
+    add("input_torque_nm", input_torque if options.speed_profile is not None else out[:, K.D_POWER] / omega, "N m")
     add("power_input_w", out[:, K.D_POWER], "W")
     add("power_output_w", out[:, K.D_POWER + 1], "W")
     add("power_dissipated_w", out[:, K.D_POWER + 2], "W")
@@ -145,8 +200,20 @@ def _tacho(angle_rad: np.ndarray, width: float = 0.02) -> np.ndarray:
     return (frac < width).astype(np.float64)
 
 
-def simulate(transmission, options: RunOptions, *, table: MeshTable | None = None, case: str = "") -> Record:
+def simulate(
+    transmission,
+    options: RunOptions,
+    *,
+    table: MeshTable | None = None,
+    case: str = "",
+    get_table=None,
+    get_compliance=None,
+) -> Record:
     """Integrate one run and return its record.
+
+    ``table``: the mesh table to use (pre-calculated model at constant
+    torque); ``get_table(torque_nm)`` / ``get_compliance()``: how to obtain
+    tables otherwise (default: build them).
 
     Raises
     ------
@@ -155,7 +222,7 @@ def simulate(transmission, options: RunOptions, *, table: MeshTable | None = Non
         names the case and the time.
     """
     wall = time.perf_counter()
-    packed, y, highest_hz = prepare(transmission, options, table)
+    packed, y, highest_hz = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)
     fs = options.sample_rate_hz
     sub = options.substeps_per_sample(highest_hz)
     settle_samples = int(round(options.settle_s * fs)) + 1
@@ -229,7 +296,10 @@ def simulate(transmission, options: RunOptions, *, table: MeshTable | None = Non
         "friction": options.friction,
         "cage_slip": options.cage_slip,
         "cage_slip_mean": options.cage_slip_mean,
-        "mesh_torque_nm": packed.table.torque_nm,
+        "mesh_torque_nm": packed.table.torque_nm if options.mesh_model == "precalculated" else None,
+        "mesh_model": options.mesh_model,
+        "torque_profile": options.torque_profile.parameters() if options.torque_profile is not None else None,
+        "speed_profile": options.speed_profile.parameters() if options.speed_profile is not None else None,
         "seed": list(options.seed) if isinstance(options.seed, tuple) else options.seed,
         "substeps": sub if options.method == "rk4" else None,
         "method": options.method,

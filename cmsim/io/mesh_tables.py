@@ -9,7 +9,7 @@ from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission import transmission_to_mapping
 from .table_cache import cached_table
 
-__all__ = ["mesh_table", "mesh_table_inputs"]
+__all__ = ["mesh_table", "mesh_table_inputs", "compliance_table", "compliance_table_inputs"]
 
 
 def mesh_table_inputs(
@@ -69,3 +69,50 @@ def mesh_table(
         return compute(), False
     inputs = mesh_table_inputs(transmission, torque_nm, positions, method, plane, spacing_m, tuple(faults))
     return cached_table(inputs, compute, _to_arrays, _from_arrays, folder=folder)
+
+
+def compliance_table_inputs(
+    transmission, positions: int, method: str, plane: str, spacing_m: float | None, faults: tuple = ()
+) -> dict:
+    """Everything a compliance table (original mesh model) depends on, as a JSON-able dict."""
+    from ..stiffness.compliance_table import COMPLIANCE_VERSION
+
+    inputs = mesh_table_inputs(transmission, 1.0, positions, method, plane, spacing_m, faults)
+    del inputs["torque_nm"]  # a compliance table holds no torque
+    inputs["table"] = "compliance"
+    inputs["compliance_version"] = COMPLIANCE_VERSION
+    return inputs
+
+
+def compliance_table(
+    transmission,
+    *,
+    positions: int = 128,
+    method: str = "analytic",
+    plane: str = "plane_strain",
+    spacing_m: float | None = None,
+    faults: tuple = (),
+    cache: bool = True,
+    folder=None,
+):
+    """The compliance table of the original mesh model, from the cache when a valid entry exists.
+
+    Returns the :class:`~cmsim.stiffness.compliance_table.ComplianceTable` and whether it was a cache hit.
+    """
+    from ..stiffness.compliance_table import ComplianceTable, build_compliance_table
+
+    def compute():
+        return build_compliance_table(
+            transmission, positions=positions, method=method, plane=plane, spacing_m=spacing_m, faults=tuple(faults)
+        )
+
+    if not cache:
+        return compute(), False
+    inputs = compliance_table_inputs(transmission, positions, method, plane, spacing_m, tuple(faults))
+    return cached_table(
+        inputs,
+        compute,
+        lambda t: (t.to_arrays(), t.meta),
+        lambda arrays, meta: ComplianceTable.from_arrays(arrays, meta),
+        folder=folder,
+    )
