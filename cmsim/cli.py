@@ -161,8 +161,28 @@ def mesh(torques, transmission_file, positions, method, plane, no_cache, as_json
 
 
 @cli.command(short_help="Integrate the 19-dof model at one operating point and write its record.")
-@click.option("--torque-nm", type=float, required=True, help="Load torque on the output [N m].")
-@click.option("--speed-rpm", type=float, required=True, help="Imposed input speed [rpm].")
+@click.option("--torque-nm", type=float, default=None, help="Load torque on the output [N m] (or --torque-profile).")
+@click.option("--speed-rpm", type=float, default=None, help="Imposed input speed [rpm] (or --speed-profile).")
+@click.option(
+    "--torque-profile",
+    type=str,
+    default=None,
+    help="Load torque over time [N m]: constant:V, ramp:START,END,START_S,END_S, step:BEFORE,AFTER,TIME_S[,RISE_S], "
+    "sine:MEAN,AMPLITUDE,FREQUENCY_HZ[,PHASE_DEG], runup:START,END,START_S,END_S or table:FILE.csv (time_s, value).",
+)
+@click.option(
+    "--speed-profile",
+    type=str,
+    default=None,
+    help="Input speed over time [rpm], same syntax as --torque-profile; the imposed angle is its integral.",
+)
+@click.option(
+    "--mesh-model",
+    type=click.Choice(["precalculated", "original"]),
+    default="precalculated",
+    show_default=True,
+    help="Mesh force from the table at one torque, or from the load sharing solved at every step.",
+)
 @click.option("--duration-s", type=float, required=True, help="Recorded duration [s] (after the settle time).")
 @click.option("--friction", type=float, default=0.0, show_default=True, help="Mesh friction coefficient.")
 @click.option(
@@ -195,6 +215,9 @@ def mesh(torques, transmission_file, positions, method, plane, no_cache, as_json
 def simulate(
     torque_nm,
     speed_rpm,
+    torque_profile,
+    speed_profile,
+    mesh_model,
     duration_s,
     friction,
     cage_slip,
@@ -220,9 +243,30 @@ def simulate(
             raise InputError("-o", f"folder '{out_path.parent}' does not exist")
     if plot_dir is not None and not Path(plot_dir).is_dir():
         raise InputError("--plot", f"folder '{plot_dir}' does not exist")
+    from .dynamics.profiles import parse_profile
+
+    profiles = {}
+    for option, value, text, allow_zero in (
+        ("--torque-nm", torque_nm, torque_profile, False),
+        ("--speed-rpm", speed_rpm, speed_profile, True),
+    ):
+        other = option.replace("-nm", "-profile").replace("-rpm", "-profile")
+        if value is None and text is None:
+            raise InputError(option, f"is missing; give {option} or {other}")
+        if value is not None and text is not None:
+            raise InputError(other, f"and {option} are both given; allowed: one of them")
+        if text is not None:
+            profiles[option] = parse_profile(text, other).check(other, allow_zero=allow_zero)
+    if "--speed-rpm" in profiles and not profiles["--speed-rpm"].maximum() > 0.0:
+        raise InputError("--speed-profile", "never exceeds 0 rpm; allowed: a speed > 0 at some time")
+    torque_nm = profiles["--torque-nm"].maximum() if "--torque-nm" in profiles else torque_nm
+    speed_rpm = profiles["--speed-rpm"].maximum() if "--speed-rpm" in profiles else speed_rpm
     options = RunOptions(
         torque_nm=torque_nm,
         speed_rpm=speed_rpm,
+        torque_profile=profiles.get("--torque-nm"),
+        speed_profile=profiles.get("--speed-rpm"),
+        mesh_model=mesh_model,
         duration_s=duration_s,
         friction=friction,
         cage_slip=cage_slip,
@@ -252,7 +296,7 @@ def simulate(
             Path(plot_dir),
             gmf_hz=summary["gmf_hz"],
             radial_play_m={n: b.radial_play_m for n, b in transmission.bearings.items()},
-            torque_nm=record.meta["mesh_torque_nm"],
+            torque_nm=record.meta["mesh_torque_nm"] or torque_nm * transmission.gear1.teeth / transmission.gear2.teeth,
             base_radius1_m=pair_geometry(transmission).tooth1.base_radius_m,
         )
     if as_json:

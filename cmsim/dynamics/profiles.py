@@ -241,21 +241,19 @@ class Table(OperatingProfile):
     def __post_init__(self):
         t = tuple(float(v) for v in self.times_s) if isinstance(self.times_s, list | tuple | np.ndarray) else None
         v = tuple(float(x) for x in self.values) if isinstance(self.values, list | tuple | np.ndarray) else None
-        where = self.source or "table"
+        where = f"'{self.source}': " if self.source else ""
         if t is None or v is None or len(t) != len(v):
-            raise InputError(where, "expected two columns of equal length: time_s and value")
+            raise InputError("", f"{where}expected two columns of equal length: time_s and value")
         if len(t) < 2:
-            raise InputError(where, f"has {len(t)} point(s); allowed: at least 2 (time_s, value) rows")
+            raise InputError("", f"{where}{len(t)} point(s); allowed: at least 2 (time_s, value) points")
         for i, (a, b) in enumerate(zip(t, v)):
             if not (math.isfinite(a) and math.isfinite(b)):
-                raise InputError(where, f"row {i + 1}: ({a!r}, {b!r}) is not finite; allowed: finite numbers")
+                raise InputError("", f"{where}point {i + 1} ({a!r}, {b!r}) is not finite; allowed: finite numbers")
             if a < 0.0:
-                raise InputError(where, f"row {i + 1}: time {a!r} s is negative; allowed: times >= 0")
+                raise InputError("", f"{where}point {i + 1}: time {a!r} s is negative; allowed: times >= 0")
             if i and a <= t[i - 1]:
                 what = "repeated" if a == t[i - 1] else "not sorted"
-                raise InputError(
-                    where, f"row {i + 1}: time {a!r} s is {what}; allowed: strictly increasing times"
-                )
+                raise InputError("", f"{where}point {i + 1}: time {a!r} s is {what}; allowed: strictly increasing times")
         object.__setattr__(self, "times_s", t)
         object.__setattr__(self, "values", v)
 

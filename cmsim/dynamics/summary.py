@@ -38,5 +38,6 @@ def record_summary(record: Record, teeth1: int, speed_rpm: float, harmonics: int
         "gmf_harmonics_n": [float(a) for a in amps],
         "substeps": record.meta.get("substeps"),
         "method": record.meta.get("method"),
+        "mesh_model": record.meta.get("mesh_model", "precalculated"),
         "wall_s": record.meta.get("wall_s"),
     }

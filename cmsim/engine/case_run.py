@@ -12,10 +12,10 @@ import numpy as np
 from ..dynamics.dofs import BEARING_NODES
 from ..dynamics.options import RunOptions
 from ..dynamics.record import Record
-from ..dynamics.simulate import gear1_torque_nm, simulate
+from ..dynamics.simulate import simulate
 from ..features.extract import FeatureOptions, extract_features
 from ..geometry.bearing import orders_of_bearing
-from ..io.mesh_tables import mesh_table
+from ..io.mesh_tables import compliance_table, mesh_table
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from .cases import Case
 from .faults import build_faults
@@ -39,6 +39,7 @@ _GROUPS = {
     "orbits": [f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")],
     "speeds": ["gear1_angle_rad", "gear1_speed_rad_s", "gear2_angle_rad", "gear2_speed_rad_s"],
     "power": ["input_torque_nm", "power_input_w", "power_output_w", "power_dissipated_w"],
+    "operating": ["torque_nm", "speed_rpm"],
 }
 
 
@@ -90,7 +91,12 @@ def run_options(scenario: Scenario, case: Case) -> RunOptions:
     p = case.params
     model = scenario.model
     gear_faults, bearing_faults = build_faults(p["fault"], scenario.transmission, seed=case.case_uid % 2**63)
+    profiles = scenario.profiles
     return RunOptions(
+        mesh_model=model.get("mesh_model", "precalculated"),
+        torque_profile=profiles.get("torque_nm"),
+        speed_profile=profiles.get("speed_rpm"),
+        profile_tables=profiles.get("tables", 5),
         gear_faults=gear_faults,
         bearing_faults=bearing_faults,
         torque_nm=p["torque_nm"],
@@ -137,7 +143,10 @@ def feature_options(scenario: Scenario) -> FeatureOptions:
 def tsa_enabled(scenario: Scenario) -> bool:
     """TSA gear metrics need at least two whole revolutions of the slowest shaft in every record."""
     speed = scenario.axis("speed_rpm")
-    slowest = speed.low if speed.is_range else min(speed.values)
+    if speed is None:  # a speed profile
+        slowest = scenario.profiles["speed_rpm"].minimum()
+    else:
+        slowest = speed.low if speed.is_range else min(speed.values)
     ratio = min(1.0, scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth)
     return scenario.duration_s * slowest * ratio / 60.0 >= 2.0
 
@@ -219,14 +228,20 @@ def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
     """Record (kept channels only) and features of one case."""
     transmission = scenario.transmission
     options = run_options(scenario, case)
-    table, _ = mesh_table(
-        transmission,
-        gear1_torque_nm(transmission, options),
-        positions=options.positions,
-        plane=scenario.model["plane"],
-        faults=options.gear_faults,
+
+    def get_table(torque_nm):
+        return mesh_table(
+            transmission, torque_nm, positions=options.positions, plane=scenario.model["plane"], faults=options.gear_faults
+        )[0]
+
+    def get_compliance():
+        return compliance_table(
+            transmission, positions=options.positions, plane=scenario.model["plane"], faults=options.gear_faults
+        )[0]
+
+    record = simulate(
+        transmission, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance
     )
-    record = simulate(transmission, options, table=table, case=case.record_id)
     add_sensors(record, scenario, np.random.default_rng(case.seed(scenario.seed, 1)))
     features = case_features(record, scenario, transmission, case.params)
     keep = channel_names(scenario, record.channels)

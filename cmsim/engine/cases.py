@@ -54,6 +54,8 @@ def point_id(params: dict, scenario: Scenario) -> str:
         "model": scenario.resolved["model"],
         "sensors": scenario.resolved["sensors"],
     }
+    if "profile" in scenario.resolved:
+        identity["profile"] = scenario.resolved["profile"]
     text = json.dumps(identity, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -83,6 +85,9 @@ def _points(scenario: Scenario) -> list[dict]:
     for row in rows:
         for fault in scenario.faults:
             params = {name: row.get(name, DEFAULTS.get(name)) for name in AXES}
+            for name in ("torque_nm", "speed_rpm"):
+                if name in scenario.profiles:  # the nominal value of a profile: its largest
+                    params[name] = float(scenario.profiles[name].maximum())
             params["fault"] = dict(fault)
             points.append(params)
     return points

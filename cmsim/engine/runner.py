@@ -65,6 +65,9 @@ def plan_shards(
 
 def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
     """cases.parquet: ids, split, labels, operating point, reference frequencies, seeds."""
+    from ..dynamics.profiles import profile_labels
+
+    mesh_model = scenario.model.get("mesh_model", "precalculated")
     rows = []
     for c in cases:
         p = c.params
@@ -80,10 +83,18 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
             "friction": p["friction"],
             "cage_slip": p["cage_slip"],
             "cage_slip_mean": p["cage_slip_mean"],
-            # the torque of the mesh table: the option's, or the load's on gear 1
+            # the torque of the mesh table: the option's, or the load's on gear 1 (0: no single
+            # table: the original model, or tables across a torque profile)
             "mesh_torque_nm": p["mesh_torque_nm"]
             if p["mesh_torque_nm"] is not None
-            else p["torque_nm"] * scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth,
+            else (
+                0.0
+                if mesh_model == "original" or "torque_nm" in scenario.profiles
+                else p["torque_nm"] * scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth
+            ),
+            "mesh_model": mesh_model,
+            **profile_labels(scenario.profiles.get("torque_nm"), "torque"),
+            **profile_labels(scenario.profiles.get("speed_rpm"), "speed"),
             **reference_frequencies(scenario.transmission, p),
             "root_seed": scenario.seed,
             "case_uid": str(c.case_uid),

@@ -25,6 +25,16 @@ feature options::
     cage_slip = [0.0, 0.01]
     repeats = 2
 
+Operating profiles (torque or speed over time, :mod:`cmsim.dynamics.profiles`)
+replace the swept value of their axis::
+
+    [profile]
+    speed_rpm = "runup:100,1000,0,0.2"       # or a table {kind = "runup", start = 100, ...}
+    torque_nm = {kind = "step", before = 50.0, after = 100.0, time_s = 0.1}
+    tables = 5                              # pre-calculated model: tables across a varying torque
+
+and ``[model] mesh_model = "original"`` selects the original mesh model.
+
 Every error is one line naming the key path (``sweep.torque_nm[2]``) and what
 is allowed; unknown keys get a did-you-mean.
 """
@@ -56,11 +66,23 @@ AXES = {
 _POSITIVE = {"torque_nm", "speed_rpm", "mesh_torque_nm"}
 
 #: channel groups of [record].channels
-CHANNEL_GROUPS = ("bearing_forces", "housing_accel", "dte", "tacho", "mesh_forces", "orbits", "speeds", "power")
+CHANNEL_GROUPS = (
+    "bearing_forces",
+    "housing_accel",
+    "dte",
+    "tacho",
+    "mesh_forces",
+    "orbits",
+    "speeds",
+    "power",
+    "operating",
+)
 _BEARINGS = ("1b1", "1b2", "2b1", "2b2")
 #: every channel a record can keep (mesh_force_pair<k>_n: one per pair slot)
 CHANNELS = (
     "time_s",
+    "torque_nm",
+    "speed_rpm",
     "gear1_angle_rad",
     "gear1_speed_rad_s",
     "gear2_angle_rad",
@@ -113,13 +135,15 @@ _TOP = (
     "features",
     "model",
     "faults",
+    "profile",
 )
 _RECORD = ("duration_s", "sample_rate_hz", "settle_s", "channels")
 _SWEEP = ("mode", "samples", "repeats", *AXES)
 _SPLIT = ("method", "test_fraction", "axis", "values")
 _SENSORS = ("resonance_hz", "damping_ratio", "effective_mass_kg", "snr_db", "noise", "direction")
 _FEATURES = ("channels", "gmf_harmonics", "sidebands", "envelope_band_hz", "tsa_points_per_rev")
-_MODEL = ("positions", "plane", "friction_threshold_m_s", "film_thickness_min_m", "substeps")
+_MODEL = ("positions", "plane", "friction_threshold_m_s", "film_thickness_min_m", "substeps", "mesh_model")
+_PROFILE = ("torque_nm", "speed_rpm", "tables")
 
 
 @dataclass(frozen=True)
@@ -161,6 +185,7 @@ class Scenario:
     faults: tuple[dict, ...] = ({"type": "healthy"},)
     description: str = ""
     resolved: dict = field(default_factory=dict, compare=False)
+    profiles: dict = field(default_factory=dict, compare=False)  # "torque_nm" / "speed_rpm" -> OperatingProfile
 
     @property
     def hash(self) -> str:
@@ -245,9 +270,17 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     if mode == "grid" and "samples" in sweep:
         raise InputError("sweep.samples", "is only for sweep.mode 'random' or 'lhs'")
     repeats = check_int("sweep.repeats", sweep.get("repeats", 1), ge=1, le=10**5)
+    profile_t = check_table(data, "profile", "", _PROFILE)
+    profiles = _profiles(profile_t)
     for required in ("torque_nm", "speed_rpm"):
-        if required not in sweep:
-            raise InputError(f"sweep.{required}", "is missing; allowed: a list of values or a range {min, max}")
+        if required in profiles and required in sweep:
+            raise InputError(
+                f"profile.{required}", f"and sweep.{required} are both given; allowed: one of them"
+            )
+        if required not in sweep and required not in profiles:
+            raise InputError(
+                f"sweep.{required}", "is missing; allowed: a list of values or a range {min, max}, or profile." + required
+            )
     axes = tuple(_axis(n, sweep[n], mode) for n in AXES if n in sweep)
 
     split = check_table(data, "split", "", _SPLIT)
@@ -317,6 +350,14 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     }
     if "substeps" in model_t:
         model["substeps"] = check_int("model.substeps", model_t["substeps"], ge=1, le=10000)
+    if "mesh_model" in model_t:  # kept out of the resolved scenario at its default (stable ids and hashes)
+        mesh_model = _string("model.mesh_model", model_t["mesh_model"], ("precalculated", "original"))
+        if mesh_model != "precalculated":
+            model["mesh_model"] = mesh_model
+    if model.get("mesh_model") == "original" and "mesh_torque_nm" in sweep:
+        raise InputError("sweep.mesh_torque_nm", "is only for model.mesh_model 'precalculated'")
+    if "torque_nm" in profiles and "mesh_torque_nm" in sweep:
+        raise InputError("sweep.mesh_torque_nm", "cannot be combined with profile.torque_nm")
 
     faults_t = data.get("faults", [{"type": "healthy"}])
     from .faults import parse_faults
@@ -345,6 +386,11 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
         "model": model,
         "faults": faults_t,
     }
+    if profiles:
+        resolved["profile"] = {
+            **{k: v.parameters() for k, v in profiles.items() if k != "tables"},
+            "tables": profiles.get("tables", 5),
+        }
     return Scenario(
         name=name,
         seed=seed,
@@ -367,7 +413,28 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
         faults=tuple(faults),
         description=description,
         resolved=_json_safe(resolved),
+        profiles=profiles,
     )
+
+
+def _profiles(table: dict) -> dict:
+    """The [profile] table: torque [N m] (> 0) and speed [rpm] (>= 0) profiles, and the table count."""
+    from ..dynamics.profiles import Table, profile_from_mapping
+
+    out: dict = {}
+    for key, allow_zero in (("torque_nm", False), ("speed_rpm", True)):
+        if key in table:
+            prof = profile_from_mapping(table[key], f"profile.{key}").check(f"profile.{key}", allow_zero=allow_zero)
+            if isinstance(prof, Table):  # a file is read once: the resolved scenario keeps its numbers
+                prof = Table(prof.times_s, prof.values, source=prof.source)
+            if key == "speed_rpm" and not prof.maximum() > 0.0:
+                raise InputError(f"profile.{key}", "never exceeds 0 rpm; allowed: a speed > 0 at some time")
+            out[key] = prof
+    if "tables" in table:
+        if not out.get("torque_nm"):
+            raise InputError("profile.tables", "is only for a varying profile.torque_nm")
+        out["tables"] = check_int("profile.tables", table["tables"], ge=2, le=64)
+    return out
 
 
 def _json_safe(obj):

@@ -32,17 +32,17 @@ def read_profile_csv(file, path: str = "profile") -> tuple[list[float], list[flo
         if not cells or all(not c for c in cells) or cells[0].startswith("#"):
             continue
         if len(cells) < 2 or not cells[0] or not cells[1]:
-            raise InputError(path, f"'{name}' row {i + 1}: a time or a value is missing; allowed: time_s, value")
+            raise InputError(path, f"'{name}' line {i + 1}: a time or a value is missing; allowed: time_s, value")
         try:
             t, v = float(cells[0]), float(cells[1])
         except ValueError:
             if not times and i == 0:
                 continue  # a header line
-            raise InputError(path, f"'{name}' row {i + 1}: {cells[:2]} is not two numbers") from None
+            raise InputError(path, f"'{name}' line {i + 1}: {cells[:2]} is not two numbers") from None
         if not (math.isfinite(t) and math.isfinite(v)):
-            raise InputError(path, f"'{name}' row {i + 1}: ({cells[0]}, {cells[1]}) is not finite")
+            raise InputError(path, f"'{name}' line {i + 1}: ({cells[0]}, {cells[1]}) is not finite")
         times.append(t)
         values.append(v)
     if len(times) < 2:
-        raise InputError(path, f"'{name}' has {len(times)} row(s); allowed: at least 2 (time_s, value) rows")
+        raise InputError(path, f"'{name}' has {len(times)} data line(s); allowed: at least 2 (time_s, value) rows")
     return times, values
