@@ -12,6 +12,11 @@ Figures (keys of ``cmsim bench --json``):
   (1 s record; kernel compiled beforehand; best of 3), and
   ``run_setup_s``: the rest of one run (mesh table from the cache, static
   equilibrium, natural frequencies).
+- ``original_seconds_per_simulated_second``: the same record with the original
+  mesh model (the load sharing of the candidate contacts solved at every
+  evaluation, warm-started), beside it ``original_slowdown_vs_precalculated``,
+  the ratio of the two, and ``original_setup_s`` (compliance table from the
+  cache, static equilibrium, natural frequencies).
 - ``reference_seconds_per_simulated_second``: the same right-hand side
   through scipy's DOP853 at rtol 1e-9 (a 40 ms record from the same state), and
   ``speedup_vs_reference``, their ratio.
@@ -69,7 +74,7 @@ def bench_dynamics(folder: Path) -> dict:
     from .dynamics import _kernels as K
     from .dynamics.options import RunOptions
     from .dynamics.simulate import DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD, prepare, simulate
-    from .io.mesh_tables import mesh_table
+    from .io.mesh_tables import compliance_table, mesh_table
     from .transmission import paper_transmission
 
     transmission = paper_transmission()
@@ -99,6 +104,32 @@ def bench_dynamics(folder: Path) -> dict:
 
     kernel()  # compile or load from the cache
     per_second = min(_median_time(kernel, 1) for _ in range(3)) / options.duration_s
+    original = RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=1.0, settle_s=0.0, mesh_model="original")
+    compliance_table(transmission, folder=folder)  # the table into the cache
+    t0 = time.perf_counter()
+    packed_o, y0_o, highest_o = prepare(
+        transmission, original, get_compliance=lambda: compliance_table(transmission, folder=folder)[0]
+    )
+    setup_o = time.perf_counter() - t0
+    sub_o = original.substeps_per_sample(highest_o)
+
+    def kernel_original():
+        y = y0_o.copy()
+        K.integrate(
+            y,
+            0.0,
+            1.0 / original.sample_rate_hz,
+            n,
+            sub_o,
+            packed_o.params,
+            block,
+            1,
+            DIVERGENCE_LIMIT_M,
+            DIVERGENCE_LIMIT_RAD,
+        )
+
+    kernel_original()
+    per_second_o = min(_median_time(kernel_original, 1) for _ in range(3)) / original.duration_s
     from .dynamics.reference import integrate_reference
 
     ref_samples = int(0.04 * options.sample_rate_hz) + 1
@@ -113,6 +144,9 @@ def bench_dynamics(folder: Path) -> dict:
         "seconds_per_simulated_second": per_second,
         "run_setup_s": setup,
         "substeps": sub,
+        "original_seconds_per_simulated_second": per_second_o,
+        "original_slowdown_vs_precalculated": per_second_o / per_second,
+        "original_setup_s": setup_o,
         "reference_seconds_per_simulated_second": reference,
         "speedup_vs_reference": reference / per_second,
         "peak_memory_10s_record_mb": peak,

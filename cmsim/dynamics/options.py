@@ -193,7 +193,9 @@ class RunOptions:
                 "allowed: 'precalculated', 'original'",
             )
         if self.mesh_model == "original" and self.mesh_torque_nm is not None:
-            raise InputError("mesh_torque_nm", "is only for mesh_model 'precalculated' (the original model has no table torque)")
+            raise InputError(
+                "mesh_torque_nm", "is only for mesh_model 'precalculated' (the original model has no table torque)"
+            )
         from .profiles import OperatingProfile
 
         for name, allow_zero in (("torque_profile", False), ("speed_profile", True)):

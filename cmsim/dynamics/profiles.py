@@ -253,7 +253,9 @@ class Table(OperatingProfile):
                 raise InputError("", f"{where}point {i + 1}: time {a!r} s is negative; allowed: times >= 0")
             if i and a <= t[i - 1]:
                 what = "repeated" if a == t[i - 1] else "not sorted"
-                raise InputError("", f"{where}point {i + 1}: time {a!r} s is {what}; allowed: strictly increasing times")
+                raise InputError(
+                    "", f"{where}point {i + 1}: time {a!r} s is {what}; allowed: strictly increasing times"
+                )
         object.__setattr__(self, "times_s", t)
         object.__setattr__(self, "values", v)
 
@@ -314,12 +316,15 @@ def _build(path: str, kind: str, kwargs: dict) -> OperatingProfile:
 def parse_profile(text: str, path: str = "profile") -> OperatingProfile:
     """A profile from its compact text form (module doc); errors name ``path``."""
     if not isinstance(text, str) or ":" not in text:
-        raise InputError(path, f"{text!r} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}")
+        raise InputError(
+            path, f"{text!r} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}"
+        )
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
     if kind not in PROFILE_KINDS:
         raise InputError(
-            path, f"'{kind}' is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}"
+            path,
+            f"'{kind}' is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}",
         )
     if kind == "table":
         from ..io.profile_csv import read_profile_csv
@@ -369,12 +374,16 @@ def profile_from_mapping(data, path: str = "profile") -> OperatingProfile:
         for key in ("times_s", "values"):
             if not isinstance(data.get(key), list):
                 raise InputError(f"{path}.{key}", "is missing; a table profile needs 'file' or 'times_s' and 'values'")
-        return _build(path, kind, {"times_s": data["times_s"], "values": data["values"], "source": data.get("source", path)})
+        return _build(
+            path, kind, {"times_s": data["times_s"], "values": data["values"], "source": data.get("source", path)}
+        )
     names = _ARGS[kind]
     check_keys(data, ("kind", *names), path)
     for name in names[: _REQUIRED[kind]]:
         if name not in data:
-            raise InputError(f"{path}.{name}", f"is missing; a {kind} profile needs {', '.join(names[: _REQUIRED[kind]])}")
+            raise InputError(
+                f"{path}.{name}", f"is missing; a {kind} profile needs {', '.join(names[: _REQUIRED[kind]])}"
+            )
     return _build(path, kind, {n: data[n] for n in names if n in data})
 
 

@@ -231,7 +231,11 @@ def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
 
     def get_table(torque_nm):
         return mesh_table(
-            transmission, torque_nm, positions=options.positions, plane=scenario.model["plane"], faults=options.gear_faults
+            transmission,
+            torque_nm,
+            positions=options.positions,
+            plane=scenario.model["plane"],
+            faults=options.gear_faults,
         )[0]
 
     def get_compliance():
@@ -239,9 +243,7 @@ def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
             transmission, positions=options.positions, plane=scenario.model["plane"], faults=options.gear_faults
         )[0]
 
-    record = simulate(
-        transmission, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance
-    )
+    record = simulate(transmission, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance)
     add_sensors(record, scenario, np.random.default_rng(case.seed(scenario.seed, 1)))
     features = case_features(record, scenario, transmission, case.params)
     keep = channel_names(scenario, record.channels)

@@ -274,12 +274,11 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     profiles = _profiles(profile_t)
     for required in ("torque_nm", "speed_rpm"):
         if required in profiles and required in sweep:
-            raise InputError(
-                f"profile.{required}", f"and sweep.{required} are both given; allowed: one of them"
-            )
+            raise InputError(f"profile.{required}", f"and sweep.{required} are both given; allowed: one of them")
         if required not in sweep and required not in profiles:
             raise InputError(
-                f"sweep.{required}", "is missing; allowed: a list of values or a range {min, max}, or profile." + required
+                f"sweep.{required}",
+                "is missing; allowed: a list of values or a range {min, max}, or profile." + required,
             )
     axes = tuple(_axis(n, sweep[n], mode) for n in AXES if n in sweep)
 
