@@ -174,3 +174,68 @@ def test_bad_combinations_are_refused(paper):
         RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.1, mesh_model="orignal")
     with pytest.raises(InputError, match="torque_profile: the ramp profile reaches -5"):
         RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.1, torque_profile=Ramp(10.0, -5.0, 0.0, 1.0))
+
+
+def test_steady_twins_give_the_general_functions_numbers(paper):
+    """The hot-loop twins of a constant run (kernel speed) equal the general mesh terms and rhs bit for bit."""
+    from cmsim.dynamics.simulate import prepare
+
+    options = RunOptions(torque_nm=60.0, speed_rpm=1200.0, duration_s=0.01, friction=0.04, cage_slip=0.02, seed=5)
+    packed, y, _ = prepare(paper, options)
+    p = packed.params
+    balls, mesh = K.new_caches(p, 2)
+    rng = np.random.default_rng(1)
+    for t in rng.uniform(0.0, 0.05, 8):
+        K.time_terms(t, p, balls[0], mesh[0])
+        K.time_terms(t, p, balls[1], mesh[1])
+        K.mesh_terms_steady(t, p, mesh[1])
+        np.testing.assert_array_equal(mesh[0], mesh[1])
+        state = y + rng.standard_normal(y.size) * np.abs(y).max() * 0.05
+        state[19:] = rng.standard_normal(19) * 1e-3
+        a, b = np.empty(38), np.empty(38)
+        diag = np.zeros((2, K.N_MESH_DIAG + packed.slots))
+        K.rhs_cached(state, a, p, balls[0], mesh[0], np.zeros((4, 2)), diag[0], True)
+        K.rhs_cached_steady(state, b, p, balls[0], mesh[0], np.zeros((4, 2)), diag[1], True)
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(diag[0], diag[1])
+
+
+ORIGINAL_STATES = """
+import json
+import numpy as np
+from cmsim.dynamics.options import RunOptions
+from cmsim.dynamics.profiles import Sine, RunUp
+from cmsim.dynamics.simulate import prepare
+from cmsim.dynamics import _kernels as K
+from cmsim.transmission import paper_transmission
+options = RunOptions(torque_nm=60.0, speed_rpm=1200.0, duration_s=0.01, friction=0.04, cage_slip=0.02, seed=5,
+                     mesh_model="original", torque_profile=Sine(60.0, 10.0, 30.0),
+                     speed_profile=RunUp(600.0, 1200.0, 0.0, 0.02))
+packed, y, _ = prepare(paper_transmission(), options)
+rng = np.random.default_rng(0)
+rows = []
+for k in range(6):
+    state = y + rng.standard_normal(y.size) * np.abs(y).max() * 0.05
+    state[19:] = rng.standard_normal(19) * 1e-3
+    d = np.empty(38)
+    K.rhs(0.003 * k, state, d, packed.params)
+    rows.append(d.tolist())
+print(json.dumps(rows))
+"""
+
+
+def test_original_model_rhs_compiled_equals_plain_python():
+    import json
+    import os
+    import subprocess
+    import sys
+
+    rows = []
+    for disable in ("0", "1"):
+        env = dict(os.environ, NUMBA_DISABLE_JIT=disable)
+        done = subprocess.run(
+            [sys.executable, "-c", ORIGINAL_STATES], capture_output=True, text=True, env=env, timeout=600, check=False
+        )
+        assert done.returncode == 0, done.stderr
+        rows.append(np.array(json.loads(done.stdout)))
+    np.testing.assert_allclose(rows[0], rows[1], rtol=1e-9, atol=1e-10 * np.abs(rows[1]).max())

@@ -7,7 +7,7 @@ packed by :func:`cmsim.dynamics.pack.pack_parameters`:
 
     p = (minv, lin_data, c_data, c_index, c_pointer, lin_index, lin_pointer, f_ext,
          bearing_int, bearing_real, slip, mesh_int, mesh_real, curves,
-         compliance_curves, torque_profile, speed_profile, table_torques)
+         compliance_curves, torque_profile, speed_profile, table_torques, contact_work)
 
 - minv (19,): 1 / mass; [K | C] (19 x 38, acting on y) as CSR (lin_*), C
   alone as CSR (c_*, for the dissipated power); f_ext (19,): constant
@@ -37,6 +37,8 @@ packed by :func:`cmsim.dynamics.pack.pack_parameters`:
   delta_H = F (alpha - beta ln F), then its global compliance [m/N] with the
   pair d slots away on flank f' (f' = 0, 1; d = -(S-1) .. S-1)
   (:mod:`cmsim.stiffness.compliance_table`).
+- contact_work: the work array of the original model's contact solve
+  (:func:`contact_work_size`; the kernel allocates nothing in the rhs).
 - torque_profile [N m], speed_profile [rad/s]: packed operating profiles
   (:mod:`cmsim.dynamics.profiles`). The imposed rotation of gear 1 is the
   integral Phi(t) of the speed; every kinematic angle (cages, races, ball
@@ -85,7 +87,9 @@ M_KIN, M_CIN = 16, 17
 N_MESH_REAL = 18
 # mesh_int indices
 I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD, I_MODEL = 0, 1, 2, 3, 4, 5, 6, 7
-N_MESH_INT = 8
+# 1 where the load torque / the input speed follow a profile, the number of tables T
+I_TORQUE_VARIES, I_SPEED_VARIES, I_TABLES = 8, 9, 10
+N_MESH_INT = 11
 # mesh models (mesh_int[I_MODEL])
 MODEL_PRECALCULATED, MODEL_ORIGINAL = 0, 1
 # compliance-curve fields: alpha, beta, then the couplings (module doc)
@@ -165,25 +169,25 @@ def time_terms(t, p, balls_cs, mesh_cache):
 @njit(cache=True)
 def kinematic_time(t, p):
     """tau = Phi(t) / omega_ref [s]: the time at which the constant reference speed reaches the same angle."""
-    speed = p[15]
-    if speed[0] == PK_CONSTANT:
+    if p[11][I_SPEED_VARIES] == 0:
         return t
-    return profile_integral(speed, t) / p[12][M_OMEGA]
+    return profile_integral(p[16], t) / p[12][M_OMEGA]
 
 
 @njit(cache=True)
 def operating_point(t, p):
     """Imposed rotation Phi(t) [rad], speed omega(t) [rad/s], acceleration [rad/s^2] and load torque T(t) [N m]."""
-    m_real, torque, speed = p[12], p[15], p[16]
-    if speed[0] == PK_CONSTANT:
+    m_int, m_real = p[11], p[12]
+    if m_int[I_SPEED_VARIES] == 0:
         theta = m_real[M_OMEGA] * t
         omega = m_real[M_OMEGA]
         accel = 0.0
     else:
+        speed = p[16]
         theta = profile_integral(speed, t)
         omega = profile_value(speed, t)
         accel = profile_rate(speed, t)
-    load = m_real[M_TLOAD] if torque[0] == PK_CONSTANT else profile_value(torque, t)
+    load = m_real[M_TLOAD] if m_int[I_TORQUE_VARIES] == 0 else profile_value(p[15], t)
     return theta, omega, accel, load
 
 
@@ -320,16 +324,23 @@ def mesh_terms(t, p, mesh_cache):
     compliances of each slot; the forces of the previous solve stay as the
     next one's warm start, moved with their pairs when the slots turn a pitch.
     """
-    m_int, m_real, curves, ccurves, grid = p[11], p[12], p[13], p[14], p[17]
-    theta, omega, accel, load = operating_point(t, p)
+    m_int, m_real, curves = p[11], p[12], p[13]
+    if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
+        theta = m_real[M_OMEGA] * t
+        omega = m_real[M_OMEGA]
+        accel = 0.0
+        load = m_real[M_TLOAD]
+    else:
+        theta, omega, accel, load = operating_point(t, p)
     mesh_cache[0, 0, C_OMEGA] = omega
     mesh_cache[0, 0, C_TORQUE] = load
     mesh_cache[0, 0, C_ACCEL] = accel
     original = m_int[I_MODEL] == MODEL_ORIGINAL
-    tables = grid.shape[0]
+    tables = m_int[I_TABLES]
     ta = 0
     tw = 0.0
     if tables > 1:
+        grid = p[17]
         while ta < tables - 2 and load > grid[ta + 1]:
             ta += 1
         tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
@@ -391,7 +402,7 @@ def mesh_terms(t, p, mesh_cache):
                 k_high = w0 * other[km1, F_K] + w1 * other[k, F_K] + w2 * other[k + 1, F_K] + w3 * other[kp2, F_K]
                 c[C_K] = (1.0 - tw) * k_low + tw * k_high
             if original:
-                cd = ccurves[flank, pair if ncurves > 1 else 0]
+                cd = p[14][flank, pair if ncurves > 1 else 0]
                 s0 = cd[km1]
                 s1 = cd[k]
                 s2 = cd[k + 1]
@@ -403,6 +414,76 @@ def mesh_terms(t, p, mesh_cache):
                     for j2 in range(slots):
                         fi = CC_FIRST + f2 * span + (j2 - j + slots - 1)
                         c[C_ROW + f2 * slots + j2] = w0 * s0[fi] + w1 * s1[fi] + w2 * s2[fi] + w3 * s3[fi]
+            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
+            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
+            # the curvature radii jump where a contact moves onto a tip rounding;
+            # keep the interpolated value positive
+            r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
+            r_eff = r_eff if r_eff > 1e-6 else 1e-6
+            c[C_REFF] = r_eff
+            # squeeze-film coefficient at the threshold film thickness
+            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
+            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
+
+
+@njit(cache=True)
+def mesh_terms_steady(t, p, mesh_cache):
+    """:func:`mesh_terms` of a run at constant torque and speed with the pre-calculated model: omega t.
+
+    The same numbers from a twin without the branches of profiles, torque tables
+    and the original model, which cost the hot loop of such runs half its speed.
+    """
+    m_int, m_real, curves = p[11], p[12], p[13]
+    n = m_int[I_N]
+    samples = m_int[I_SAMPLES]
+    slots = m_int[I_SLOTS]
+    ncurves = m_int[I_CURVES]
+    z1 = m_int[I_Z1]
+    jmin = m_int[I_JMIN]
+    period = m_int[I_PERIOD]
+    pitch = m_real[M_PITCH]
+    theta = m_real[M_OMEGA] * t
+    mesh_cache[0, 0, C_OMEGA] = m_real[M_OMEGA]
+    mesh_cache[0, 0, C_TORQUE] = m_real[M_TLOAD]
+    m = math.floor(theta / pitch)
+    x_base = (theta - m * pitch) / m_real[M_DU]
+    first_pair = (jmin - int(m)) % period  # the pair in slot 0
+    for flank in range(2):
+        for j in range(slots):
+            c = mesh_cache[flank, j]
+            x = x_base + j * n
+            if x < 0.0 or x > samples - 1:
+                c[C_VALID] = 0.0
+                continue
+            k = int(x)
+            if k > samples - 2:
+                k = samples - 2
+            # the pair in slot j: gear-1 tooth (pair mod z1); the same teeth meet again every `period` pitches
+            pair = first_pair + j
+            if pair >= period:
+                pair -= period
+            tooth = pair % z1 if pair >= z1 else pair
+            data = curves[0, flank, pair if ncurves > 1 else 0]
+            if data[k, F_FAR] > 0.5:
+                c[C_VALID] = 0.0
+                continue
+            w0, w1, w2, w3 = catmull_rom_weights(x - k)
+            km1 = k - 1 if k > 0 else 0
+            kp2 = k + 2 if k + 2 < samples else samples - 1
+            r0 = data[km1]
+            r1 = data[k]
+            r2 = data[k + 1]
+            r3 = data[kp2]
+            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
+            if gap > FAR_SKIP_M:
+                c[C_VALID] = 0.0
+                continue
+            c[C_VALID] = 1.0
+            c[C_TOOTH] = tooth
+            c[C_GAP] = gap
+            for f in range(N_CACHED):
+                fi = CACHED_FIELDS[f]
+                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
             rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
             rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
             # the curvature radii jump where a contact moves onto a tip rounding;
@@ -469,7 +550,7 @@ def contact_normal_force(q, qd, c, m_real, original=False):
 
 
 @njit(cache=True)
-def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
     """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
     slots = m_int[I_SLOTS]
     omega = mesh_cache[0, 0, C_OMEGA]
@@ -491,7 +572,7 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
             diag[i] = 0.0
     original = m_int[I_MODEL] == MODEL_ORIGINAL
     if original:
-        mesh_contact_forces(q, m_int, m_real, mesh_cache)
+        mesh_contact_forces(q, m_int, m_real, mesh_cache, work)
     for flank in range(2):
         for j in range(slots):
             if mesh_cache[flank, j, C_VALID] == 0.0:
@@ -550,6 +631,81 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
 
 
 @njit(cache=True)
+def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
+    slots = m_int[I_SLOTS]
+    omega = m_real[M_OMEGA]
+    ratio = m_real[M_RATIO]
+    mu = m_real[M_FRICTION]
+    v0 = m_real[M_V0]
+    sq = m_real[M_SQUEEZE]
+    hmin = m_real[M_HMIN]
+    hcut = m_real[M_HCUT]
+    centre = m_real[M_CENTRE]
+    dx = q[G1X] - q[G2X]
+    dy = q[G1Y] - q[G2Y]
+    dvx = qd[G1X] - qd[G2X]
+    dvy = qd[G1Y] - qd[G2Y]
+    w1 = omega + qd[G1T]
+    w2 = -ratio * omega + qd[G2T]
+    if with_diag:
+        for i in range(diag.shape[0]):
+            diag[i] = 0.0
+    for flank in range(2):
+        for j in range(slots):
+            if mesh_cache[flank, j, C_VALID] == 0.0:
+                continue
+            nx = mesh_cache[flank, j, C_NX]
+            ny = mesh_cache[flank, j, C_NY]
+            r1 = mesh_cache[flank, j, C_R1]
+            r2 = mesh_cache[flank, j, C_R2]
+            # the law of contact_normal_force, written out in the hot loop
+            pen = dx * nx + dy * ny + r1 * q[G1T] - r2 * q[G2T] - mesh_cache[flank, j, C_GAP]
+            if pen < -hcut:
+                continue
+            vn = dvx * nx + dvy * ny + r1 * qd[G1T] - r2 * qd[G2T]
+            f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
+            if -pen > hmin:  # separated by a film thicker than the threshold
+                ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
+                f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
+            else:
+                f_sq = mesh_cache[flank, j, C_SQMAX] * vn
+            normal = f_el + f_sq
+            # friction (seed eq. 1) on gear 1: -mu F tanh(v_s / v0) t, t = n turned +90 deg
+            p1x = mesh_cache[flank, j, C_P1X]
+            p1y = mesh_cache[flank, j, C_P1Y]
+            p2x = mesh_cache[flank, j, C_P2X]
+            p2y = mesh_cache[flank, j, C_P2Y] - centre
+            tx = -ny
+            ty = nx
+            if mu > 0.0 and f_el > 0.0:
+                vs = (qd[G1X] - w1 * p1y - qd[G2X] + w2 * p2y) * tx + (qd[G1Y] + w1 * p1x - qd[G2Y] - w2 * p2x) * ty
+                ff = -mu * f_el * math.tanh(vs / v0)
+            else:
+                vs = 0.0
+                ff = 0.0
+            ffx = ff * tx
+            ffy = ff * ty
+            acc[G1X] += -normal * nx + ffx
+            acc[G1Y] += -normal * ny + ffy
+            acc[G1T] += -normal * r1 + (p1x * ffy - p1y * ffx)
+            acc[G2X] += normal * nx - ffx
+            acc[G2Y] += normal * ny - ffy
+            acc[G2T] += normal * r2 - (p2x * ffy - p2y * ffx)
+            if not with_diag:
+                continue
+            if flank == 0:
+                diag[0] += f_el
+                diag[N_MESH_DIAG + int(mesh_cache[flank, j, C_TOOTH]) % slots] += f_el
+            else:
+                diag[1] += f_el
+            diag[2] += f_sq
+            diag[3] += p1x * ffy - p1y * ffx
+            diag[4] += -(p2x * ffy - p2y * ffx)
+            diag[5] += f_sq * vn - ff * vs
+
+
+@njit(cache=True)
 def potential_energy(q, p, balls_cs, mesh_cache):
     """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth [J].
 
@@ -564,7 +720,7 @@ def potential_energy(q, p, balls_cs, mesh_cache):
             if d > 0.0:
                 energy += 0.4 * b_real[b, 0] * d * d * math.sqrt(d)
     if m_int[I_MODEL] == MODEL_ORIGINAL:
-        return energy + contact_energy(q, m_int, p[12], mesh_cache)
+        return energy + contact_energy(q, m_int, p[12], mesh_cache, p[18])
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]
     for flank in range(2):
@@ -590,7 +746,7 @@ def rigid_normal_power(q, qd, p, mesh_cache):
     ratio = m_real[M_RATIO]
     original = m_int[I_MODEL] == MODEL_ORIGINAL
     if original:
-        mesh_contact_forces(q, m_int, m_real, mesh_cache)
+        mesh_contact_forces(q, m_int, m_real, mesh_cache, p[18])
     power = 0.0
     for flank in range(2):
         for j in range(m_int[I_SLOTS]):
@@ -657,18 +813,38 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
             s -= lin_data[k] * y[lin_index[k]]
         acc[i] = s
         dydt[i] = qd[i]
-    if p[15][0] != PK_CONSTANT:  # the load torque of the profile instead of the constant one
+    m_int = p[11]
+    if m_int[I_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
         acc[T_OUT] += mesh_cache[0, 0, C_TORQUE] - f_ext[T_OUT]
     bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
-    mesh_forces(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
+    mesh_forces(q, qd, acc, m_int, p[12], mesh_cache, mdiag, with_diag, p[18])
     for i in range(N_DOF):
         acc[i] *= minv[i]
-    if p[16][0] != PK_CONSTANT:  # inertia of the nominal motion's acceleration
+    if m_int[I_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration
         accel = mesh_cache[0, 0, C_ACCEL]
         ratio = p[12][M_RATIO]
         for i in range(2, N_DOF, 3):
             acc[i] -= accel if i < 9 else -ratio * accel
         acc[T_OUT] += ratio * accel
+
+
+@njit(cache=True)
+def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
+    """:func:`rhs_cached` at constant torque and speed (the twin of :func:`mesh_terms_steady`)."""
+    minv, lin_data, lin_index, lin_pointer, f_ext = p[0], p[1], p[5], p[6], p[7]
+    q = y[:N_DOF]
+    qd = y[N_DOF:]
+    acc = dydt[N_DOF:]
+    for i in range(N_DOF):
+        s = f_ext[i]
+        for k in range(lin_pointer[i], lin_pointer[i + 1]):
+            s -= lin_data[k] * y[lin_index[k]]
+        acc[i] = s
+        dydt[i] = qd[i]
+    bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
+    mesh_forces_steady(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
+    for i in range(N_DOF):
+        acc[i] *= minv[i]
 
 
 @njit(cache=True)
@@ -741,7 +917,28 @@ def _diverged(y, limit_m, limit_rad):
 
 @njit(cache=True)
 def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad):
+    """Classical RK4 with ``substeps`` equal steps per sample interval (see :func:`_integrate`).
+
+    A run at constant torque and speed with the pre-calculated model goes
+    through the steady twins :func:`mesh_terms_steady` and
+    :func:`rhs_cached_steady`, every other run through the general functions.
+    """
+    m_int = p[11]
+    steady = (
+        m_int[I_SPEED_VARIES] == 0
+        and m_int[I_TORQUE_VARIES] == 0
+        and m_int[I_MODEL] == MODEL_PRECALCULATED
+        and m_int[I_TABLES] == 1
+    )
+    return _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, steady)
+
+
+@njit(cache=True)
+def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, fast):
     """Classical RK4 with ``substeps`` equal steps per sample interval.
+
+    ``terms(t, p, mesh_cache)`` evaluates the mesh time terms and
+    ``rhs_stage`` the right-hand side with them (:func:`rhs_cached`).
 
     Advances y in place from t0 over n_samples - 1 intervals (n_samples
     outputs including t0). The time terms are evaluated once per distinct
@@ -767,7 +964,7 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
     for b in range(p[8].shape[0]):
         if p[8][b, BI_FAULTS] > 0:
             faulty = True
-    steady = p[16][0] == PK_CONSTANT
+    steady = p[11][I_SPEED_VARIES] == 0
     interval_end = -1.0
     now, mid, end = 0, 1, 2
     time_terms(t0, p, balls_cs[now], mesh_cache[now])
@@ -797,10 +994,17 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
                 if faulty:
                     fault_terms(t + 0.5 * h, p, balls_cs[mid])
                     fault_terms(t + h, p, balls_cs[end])
-            mesh_terms(t + 0.5 * h, p, mesh_cache[mid])
-            mesh_terms(t + h, p, mesh_cache[end])
+            if fast:
+                mesh_terms_steady(t + 0.5 * h, p, mesh_cache[mid])
+                mesh_terms_steady(t + h, p, mesh_cache[end])
+            else:
+                mesh_terms(t + 0.5 * h, p, mesh_cache[mid])
+                mesh_terms(t + h, p, mesh_cache[end])
             first = record > 0 and sub == 0
-            rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
+            if fast:
+                rhs_cached_steady(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
+            else:
+                rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
             if first:  # the first stage at a sample is that sample's output
                 write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
                 if record == 2:
@@ -810,13 +1014,22 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
                     out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k1[i]
-            rhs_cached(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k2[i]
-            rhs_cached(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
             for i in range(n):
                 tmp[i] = y[i] + h * k3[i]
-            rhs_cached(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag, False)
             for i in range(n):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             now, end = end, now
@@ -858,10 +1071,19 @@ def _blend(prof, t):
 
 @njit(cache=True)
 def _table_interval(prof, t):
+    """Knots n of a table profile and the k with t_k <= t < t_k+1 (-1 before the first; bisection)."""
     n = int(prof[1])
-    times = prof[PR_FIRST : PR_FIRST + n]
-    k = np.searchsorted(times, t, side="right") - 1
-    return n, k
+    if t < prof[PR_FIRST]:
+        return n, -1
+    lo = 0
+    hi = n
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if prof[PR_FIRST + mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    return n, lo
 
 
 @njit(cache=True)
@@ -971,34 +1193,99 @@ def shift_warm_start(mesh_cache, slots, m):
     mesh_cache[0, 0, C_PITCH] = m
 
 
+# work array of the contact solve (p[18], one vector of W_SLOTS blocks of length c = 2 slots, then two c x c
+# matrices): approach, alpha, beta, force, room, right-hand side, candidate index, active index; C; Jacobian
+W_APPROACH, W_ALPHA, W_BETA, W_FORCE, W_ROOM, W_RHS, W_INDEX, W_ACTIVE = 0, 1, 2, 3, 4, 5, 6, 7
+W_SLOTS = 8
+
+
+def contact_work_size(candidates):
+    """Length of the contact solve's work array for up to ``candidates`` contacts."""
+    return W_SLOTS * candidates + 2 * candidates * candidates
+
+
 @njit(cache=True)
-def _solve_small(a, b, n):
-    """Solve a x = b in place (b becomes x) for the leading n x n block, Gaussian elimination with pivoting."""
-    for col in range(n):
-        piv = col
-        for r in range(col + 1, n):
-            if abs(a[r, col]) > abs(a[piv, col]):
-                piv = r
-        if piv != col:
-            for c in range(n):
-                tmp = a[col, c]
-                a[col, c] = a[piv, c]
-                a[piv, c] = tmp
-            tmp = b[col]
-            b[col] = b[piv]
-            b[piv] = tmp
-        inv = 1.0 / a[col, col]
-        for r in range(col + 1, n):
-            f = a[r, col] * inv
-            if f != 0.0:
-                for c in range(col, n):
-                    a[r, c] -= f * a[col, c]
-                b[r] -= f * b[col]
-    for r in range(n - 1, -1, -1):
-        s = b[r]
-        for c in range(r + 1, n):
-            s -= a[r, c] * b[c]
-        b[r] = s / a[r, r]
+def _solve_contacts_work(w, c, n, tol, max_iterations):
+    """:func:`solve_contacts` on the work array w (capacity c, n contacts); no allocation (it runs in the rhs)."""
+    a0 = W_APPROACH * c
+    al = W_ALPHA * c
+    be = W_BETA * c
+    fo = W_FORCE * c
+    ro = W_ROOM * c
+    rh = W_RHS * c
+    ac = W_ACTIVE * c
+    cm = W_SLOTS * c
+    ja = cm + c * c
+    for it in range(max_iterations):
+        entered = False
+        for i in range(n):
+            s = w[a0 + i]
+            for k in range(n):
+                s -= w[cm + i * c + k] * w[fo + k]
+            w[ro + i] = s
+        for i in range(n):
+            room = w[ro + i]
+            if w[fo + i] <= 0.0 and room > tol:
+                f = 2e8 * room
+                for _ in range(4):
+                    f = room / (w[cm + i * c + i] + w[al + i] - w[be + i] * math.log(f))
+                w[fo + i] = f
+                entered = True
+        if entered:
+            continue
+        m = 0
+        worst = 0.0
+        for i in range(n):
+            f = w[fo + i]
+            if f > 0.0:
+                r = w[ro + i] - f * (w[al + i] - w[be + i] * math.log(f))
+                w[ac + m] = i
+                w[rh + m] = -r
+                worst = max(worst, abs(r))
+                m += 1
+        if m == 0 or worst <= tol:
+            return it
+        for a in range(m):
+            i = int(w[ac + a])
+            for b in range(m):
+                w[ja + a * c + b] = -w[cm + i * c + int(w[ac + b])]
+            w[ja + a * c + a] -= w[al + i] - w[be + i] * (math.log(w[fo + i]) + 1.0)
+        # Gaussian elimination with partial pivoting on the m x m Jacobian
+        for col in range(m):
+            piv = col
+            for r in range(col + 1, m):
+                if abs(w[ja + r * c + col]) > abs(w[ja + piv * c + col]):
+                    piv = r
+            if piv != col:
+                for k in range(m):
+                    tmp = w[ja + col * c + k]
+                    w[ja + col * c + k] = w[ja + piv * c + k]
+                    w[ja + piv * c + k] = tmp
+                tmp = w[rh + col]
+                w[rh + col] = w[rh + piv]
+                w[rh + piv] = tmp
+            inv = 1.0 / w[ja + col * c + col]
+            for r in range(col + 1, m):
+                f = w[ja + r * c + col] * inv
+                if f != 0.0:
+                    for k in range(col, m):
+                        w[ja + r * c + k] -= f * w[ja + col * c + k]
+                    w[rh + r] -= f * w[rh + col]
+        for r in range(m - 1, -1, -1):
+            acc = w[rh + r]
+            for k in range(r + 1, m):
+                acc -= w[ja + r * c + k] * w[rh + k]
+            w[rh + r] = acc / w[ja + r * c + r]
+        for a in range(m):
+            i = int(w[ac + a])
+            f = w[fo + i] + w[rh + a]
+            if f > 0.0:
+                w[fo + i] = f
+            elif w[ro + i] + w[cm + i * c + i] * w[fo + i] <= 0.0:
+                w[fo + i] = 0.0
+            else:
+                w[fo + i] *= 0.1
+    return max_iterations
 
 
 @njit(cache=True)
@@ -1015,106 +1302,75 @@ def solve_contacts(approach, cmat, alpha, beta, force, n, tol, max_iterations):
     a_j = delta_j - g_j [m] the approach beyond the unloaded gap, C [m/N] the
     global compliance among the candidates, delta_H = F (alpha - beta ln F)
     the Weber-Banaschek local approach. Newton's method on the active set from
-    the forces given (the previous step's: one or two iterations suffice);
-    a contact whose room s_j > tol [m] at zero force enters with the force its
-    own compliance gives, one whose Newton step ends at F <= 0 leaves when its
-    room without its own force is <= 0 and is otherwise shrunk tenfold.
+    the forces given (in the kernel the previous step's: one or two
+    iterations suffice); a contact whose room s_j > tol [m] at zero force
+    enters with the force its own compliance gives, one whose Newton step
+    ends at F <= 0 leaves when its room without its own force is <= 0 and is
+    otherwise shrunk tenfold. The kernel runs the same iteration on its work
+    array (:func:`_solve_contacts_work`); this entry allocates one.
     """
-    room = np.empty(n)
-    jac = np.empty((n, n))
-    rhs = np.empty(n)
-    act = np.empty(n, np.int64)
-    for it in range(max_iterations):
-        entered = False
-        for i in range(n):
-            s = approach[i]
-            for k in range(n):
-                s -= cmat[i, k] * force[k]
-            room[i] = s
-        for i in range(n):
-            if force[i] <= 0.0 and room[i] > tol:
-                f = 2e8 * room[i]
-                for _ in range(4):
-                    f = room[i] / (cmat[i, i] + alpha[i] - beta[i] * math.log(f))
-                force[i] = f
-                entered = True
-        if entered:
-            continue
-        m = 0
-        worst = 0.0
-        for i in range(n):
-            if force[i] > 0.0:
-                r = room[i] - force[i] * (alpha[i] - beta[i] * math.log(force[i]))
-                act[m] = i
-                rhs[m] = -r
-                if abs(r) > worst:
-                    worst = abs(r)
-                m += 1
-        if m == 0 or worst <= tol:
-            return it
-        for a in range(m):
-            i = act[a]
-            for b in range(m):
-                jac[a, b] = -cmat[i, act[b]]
-            jac[a, a] -= alpha[i] - beta[i] * (math.log(force[i]) + 1.0)
-        _solve_small(jac, rhs, m)
-        for a in range(m):
-            i = act[a]
-            f = force[i] + rhs[a]
-            if f > 0.0:
-                force[i] = f
-            elif room[i] + cmat[i, i] * force[i] <= 0.0:
-                force[i] = 0.0
-            else:
-                force[i] *= 0.1
-    return max_iterations
+    w = np.zeros(W_SLOTS * n + 2 * n * n)
+    for i in range(n):
+        w[W_APPROACH * n + i] = approach[i]
+        w[W_ALPHA * n + i] = alpha[i]
+        w[W_BETA * n + i] = beta[i]
+        w[W_FORCE * n + i] = force[i]
+        for k in range(n):
+            w[W_SLOTS * n + i * n + k] = cmat[i, k]
+    it = _solve_contacts_work(w, n, n, tol, max_iterations)
+    for i in range(n):
+        force[i] = w[W_FORCE * n + i]
+    return it
 
 
 @njit(cache=True)
-def mesh_contact_forces(q, m_int, m_real, mesh_cache):
-    """Solve the original model's load sharing at q; each valid slot's force goes to its C_FORCE."""
+def mesh_contact_forces(q, m_int, m_real, mesh_cache, w):
+    """Solve the original model's load sharing at q; each valid slot's force goes to its C_FORCE.
+
+    w: the work array (p[18]) of capacity 2 slots.
+    """
     slots = m_int[I_SLOTS]
     hcut = m_real[M_HCUT]
-    nmax = 2 * slots
-    index = np.empty(nmax, np.int64)
-    approach = np.empty(nmax)
-    alpha = np.empty(nmax)
-    beta = np.empty(nmax)
-    force = np.empty(nmax)
+    c = 2 * slots
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]
     n = 0
     for flank in range(2):
         for j in range(slots):
-            c = mesh_cache[flank, j]
-            if c[C_VALID] == 0.0:
-                c[C_FORCE] = 0.0
+            if mesh_cache[flank, j, C_VALID] == 0.0:
+                mesh_cache[flank, j, C_FORCE] = 0.0
                 continue
-            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP]
+            pen = (
+                dx * mesh_cache[flank, j, C_NX]
+                + dy * mesh_cache[flank, j, C_NY]
+                + mesh_cache[flank, j, C_R1] * q[G1T]
+                - mesh_cache[flank, j, C_R2] * q[G2T]
+                - mesh_cache[flank, j, C_GAP]
+            )
             if pen < -hcut:
-                c[C_FORCE] = 0.0
+                mesh_cache[flank, j, C_FORCE] = 0.0
                 continue
-            index[n] = flank * slots + j
-            approach[n] = pen
-            alpha[n] = c[C_ALPHA]
-            beta[n] = c[C_BETA]
-            force[n] = c[C_FORCE] if c[C_FORCE] > 0.0 else 0.0
+            w[W_INDEX * c + n] = flank * slots + j
+            w[W_APPROACH * c + n] = pen
+            w[W_ALPHA * c + n] = mesh_cache[flank, j, C_ALPHA]
+            w[W_BETA * c + n] = mesh_cache[flank, j, C_BETA]
+            w[W_FORCE * c + n] = max(0.0, mesh_cache[flank, j, C_FORCE])
             n += 1
     if n == 0:
         return
-    cmat = np.empty((n, n))
+    cm = W_SLOTS * c
     for a in range(n):
-        fa = index[a] // slots
-        ja = index[a] % slots
+        ia = int(w[W_INDEX * c + a])
         for b in range(n):
-            cmat[a, b] = mesh_cache[fa, ja, C_ROW + index[b]]
-    solve_contacts(approach, cmat, alpha, beta, force, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS)
+            w[cm + a * c + b] = mesh_cache[ia // slots, ia % slots, C_ROW + int(w[W_INDEX * c + b])]
+    _solve_contacts_work(w, c, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS)
     for a in range(n):
-        mesh_cache[index[a] // slots, index[a] % slots, C_FORCE] = force[a]
+        ia = int(w[W_INDEX * c + a])
+        mesh_cache[ia // slots, ia % slots, C_FORCE] = w[W_FORCE * c + a]
 
 
 @njit(cache=True)
-def contact_energy(q, m_int, m_real, mesh_cache):
+def contact_energy(q, m_int, m_real, mesh_cache, w):
     """Elastic energy [J] of the original model's contacts at q: max over F >= 0 of F.a - W*(F).
 
     W*(F) = F.C F / 2 + sum_j F_j^2 / 2 (alpha_j - beta_j ln F_j + beta_j / 2) is the
@@ -1122,7 +1378,7 @@ def contact_energy(q, m_int, m_real, mesh_cache):
     law (int_0^F f (alpha - beta ln f) df); the maximum is at the solved forces,
     whose error therefore enters only to second order.
     """
-    mesh_contact_forces(q, m_int, m_real, mesh_cache)
+    mesh_contact_forces(q, m_int, m_real, mesh_cache, w)
     slots = m_int[I_SLOTS]
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]

@@ -263,6 +263,9 @@ def pack_parameters(
             table.first_sample // n,
             period,
             K.MODEL_ORIGINAL if compliance is not None else K.MODEL_PRECALCULATED,
+            int(options.torque_profile is not None),
+            int(options.speed_profile is not None),
+            len(tables) if tables else 1,
         ],
         np.int64,
     )
@@ -328,6 +331,7 @@ def pack_parameters(
         torque_prof,
         speed_prof,
         np.ascontiguousarray(grid),
+        np.zeros(K.contact_work_size(2 * int(m_int[K.I_SLOTS]))),
     )
     return Packed(
         params=params,
