@@ -160,3 +160,33 @@ def test_compliance_table_cache_key_holds_its_inputs(paper):
     }
     assert len(keys) == 6
     assert "compliance_version" in base and "transmission" in base
+
+
+def test_cli_runs_the_original_model_with_profiles(tmp_path):
+    import json
+
+    from cmsim.io.records import read_records
+
+    csv = _csv(tmp_path, "torque.csv", ["0,40", "0.01,80", "0.03,80"])
+    out = tmp_path / "r.parquet"
+    done = cmsim(
+        "simulate",
+        "--mesh-model",
+        "original",
+        "--torque-profile",
+        f"table:{csv}",
+        "--speed-profile",
+        "ramp:500,1000,0,0.02",
+        "--duration-s",
+        "0.03",
+        "--settle-s",
+        "0",
+        "-o",
+        str(out),
+        "--json",
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["mesh_model"] == "original"
+    record = read_records(out)[0]
+    np.testing.assert_allclose(record["torque_nm"][[0, 750, -1]], [40.0, 80.0, 80.0], rtol=1e-6)
+    np.testing.assert_allclose(record["speed_rpm"][[0, -1]], [500.0, 1000.0], rtol=1e-6)
