@@ -1,0 +1,72 @@
+"""Layout of the compiled kernel's arrays: indices of the packed parameters, caches and output rows.
+
+The layout itself is documented in :mod:`cmsim.dynamics._kernels`; these
+constants are shared by the kernel modules and re-exported by it.
+"""
+
+from __future__ import annotations
+
+N_DOF = 19
+# gear nodes: 1R1 (x, y, theta) and 2R1
+G1X, G1Y, G1T = 3, 4, 5
+G2X, G2Y, G2T = 12, 13, 14
+T_OUT = 18
+
+# bearing_int columns: x-dof, balls, number of faults, then (kind, ball) per fault
+BI_FAULTS, BI_FIRST = 2, 3
+# bearing_real columns: the healthy bearing's 7, then FAULT_REAL per fault (module doc)
+BR_FIRST, FAULT_REAL = 7, 4
+# fault kinds: a race defect (the ball column is 1 where its angle follows the load zone), a ball defect, waviness
+FK_RACE_DEFECT, FK_BALL_DEFECT, FK_WAVINESS = 1, 2, 3
+# ball cache (4, Zmax, N_BALL_CACHE): cos and sin of each ball's angle, its fault term e_j (0 on healthy bearings)
+B_E, N_BALL_CACHE = 2, 3
+
+# mesh_real indices
+M_OMEGA, M_DU, M_PITCH, M_RATIO, M_FRICTION, M_V0, M_SQUEEZE, M_HMIN = 0, 1, 2, 3, 4, 5, 6, 7
+M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT, M_SLIP_DT, M_TLOAD = 8, 9, 10, 11, 12, 13, 14, 15
+M_KIN, M_CIN = 16, 17
+N_MESH_REAL = 18
+# mesh_int indices
+I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD, I_MODEL = 0, 1, 2, 3, 4, 5, 6, 7
+# 1 where the load torque / the input speed follow a profile, the number of tables T
+I_TORQUE_VARIES, I_SPEED_VARIES, I_TABLES = 8, 9, 10
+N_MESH_INT = 11
+# mesh models (mesh_int[I_MODEL])
+MODEL_PRECALCULATED, MODEL_ORIGINAL = 0, 1
+# compliance-curve fields: alpha, beta, then the couplings (module doc)
+CC_ALPHA, CC_BETA, CC_FIRST = 0, 1, 2
+# curve field indices (cmsim.stiffness.table.FIELDS)
+F_K, F_GAP, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y, F_RHO1, F_RHO2 = range(12)
+N_FIELDS_USED = 12
+#: added by the packer: 1 where the gap at samples k-1..k+2 all exceed FAR_SKIP_M
+F_FAR = 12
+
+# slot cache layout (time terms of one pair slot)
+C_VALID, C_TOOTH, C_GAP, C_REFF, C_FIRST = 0, 1, 2, 3, 4
+CACHED_FIELDS = (F_K, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y)
+N_CACHED = len(CACHED_FIELDS)
+C_K, C_NX, C_NY, C_R1, C_R2, C_P1X, C_P1Y, C_P2X, C_P2Y = range(C_FIRST, C_FIRST + N_CACHED)
+C_SQMAX = C_FIRST + N_CACHED
+# original model: the solved force (also the next solve's warm start), the pitch count m
+# of the slots it belongs to, the local-law coefficients
+C_FORCE, C_PITCH, C_ALPHA, C_BETA = C_SQMAX + 1, C_SQMAX + 2, C_SQMAX + 3, C_SQMAX + 4
+# time terms of the operating point, kept in row [0, 0] of a cache: omega(t) [rad/s], T(t) [N m],
+# d omega / dt [rad/s^2] of the nominal motion
+C_OMEGA, C_TORQUE, C_ACCEL = C_SQMAX + 5, C_SQMAX + 6, C_SQMAX + 7
+# then the row of global compliances to the 2 slots candidates (flank f' * slots + slot j')
+C_ROW = C_SQMAX + 8
+C_SIZE = C_ROW
+#: displacement tolerance of the contact solve [m]
+CONTACT_TOL_M = 1e-15
+CONTACT_MAX_ITERATIONS = 60
+#: a slot whose gap exceeds this carries no force and is not evaluated [m]
+FAR_SKIP_M = 5e-4
+# mesh diagnostics: working total, reverse total, squeeze total, friction torques on gear 1, 2,
+# power dissipated in the mesh, then the working force of each pair channel
+N_MESH_DIAG = 6
+# output row layout (after q and dq/dt)
+D_BEARING = 2 * N_DOF  # 4 x (fx, fy) on the housing
+D_MESH = D_BEARING + 8  # the first 5 mesh diagnostics
+D_POWER = D_MESH + 5  # input, output, dissipated, parametric (only with the energy audit)
+D_ENERGY = D_POWER + 4  # total mechanical energy (only with the energy audit)
+D_PAIRS = D_ENERGY + 1  # working force per pair channel (slots)

@@ -1,0 +1,384 @@
+"""Compiled time terms of the dynamic model: everything that depends on time alone.
+
+Ball angles (cage, ball spacing, slip) and their fault terms, and the mesh
+table's pair curves at the imposed rotation of gear 1, evaluated once per
+stage time and shared by the stages (:mod:`cmsim.dynamics._kernels`, where
+the layout is documented).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from ._contact_kernels import shift_warm_start
+from ._layout import *  # noqa: F403
+from ._profile_kernels import PK_CONSTANT, profile_integral, profile_rate, profile_value  # noqa: F401
+
+# ruff: noqa: F405  (the layout constants)
+
+
+@njit(cache=True)
+def catmull_rom_weights(t):
+    """Weights of samples k-1, k, k+1, k+2 of the Catmull-Rom cubic at k + t (0 <= t < 1)."""
+    t2 = t * t
+    t3 = t2 * t
+    return (-0.5 * t3 + t2 - 0.5 * t, 1.5 * t3 - 2.5 * t2 + 1.0, -1.5 * t3 + 2.0 * t2 + 0.5 * t, 0.5 * t3 - 0.5 * t2)
+
+
+@njit(cache=True)
+def _cos_sin_small(s):
+    """cos and sin of an angle, by their series when it is small (|s| < 0.1: error < 3e-13)."""
+    if abs(s) >= 0.1:
+        return math.cos(s), math.sin(s)
+    s2 = s * s
+    c = 1.0 - s2 * (0.5 - s2 * (1.0 / 24.0 - s2 * (1.0 / 720.0 - s2 / 40320.0)))
+    sn = s * (1.0 - s2 * (1.0 / 6.0 - s2 * (1.0 / 120.0 - s2 * (1.0 / 5040.0 - s2 / 362880.0))))
+    return c, sn
+
+
+@njit(cache=True)
+def time_terms(t, p, balls_cs, mesh_cache):
+    """Everything that depends on time alone: ball angles and the mesh table at the input angle.
+
+    balls_cs (4, Zmax, 3): cos and sin of each ball's angle, its fault term; mesh_cache
+    (2, slots, C_SIZE): the pair-curve fields of each slot at the imposed
+    rotation of gear 1, Phi(t) (the seed's stiffness "as a function of the
+    angular position of the gear mounted on shaft 1"), and the operating
+    point omega(t), T(t), alpha(t) in row [0, 0].
+    """
+    tau = kinematic_time(t, p)
+    ball_terms(tau, p, balls_cs)
+    fault_terms(tau, p, balls_cs)
+    mesh_terms(t, p, mesh_cache)
+
+
+@njit(cache=True)
+def kinematic_time(t, p):
+    """tau = Phi(t) / omega_ref [s]: the time at which the constant reference speed reaches the same angle."""
+    if p[11][I_SPEED_VARIES] == 0:
+        return t
+    return profile_integral(p[16], t) / p[12][M_OMEGA]
+
+
+@njit(cache=True)
+def operating_point(t, p):
+    """Imposed rotation Phi(t) [rad], speed omega(t) [rad/s], acceleration [rad/s^2] and load torque T(t) [N m]."""
+    m_int, m_real = p[11], p[12]
+    if m_int[I_SPEED_VARIES] == 0:
+        theta = m_real[M_OMEGA] * t
+        omega = m_real[M_OMEGA]
+        accel = 0.0
+    else:
+        speed = p[16]
+        theta = profile_integral(speed, t)
+        omega = profile_value(speed, t)
+        accel = profile_rate(speed, t)
+    load = m_real[M_TLOAD] if m_int[I_TORQUE_VARIES] == 0 else profile_value(p[15], t)
+    return theta, omega, accel, load
+
+
+@njit(cache=True)
+def ball_rotations(t, p, h, rot_full, rot_half):
+    """Rotations advancing every ball by h and by h/2 in the slip-knot interval that holds t.
+
+    Within a knot interval each ball's angle is linear in t (cage speed plus the
+    slope of its slip), so its (cos, sin) advances by a fixed rotation per step.
+    Returns the end time of the interval.
+    """
+    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
+    slip_dt = m_real[M_SLIP_DT]
+    knots = slip.shape[2]
+    k0 = int(t / slip_dt)
+    for b in range(b_int.shape[0]):
+        for j in range(b_int[b, 1]):
+            rate = b_real[b, 2]
+            if k0 + 1 < knots:
+                rate += (slip[b, j, k0 + 1] - slip[b, j, k0]) / slip_dt
+            rot_full[b, j, 0] = math.cos(rate * h)
+            rot_full[b, j, 1] = math.sin(rate * h)
+            rot_half[b, j, 0] = math.cos(0.5 * rate * h)
+            rot_half[b, j, 1] = math.sin(0.5 * rate * h)
+    return (k0 + 1) * slip_dt
+
+
+@njit(cache=True)
+def rotate_balls(a, rot, out):
+    """out = a turned by rot, ball by ball (unit vectors as (cos, sin); the fault terms are not touched)."""
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            c = a[i, j, 0]
+            sn = a[i, j, 1]
+            out[i, j, 0] = c * rot[i, j, 0] - sn * rot[i, j, 1]
+            out[i, j, 1] = sn * rot[i, j, 0] + c * rot[i, j, 1]
+
+
+@njit(cache=True)
+def ball_terms(t, p, balls_cs):
+    """cos and sin of every ball's angle at t: cage + 2 pi j / Z + slip_j(t) (the fault terms: :func:`fault_terms`)."""
+    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
+    knots = slip.shape[2]
+    slip_dt = m_real[M_SLIP_DT]
+    pos = t / slip_dt
+    k0 = int(pos)
+    if k0 >= knots - 1:
+        k0 = knots - 1
+        w = 0.0
+    else:
+        w = pos - k0
+    k1 = k0 + 1 if k0 + 1 < knots else k0
+    for b in range(b_int.shape[0]):
+        balls = b_int[b, 1]
+        cage = b_real[b, 3] + b_real[b, 2] * t
+        cc = math.cos(cage)
+        cs = math.sin(cage)
+        step_c = b_real[b, 5]
+        step_s = b_real[b, 6]
+        for j in range(balls):
+            # ball j without slip at cage + 2 pi j / Z, by rotating the previous one
+            if j > 0:
+                tmp = cc * step_c - cs * step_s
+                cs = cs * step_c + cc * step_s
+                cc = tmp
+            s = (1.0 - w) * slip[b, j, k0] + w * slip[b, j, k1]
+            if s == 0.0:
+                balls_cs[b, j, 0] = cc
+                balls_cs[b, j, 1] = cs
+            else:
+                sc, ss = _cos_sin_small(s)
+                balls_cs[b, j, 0] = cc * sc - cs * ss
+                balls_cs[b, j, 1] = cs * sc + cc * ss
+
+
+@njit(cache=True)
+def fault_terms(t, p, balls_cs):
+    """Each ball's loss of deflection e_j at t on the bearings with faults (balls_cs[..., B_E]).
+
+    From the cached (cos, sin) of the ball angles: the angle u of a ball from
+    a fault's reference angle phi(t) = phi_0 + rate t by angle addition and one
+    atan2. A race defect of half-width a [rad] and depth h adds
+    h cos(pi u / (2 a)) for |u| < a; waviness of order n and amplitude A adds
+    -A cos(n u); a ball defect adds h cos(pi u / (2 a)) to its ball, u the spin
+    angle from the nearer of 0 (outer race) and pi (inner race). Bearings
+    without faults are skipped: their e_j stay the 0 of :func:`new_caches`,
+    so the force laws subtract e_j without a test (a branch per ball costs a
+    healthy run about a third more time).
+    """
+    b_int, b_real = p[8], p[9]
+    for b in range(b_int.shape[0]):
+        nf = b_int[b, BI_FAULTS]
+        if nf == 0:
+            continue
+        balls = b_int[b, 1]
+        for j in range(balls):
+            balls_cs[b, j, B_E] = 0.0
+        for f in range(nf):
+            kind = b_int[b, BI_FIRST + 2 * f]
+            r = BR_FIRST + FAULT_REAL * f
+            ref = b_real[b, r] + b_real[b, r + 1] * t
+            size = b_real[b, r + 2]
+            depth = b_real[b, r + 3]
+            if kind == FK_BALL_DEFECT:
+                u = ref - math.pi * math.floor(ref / math.pi + 0.5)
+                if abs(u) < size:
+                    balls_cs[b, b_int[b, BI_FIRST + 2 * f + 1], B_E] += depth * math.cos(0.5 * math.pi * u / size)
+                continue
+            rc = math.cos(ref)
+            rs = math.sin(ref)
+            # a defect (a < pi / Z) only acts on balls with cos(u) > cos(a)
+            near = math.cos(size) if kind == FK_RACE_DEFECT else -2.0
+            for j in range(balls):
+                c = balls_cs[b, j, 0]
+                sn = balls_cs[b, j, 1]
+                dc = c * rc + sn * rs  # cos(psi_j - phi)
+                if dc <= near:
+                    continue
+                u = math.atan2(sn * rc - c * rs, dc)
+                if kind == FK_RACE_DEFECT:
+                    if abs(u) < size:
+                        balls_cs[b, j, B_E] += depth * math.cos(0.5 * math.pi * u / size)
+                else:
+                    balls_cs[b, j, B_E] -= depth * math.cos(size * u)
+
+
+@njit(cache=True)
+def mesh_terms(t, p, mesh_cache):
+    """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
+
+    With several tables (a varying torque, pre-calculated model) the
+    stiffness is interpolated linearly between the two tables around T(t).
+    With the original model also the local law and the row of global
+    compliances of each slot; the forces of the previous solve stay as the
+    next one's warm start, moved with their pairs when the slots turn a pitch.
+    """
+    m_int, m_real, curves = p[11], p[12], p[13]
+    if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
+        theta = m_real[M_OMEGA] * t
+        omega = m_real[M_OMEGA]
+        accel = 0.0
+        load = m_real[M_TLOAD]
+    else:
+        theta, omega, accel, load = operating_point(t, p)
+    mesh_cache[0, 0, C_OMEGA] = omega
+    mesh_cache[0, 0, C_TORQUE] = load
+    mesh_cache[0, 0, C_ACCEL] = accel
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    tables = m_int[I_TABLES]
+    ta = 0
+    tw = 0.0
+    if tables > 1:
+        grid = p[17]
+        while ta < tables - 2 and load > grid[ta + 1]:
+            ta += 1
+        tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
+        tw = 0.0 if tw < 0.0 else (1.0 if tw > 1.0 else tw)
+    n = m_int[I_N]
+    samples = m_int[I_SAMPLES]
+    slots = m_int[I_SLOTS]
+    ncurves = m_int[I_CURVES]
+    z1 = m_int[I_Z1]
+    jmin = m_int[I_JMIN]
+    period = m_int[I_PERIOD]
+    pitch = m_real[M_PITCH]
+    m = math.floor(theta / pitch)
+    x_base = (theta - m * pitch) / m_real[M_DU]
+    first_pair = (jmin - int(m)) % period  # the pair in slot 0
+    if original:
+        shift_warm_start(mesh_cache, slots, m)
+    for flank in range(2):
+        for j in range(slots):
+            c = mesh_cache[flank, j]
+            x = x_base + j * n
+            if x < 0.0 or x > samples - 1:
+                c[C_VALID] = 0.0
+                continue
+            k = int(x)
+            if k > samples - 2:
+                k = samples - 2
+            # the pair in slot j: gear-1 tooth (pair mod z1); the same teeth meet again every `period` pitches
+            pair = first_pair + j
+            if pair >= period:
+                pair -= period
+            tooth = pair % z1 if pair >= z1 else pair
+            data = curves[0, flank, pair if ncurves > 1 else 0]
+            if data[k, F_FAR] > 0.5:
+                c[C_VALID] = 0.0
+                continue
+            w0, w1, w2, w3 = catmull_rom_weights(x - k)
+            km1 = k - 1 if k > 0 else 0
+            kp2 = k + 2 if k + 2 < samples else samples - 1
+            r0 = data[km1]
+            r1 = data[k]
+            r2 = data[k + 1]
+            r3 = data[kp2]
+            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
+            if gap > FAR_SKIP_M:
+                c[C_VALID] = 0.0
+                c[C_FORCE] = 0.0
+                continue
+            c[C_VALID] = 1.0
+            c[C_TOOTH] = tooth
+            c[C_GAP] = gap
+            for f in range(N_CACHED):
+                fi = CACHED_FIELDS[f]
+                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
+            if tables > 1:
+                other = curves[ta + 1, flank, pair if ncurves > 1 else 0]
+                low = curves[ta, flank, pair if ncurves > 1 else 0]
+                k_low = w0 * low[km1, F_K] + w1 * low[k, F_K] + w2 * low[k + 1, F_K] + w3 * low[kp2, F_K]
+                k_high = w0 * other[km1, F_K] + w1 * other[k, F_K] + w2 * other[k + 1, F_K] + w3 * other[kp2, F_K]
+                c[C_K] = (1.0 - tw) * k_low + tw * k_high
+            if original:
+                cd = p[14][flank, pair if ncurves > 1 else 0]
+                s0 = cd[km1]
+                s1 = cd[k]
+                s2 = cd[k + 1]
+                s3 = cd[kp2]
+                c[C_ALPHA] = w0 * s0[CC_ALPHA] + w1 * s1[CC_ALPHA] + w2 * s2[CC_ALPHA] + w3 * s3[CC_ALPHA]
+                c[C_BETA] = w0 * s0[CC_BETA] + w1 * s1[CC_BETA] + w2 * s2[CC_BETA] + w3 * s3[CC_BETA]
+                span = 2 * slots - 1
+                for f2 in range(2):
+                    for j2 in range(slots):
+                        fi = CC_FIRST + f2 * span + (j2 - j + slots - 1)
+                        c[C_ROW + f2 * slots + j2] = w0 * s0[fi] + w1 * s1[fi] + w2 * s2[fi] + w3 * s3[fi]
+            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
+            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
+            # the curvature radii jump where a contact moves onto a tip rounding;
+            # keep the interpolated value positive
+            r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
+            r_eff = r_eff if r_eff > 1e-6 else 1e-6
+            c[C_REFF] = r_eff
+            # squeeze-film coefficient at the threshold film thickness
+            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
+            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
+
+
+@njit(cache=True)
+def mesh_terms_steady(t, p, mesh_cache):
+    """:func:`mesh_terms` of a run at constant torque and speed with the pre-calculated model: omega t.
+
+    The same numbers from a twin without the branches of profiles, torque tables
+    and the original model, which cost the hot loop of such runs half its speed.
+    """
+    m_int, m_real, curves = p[11], p[12], p[13]
+    n = m_int[I_N]
+    samples = m_int[I_SAMPLES]
+    slots = m_int[I_SLOTS]
+    ncurves = m_int[I_CURVES]
+    z1 = m_int[I_Z1]
+    jmin = m_int[I_JMIN]
+    period = m_int[I_PERIOD]
+    pitch = m_real[M_PITCH]
+    theta = m_real[M_OMEGA] * t
+    mesh_cache[0, 0, C_OMEGA] = m_real[M_OMEGA]
+    mesh_cache[0, 0, C_TORQUE] = m_real[M_TLOAD]
+    m = math.floor(theta / pitch)
+    x_base = (theta - m * pitch) / m_real[M_DU]
+    first_pair = (jmin - int(m)) % period  # the pair in slot 0
+    for flank in range(2):
+        for j in range(slots):
+            c = mesh_cache[flank, j]
+            x = x_base + j * n
+            if x < 0.0 or x > samples - 1:
+                c[C_VALID] = 0.0
+                continue
+            k = int(x)
+            if k > samples - 2:
+                k = samples - 2
+            # the pair in slot j: gear-1 tooth (pair mod z1); the same teeth meet again every `period` pitches
+            pair = first_pair + j
+            if pair >= period:
+                pair -= period
+            tooth = pair % z1 if pair >= z1 else pair
+            data = curves[0, flank, pair if ncurves > 1 else 0]
+            if data[k, F_FAR] > 0.5:
+                c[C_VALID] = 0.0
+                continue
+            w0, w1, w2, w3 = catmull_rom_weights(x - k)
+            km1 = k - 1 if k > 0 else 0
+            kp2 = k + 2 if k + 2 < samples else samples - 1
+            r0 = data[km1]
+            r1 = data[k]
+            r2 = data[k + 1]
+            r3 = data[kp2]
+            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
+            if gap > FAR_SKIP_M:
+                c[C_VALID] = 0.0
+                continue
+            c[C_VALID] = 1.0
+            c[C_TOOTH] = tooth
+            c[C_GAP] = gap
+            for f in range(N_CACHED):
+                fi = CACHED_FIELDS[f]
+                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
+            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
+            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
+            # the curvature radii jump where a contact moves onto a tip rounding;
+            # keep the interpolated value positive
+            r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
+            r_eff = r_eff if r_eff > 1e-6 else 1e-6
+            c[C_REFF] = r_eff
+            # squeeze-film coefficient at the threshold film thickness
+            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
+            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
