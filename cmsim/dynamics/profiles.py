@@ -360,7 +360,8 @@ def profile_from_mapping(data, path: str = "profile") -> OperatingProfile:
     if kind not in PROFILE_KINDS:
         raise InputError(
             f"{path}.kind",
-            f"{kind!r} is not a profile kind{did_you_mean(str(kind), PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}",
+            f"{kind!r} is not a profile kind{did_you_mean(str(kind), PROFILE_KINDS)}; "
+            f"allowed: {', '.join(PROFILE_KINDS)}",
         )
     from ..validation import check_keys
 

@@ -180,9 +180,11 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     for node in NODES:
         add(f"{node}_x_m", q[:, dof(node, "x")], "m")
         add(f"{node}_y_m", q[:, dof(node, "y")], "m")
-    with np.errstate(divide="ignore", invalid="ignore"):
+    if options.speed_profile is None:
+        input_torque = out[:, K.D_POWER] / omega
+    else:  # the coupling's torque itself (the speed may pass through 0)
         input_torque = -(packed.params[12][K.M_KIN] * q[:, 2] + packed.params[12][K.M_CIN] * qd[:, 2])
-    add("input_torque_nm", input_torque if options.speed_profile is not None else out[:, K.D_POWER] / omega, "N m")
+    add("input_torque_nm", input_torque, "N m")
     add("power_input_w", out[:, K.D_POWER], "W")
     add("power_output_w", out[:, K.D_POWER + 1], "W")
     add("power_dissipated_w", out[:, K.D_POWER + 2], "W")
