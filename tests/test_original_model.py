@@ -239,3 +239,28 @@ def test_original_model_rhs_compiled_equals_plain_python():
         assert done.returncode == 0, done.stderr
         rows.append(np.array(json.loads(done.stdout)))
     np.testing.assert_allclose(rows[0], rows[1], rtol=1e-9, atol=1e-10 * np.abs(rows[1]).max())
+
+
+def test_original_model_rk4_against_the_dop853_reference(paper):
+    """The fixed-step kernel with the contact solve against scipy's DOP853 at rtol 1e-9 (same right-hand side)."""
+    base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01, settle_s=0.01, mesh_model="original")
+    reference = simulate(paper, RunOptions(**base, method="dop853"))
+    fixed = simulate(paper, RunOptions(**base))
+    for name in ("bearing_1b1_force_loa_n", "mesh_force_n"):
+        scale = np.abs(reference[name]).max()
+        assert np.max(np.abs(fixed[name] - reference[name])) < 2e-3 * scale
+
+
+def test_interpolated_tables_approximate_the_original_model_under_a_fluctuating_torque(paper):
+    """Pre-calculated model with tables across 50-100 N m against the exact original model, sine torque."""
+    from cmsim.dynamics.profiles import Sine
+
+    base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.3, settle_s=0.1, torque_profile=Sine(75.0, 25.0, 10.0))
+    figures = []
+    for model in ("original", "precalculated"):
+        r = simulate(paper, RunOptions(**base, mesh_model=model))
+        dte, force = r["dte_m"].astype(float), r["mesh_force_n"].astype(float)
+        figures.append((dte.mean(), dte.std(), force.std()))
+        # the mean mesh force over the record follows the mean torque: 75 N m / r_b (whole periods of 10 Hz)
+        assert force.mean() == pytest.approx(75.0 / RB, rel=5e-3)
+    np.testing.assert_allclose(figures[1], figures[0], rtol=0.03)
