@@ -185,7 +185,8 @@ class Scenario:
     faults: tuple[dict, ...] = ({"type": "healthy"},)
     description: str = ""
     resolved: dict = field(default_factory=dict, compare=False)
-    profiles: dict = field(default_factory=dict, compare=False)  # "torque_nm" / "speed_rpm" -> OperatingProfile
+    # [profile]: "torque_nm" / "speed_rpm" -> OperatingProfile, "tables" -> int
+    profiles: dict = field(default_factory=dict, compare=False)
 
     @property
     def hash(self) -> str:
