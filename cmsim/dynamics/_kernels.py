@@ -1,12 +1,19 @@
 """Compiled kernels of the dynamic model: plain arrays and scalars only.
 
-Everything numba compiles lives here. The state is y = (q, dq/dt), the 19
+Everything numba compiles lives here and in the private modules this one
+re-exports (so that callers see one namespace, ``K``): ``_layout`` (the
+indices below), ``_time_kernels`` (time terms: ball angles, fault terms, the
+mesh table at the input angle), ``_contact_kernels`` (the original mesh
+model's load sharing) and ``_profile_kernels`` (operating profiles); this
+module holds the force laws, the right-hand side, the energy audit and the
+integrator. The state is y = (q, dq/dt), the 19
 deviations from the nominal rigid-body motion and their rates
 (:mod:`cmsim.dynamics.dofs`). ``p`` is the tuple of flat parameter arrays
 packed by :func:`cmsim.dynamics.pack.pack_parameters`:
 
     p = (minv, lin_data, c_data, c_index, c_pointer, lin_index, lin_pointer, f_ext,
-         bearing_int, bearing_real, slip, mesh_int, mesh_real, curves)
+         bearing_int, bearing_real, slip, mesh_int, mesh_real, curves,
+         compliance_curves, torque_profile, speed_profile, table_torques, contact_work)
 
 - minv (19,): 1 / mass; [K | C] (19 x 38, acting on y) as CSR (lin_*), C
   alone as CSR (c_*, for the dissipated power); f_ext (19,): constant
@@ -25,16 +32,39 @@ packed by :func:`cmsim.dynamics.pack.pack_parameters`:
 - mesh_int: positions per pitch N, samples per curve, slots, pair curves Q,
   teeth z1, first slot j_min, period of the pairs (pitches after which the
   same teeth meet again; curve = pair mod Q); mesh_real: see the M_* indices below;
-  curves (2 flanks, Q, samples, fields): the mesh table's pair curves
+  curves (tables T, 2 flanks, Q, samples, fields): the mesh tables' pair curves
   (:mod:`cmsim.stiffness.table`, fields last for locality), interpolated by
-  the same Catmull-Rom rule.
+  the same Catmull-Rom rule; T > 1 tables at the load torques table_torques
+  (T,) [N m] when the torque varies: their stiffness is interpolated linearly
+  in the instantaneous torque (the other fields are geometry, the same in all).
+- compliance_curves (2, Q, samples, 2 + 2 (2 S - 1)), the original model only
+  (mesh_int[I_MODEL] = 1; a (2, 1, 1, 1) placeholder otherwise): per pair curve
+  the Weber-Banaschek coefficients alpha [m/N], beta [m/N] of its local law
+  delta_H = F (alpha - beta ln F), then its global compliance [m/N] with the
+  pair d slots away on flank f' (f' = 0, 1; d = -(S-1) .. S-1)
+  (:mod:`cmsim.stiffness.compliance_table`).
+- contact_work: the work array of the original model's contact solve
+  (:func:`contact_work_size`; the kernel allocates nothing in the rhs).
+- torque_profile [N m], speed_profile [rad/s]: packed operating profiles
+  (:mod:`cmsim.dynamics.profiles`). The imposed rotation of gear 1 is the
+  integral Phi(t) of the speed; every kinematic angle (cages, races, ball
+  spin, slip knots) runs on the kinematic time tau = Phi(t) / omega_ref, so
+  that with a constant speed tau = t and nothing changes. The deviations q are
+  taken from the nominal motion Phi(t), whose angular acceleration enters as
+  the inertial term -J alpha(t) on the rotations.
 
-Force laws: the seed's mesh force k max(delta - g, 0) along each pair's normal,
+Force laws: the seed's mesh force k max(delta - g, 0) along each pair's normal
+(pre-calculated model), or the load sharing of the original model: the forces
+F_j >= 0 of all candidate contacts with
+delta_j - g_j - (C F)_j - F_j (alpha_j - beta_j ln F_j) = 0 where F_j > 0 and
+<= 0 where F_j = 0 (:func:`solve_contacts`, seed section 3),
 Coulomb friction smoothed by tanh(v / v0) (seed eq. 1), squeeze-film damping
 12 pi eta b (R' / (2 h))^1.5 v_n with h >= h_min (seed eq. 2); Hertzian balls
 K delta^1.5 with radial play (seed section 2; DESIGN section 4), the
 deflection reduced by each ball's fault term e_j (:mod:`cmsim.faults.bearing`).
 """
+
+# ruff: noqa: F405  (names from the star imports above)
 
 from __future__ import annotations
 
@@ -43,272 +73,10 @@ import math
 import numpy as np
 from numba import njit
 
-N_DOF = 19
-# gear nodes: 1R1 (x, y, theta) and 2R1
-G1X, G1Y, G1T = 3, 4, 5
-G2X, G2Y, G2T = 12, 13, 14
-T_OUT = 18
-
-# bearing_int columns: x-dof, balls, number of faults, then (kind, ball) per fault
-BI_FAULTS, BI_FIRST = 2, 3
-# bearing_real columns: the healthy bearing's 7, then FAULT_REAL per fault (module doc)
-BR_FIRST, FAULT_REAL = 7, 4
-# fault kinds: a race defect (the ball column is 1 where its angle follows the load zone), a ball defect, waviness
-FK_RACE_DEFECT, FK_BALL_DEFECT, FK_WAVINESS = 1, 2, 3
-# ball cache (4, Zmax, N_BALL_CACHE): cos and sin of each ball's angle, its fault term e_j (0 on healthy bearings)
-B_E, N_BALL_CACHE = 2, 3
-
-# mesh_real indices
-M_OMEGA, M_DU, M_PITCH, M_RATIO, M_FRICTION, M_V0, M_SQUEEZE, M_HMIN = 0, 1, 2, 3, 4, 5, 6, 7
-M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT, M_SLIP_DT, M_TLOAD = 8, 9, 10, 11, 12, 13, 14, 15
-M_KIN, M_CIN = 16, 17
-N_MESH_REAL = 18
-# mesh_int indices
-I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD = 0, 1, 2, 3, 4, 5, 6
-# curve field indices (cmsim.stiffness.table.FIELDS)
-F_K, F_GAP, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y, F_RHO1, F_RHO2 = range(12)
-N_FIELDS_USED = 12
-#: added by the packer: 1 where the gap at samples k-1..k+2 all exceed FAR_SKIP_M
-F_FAR = 12
-
-# slot cache layout (time terms of one pair slot)
-C_VALID, C_TOOTH, C_GAP, C_REFF, C_FIRST = 0, 1, 2, 3, 4
-CACHED_FIELDS = (F_K, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y)
-N_CACHED = len(CACHED_FIELDS)
-C_K, C_NX, C_NY, C_R1, C_R2, C_P1X, C_P1Y, C_P2X, C_P2Y = range(C_FIRST, C_FIRST + N_CACHED)
-C_SQMAX = C_FIRST + N_CACHED
-C_SIZE = C_SQMAX + 1
-#: a slot whose gap exceeds this carries no force and is not evaluated [m]
-FAR_SKIP_M = 5e-4
-# mesh diagnostics: working total, reverse total, squeeze total, friction torques on gear 1, 2,
-# power dissipated in the mesh, then the working force of each pair channel
-N_MESH_DIAG = 6
-# output row layout (after q and dq/dt)
-D_BEARING = 2 * N_DOF  # 4 x (fx, fy) on the housing
-D_MESH = D_BEARING + 8  # the first 5 mesh diagnostics
-D_POWER = D_MESH + 5  # input, output, dissipated, parametric (only with the energy audit)
-D_ENERGY = D_POWER + 4  # total mechanical energy (only with the energy audit)
-D_PAIRS = D_ENERGY + 1  # working force per pair channel (slots)
-
-
-@njit(cache=True)
-def catmull_rom_weights(t):
-    """Weights of samples k-1, k, k+1, k+2 of the Catmull-Rom cubic at k + t (0 <= t < 1)."""
-    t2 = t * t
-    t3 = t2 * t
-    return (-0.5 * t3 + t2 - 0.5 * t, 1.5 * t3 - 2.5 * t2 + 1.0, -1.5 * t3 + 2.0 * t2 + 0.5 * t, 0.5 * t3 - 0.5 * t2)
-
-
-@njit(cache=True)
-def _cos_sin_small(s):
-    """cos and sin of an angle, by their series when it is small (|s| < 0.1: error < 3e-13)."""
-    if abs(s) >= 0.1:
-        return math.cos(s), math.sin(s)
-    s2 = s * s
-    c = 1.0 - s2 * (0.5 - s2 * (1.0 / 24.0 - s2 * (1.0 / 720.0 - s2 / 40320.0)))
-    sn = s * (1.0 - s2 * (1.0 / 6.0 - s2 * (1.0 / 120.0 - s2 * (1.0 / 5040.0 - s2 / 362880.0))))
-    return c, sn
-
-
-@njit(cache=True)
-def time_terms(t, p, balls_cs, mesh_cache):
-    """Everything that depends on time alone: ball angles and the mesh table at the input angle.
-
-    balls_cs (4, Zmax, 3): cos and sin of each ball's angle, its fault term; mesh_cache
-    (2, slots, C_SIZE): the pair-curve fields of each slot at the imposed
-    rotation of gear 1, omega t (the seed's stiffness "as a function of the
-    angular position of the gear mounted on shaft 1").
-    """
-    ball_terms(t, p, balls_cs)
-    fault_terms(t, p, balls_cs)
-    mesh_terms(t, p, mesh_cache)
-
-
-@njit(cache=True)
-def ball_rotations(t, p, h, rot_full, rot_half):
-    """Rotations advancing every ball by h and by h/2 in the slip-knot interval that holds t.
-
-    Within a knot interval each ball's angle is linear in t (cage speed plus the
-    slope of its slip), so its (cos, sin) advances by a fixed rotation per step.
-    Returns the end time of the interval.
-    """
-    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
-    slip_dt = m_real[M_SLIP_DT]
-    knots = slip.shape[2]
-    k0 = int(t / slip_dt)
-    for b in range(b_int.shape[0]):
-        for j in range(b_int[b, 1]):
-            rate = b_real[b, 2]
-            if k0 + 1 < knots:
-                rate += (slip[b, j, k0 + 1] - slip[b, j, k0]) / slip_dt
-            rot_full[b, j, 0] = math.cos(rate * h)
-            rot_full[b, j, 1] = math.sin(rate * h)
-            rot_half[b, j, 0] = math.cos(0.5 * rate * h)
-            rot_half[b, j, 1] = math.sin(0.5 * rate * h)
-    return (k0 + 1) * slip_dt
-
-
-@njit(cache=True)
-def rotate_balls(a, rot, out):
-    """out = a turned by rot, ball by ball (unit vectors as (cos, sin); the fault terms are not touched)."""
-    for i in range(a.shape[0]):
-        for j in range(a.shape[1]):
-            c = a[i, j, 0]
-            sn = a[i, j, 1]
-            out[i, j, 0] = c * rot[i, j, 0] - sn * rot[i, j, 1]
-            out[i, j, 1] = sn * rot[i, j, 0] + c * rot[i, j, 1]
-
-
-@njit(cache=True)
-def ball_terms(t, p, balls_cs):
-    """cos and sin of every ball's angle at t: cage + 2 pi j / Z + slip_j(t) (the fault terms: :func:`fault_terms`)."""
-    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
-    knots = slip.shape[2]
-    slip_dt = m_real[M_SLIP_DT]
-    pos = t / slip_dt
-    k0 = int(pos)
-    if k0 >= knots - 1:
-        k0 = knots - 1
-        w = 0.0
-    else:
-        w = pos - k0
-    k1 = k0 + 1 if k0 + 1 < knots else k0
-    for b in range(b_int.shape[0]):
-        balls = b_int[b, 1]
-        cage = b_real[b, 3] + b_real[b, 2] * t
-        cc = math.cos(cage)
-        cs = math.sin(cage)
-        step_c = b_real[b, 5]
-        step_s = b_real[b, 6]
-        for j in range(balls):
-            # ball j without slip at cage + 2 pi j / Z, by rotating the previous one
-            if j > 0:
-                tmp = cc * step_c - cs * step_s
-                cs = cs * step_c + cc * step_s
-                cc = tmp
-            s = (1.0 - w) * slip[b, j, k0] + w * slip[b, j, k1]
-            if s == 0.0:
-                balls_cs[b, j, 0] = cc
-                balls_cs[b, j, 1] = cs
-            else:
-                sc, ss = _cos_sin_small(s)
-                balls_cs[b, j, 0] = cc * sc - cs * ss
-                balls_cs[b, j, 1] = cs * sc + cc * ss
-
-
-@njit(cache=True)
-def fault_terms(t, p, balls_cs):
-    """Each ball's loss of deflection e_j at t on the bearings with faults (balls_cs[..., B_E]).
-
-    From the cached (cos, sin) of the ball angles: the angle u of a ball from
-    a fault's reference angle phi(t) = phi_0 + rate t by angle addition and one
-    atan2. A race defect of half-width a [rad] and depth h adds
-    h cos(pi u / (2 a)) for |u| < a; waviness of order n and amplitude A adds
-    -A cos(n u); a ball defect adds h cos(pi u / (2 a)) to its ball, u the spin
-    angle from the nearer of 0 (outer race) and pi (inner race). Bearings
-    without faults are skipped: their e_j stay the 0 of :func:`new_caches`,
-    so the force laws subtract e_j without a test (a branch per ball costs a
-    healthy run about a third more time).
-    """
-    b_int, b_real = p[8], p[9]
-    for b in range(b_int.shape[0]):
-        nf = b_int[b, BI_FAULTS]
-        if nf == 0:
-            continue
-        balls = b_int[b, 1]
-        for j in range(balls):
-            balls_cs[b, j, B_E] = 0.0
-        for f in range(nf):
-            kind = b_int[b, BI_FIRST + 2 * f]
-            r = BR_FIRST + FAULT_REAL * f
-            ref = b_real[b, r] + b_real[b, r + 1] * t
-            size = b_real[b, r + 2]
-            depth = b_real[b, r + 3]
-            if kind == FK_BALL_DEFECT:
-                u = ref - math.pi * math.floor(ref / math.pi + 0.5)
-                if abs(u) < size:
-                    balls_cs[b, b_int[b, BI_FIRST + 2 * f + 1], B_E] += depth * math.cos(0.5 * math.pi * u / size)
-                continue
-            rc = math.cos(ref)
-            rs = math.sin(ref)
-            # a defect (a < pi / Z) only acts on balls with cos(u) > cos(a)
-            near = math.cos(size) if kind == FK_RACE_DEFECT else -2.0
-            for j in range(balls):
-                c = balls_cs[b, j, 0]
-                sn = balls_cs[b, j, 1]
-                dc = c * rc + sn * rs  # cos(psi_j - phi)
-                if dc <= near:
-                    continue
-                u = math.atan2(sn * rc - c * rs, dc)
-                if kind == FK_RACE_DEFECT:
-                    if abs(u) < size:
-                        balls_cs[b, j, B_E] += depth * math.cos(0.5 * math.pi * u / size)
-                else:
-                    balls_cs[b, j, B_E] -= depth * math.cos(size * u)
-
-
-@njit(cache=True)
-def mesh_terms(t, p, mesh_cache):
-    """The pair-curve fields of every slot at the imposed rotation of gear 1, omega t."""
-    m_int, m_real, curves = p[11], p[12], p[13]
-    n = m_int[I_N]
-    samples = m_int[I_SAMPLES]
-    slots = m_int[I_SLOTS]
-    ncurves = m_int[I_CURVES]
-    z1 = m_int[I_Z1]
-    jmin = m_int[I_JMIN]
-    period = m_int[I_PERIOD]
-    pitch = m_real[M_PITCH]
-    theta = m_real[M_OMEGA] * t
-    m = math.floor(theta / pitch)
-    x_base = (theta - m * pitch) / m_real[M_DU]
-    first_pair = (jmin - int(m)) % period  # the pair in slot 0
-    for flank in range(2):
-        for j in range(slots):
-            c = mesh_cache[flank, j]
-            x = x_base + j * n
-            if x < 0.0 or x > samples - 1:
-                c[C_VALID] = 0.0
-                continue
-            k = int(x)
-            if k > samples - 2:
-                k = samples - 2
-            # the pair in slot j: gear-1 tooth (pair mod z1); the same teeth meet again every `period` pitches
-            pair = first_pair + j
-            if pair >= period:
-                pair -= period
-            tooth = pair % z1 if pair >= z1 else pair
-            data = curves[flank, pair if ncurves > 1 else 0]
-            if data[k, F_FAR] > 0.5:
-                c[C_VALID] = 0.0
-                continue
-            w0, w1, w2, w3 = catmull_rom_weights(x - k)
-            km1 = k - 1 if k > 0 else 0
-            kp2 = k + 2 if k + 2 < samples else samples - 1
-            r0 = data[km1]
-            r1 = data[k]
-            r2 = data[k + 1]
-            r3 = data[kp2]
-            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
-            if gap > FAR_SKIP_M:
-                c[C_VALID] = 0.0
-                continue
-            c[C_VALID] = 1.0
-            c[C_TOOTH] = tooth
-            c[C_GAP] = gap
-            for f in range(N_CACHED):
-                fi = CACHED_FIELDS[f]
-                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
-            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
-            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
-            # the curvature radii jump where a contact moves onto a tip rounding;
-            # keep the interpolated value positive
-            r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
-            r_eff = r_eff if r_eff > 1e-6 else 1e-6
-            c[C_REFF] = r_eff
-            # squeeze-film coefficient at the threshold film thickness
-            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
-            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
+from ._contact_kernels import *  # noqa: F403  (re-exported: K.solve_contacts, ...)
+from ._layout import *  # noqa: F403  (the layout constants, re-exported: K.G1T, K.D_PAIRS, ...)
+from ._profile_kernels import *  # noqa: F403  (re-exported: K.profile_values, ...)
+from ._time_kernels import *  # noqa: F403  (re-exported: K.time_terms, K.mesh_terms, ...)
 
 
 @njit(cache=True)
@@ -337,21 +105,25 @@ def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
 
 
 @njit(cache=True)
-def contact_normal_force(q, qd, c, m_real):
+def contact_normal_force(q, qd, c, m_real, original=False):
     """Penetration, normal approach rate, elastic force k max(pen, 0) and squeeze-film force of one slot.
 
     ``c`` is the slot's cache row. pen = approach - gap, the approach from the
     deviations (gear 1 relative to its kinematic position); the squeeze film
     (seed eq. 2) uses the film thickness -pen, held at the threshold h_min
     in contact. :func:`mesh_forces` writes the same law out in its loop (a
-    call there costs a tenth of a run); the energy audit calls this.
+    call there costs a tenth of a run); the energy audit calls this. With
+    ``original`` the elastic force is the slot's solved load-sharing force.
     """
     nx, ny, r1, r2 = c[C_NX], c[C_NY], c[C_R1], c[C_R2]
     pen = (q[G1X] - q[G2X]) * nx + (q[G1Y] - q[G2Y]) * ny + r1 * q[G1T] - r2 * q[G2T] - c[C_GAP]
     if pen < -m_real[M_HCUT]:
         return pen, 0.0, 0.0, 0.0
     vn = (qd[G1X] - qd[G2X]) * nx + (qd[G1Y] - qd[G2Y]) * ny + r1 * qd[G1T] - r2 * qd[G2T]
-    f_el = c[C_K] * pen if pen > 0.0 else 0.0
+    if original:
+        f_el = c[C_FORCE]
+    else:
+        f_el = c[C_K] * pen if pen > 0.0 else 0.0
     if -pen > m_real[M_HMIN]:  # separated by a film thicker than the threshold
         ratio_h = c[C_REFF] / (-2.0 * pen)
         f_sq = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h) * vn
@@ -361,8 +133,89 @@ def contact_normal_force(q, qd, c, m_real):
 
 
 @njit(cache=True)
-def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
     """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
+    slots = m_int[I_SLOTS]
+    omega = mesh_cache[0, 0, C_OMEGA]
+    ratio = m_real[M_RATIO]
+    mu = m_real[M_FRICTION]
+    v0 = m_real[M_V0]
+    sq = m_real[M_SQUEEZE]
+    hmin = m_real[M_HMIN]
+    hcut = m_real[M_HCUT]
+    centre = m_real[M_CENTRE]
+    dx = q[G1X] - q[G2X]
+    dy = q[G1Y] - q[G2Y]
+    dvx = qd[G1X] - qd[G2X]
+    dvy = qd[G1Y] - qd[G2Y]
+    w1 = omega + qd[G1T]
+    w2 = -ratio * omega + qd[G2T]
+    if with_diag:
+        for i in range(diag.shape[0]):
+            diag[i] = 0.0
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    if original:
+        mesh_contact_forces(q, m_int, m_real, mesh_cache, work)
+    for flank in range(2):
+        for j in range(slots):
+            if mesh_cache[flank, j, C_VALID] == 0.0:
+                continue
+            nx = mesh_cache[flank, j, C_NX]
+            ny = mesh_cache[flank, j, C_NY]
+            r1 = mesh_cache[flank, j, C_R1]
+            r2 = mesh_cache[flank, j, C_R2]
+            # the law of contact_normal_force, written out in the hot loop
+            pen = dx * nx + dy * ny + r1 * q[G1T] - r2 * q[G2T] - mesh_cache[flank, j, C_GAP]
+            if pen < -hcut:
+                continue
+            vn = dvx * nx + dvy * ny + r1 * qd[G1T] - r2 * qd[G2T]
+            if original:
+                f_el = mesh_cache[flank, j, C_FORCE]
+            else:
+                f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
+            if -pen > hmin:  # separated by a film thicker than the threshold
+                ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
+                f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
+            else:
+                f_sq = mesh_cache[flank, j, C_SQMAX] * vn
+            normal = f_el + f_sq
+            # friction (seed eq. 1) on gear 1: -mu F tanh(v_s / v0) t, t = n turned +90 deg
+            p1x = mesh_cache[flank, j, C_P1X]
+            p1y = mesh_cache[flank, j, C_P1Y]
+            p2x = mesh_cache[flank, j, C_P2X]
+            p2y = mesh_cache[flank, j, C_P2Y] - centre
+            tx = -ny
+            ty = nx
+            if mu > 0.0 and f_el > 0.0:
+                vs = (qd[G1X] - w1 * p1y - qd[G2X] + w2 * p2y) * tx + (qd[G1Y] + w1 * p1x - qd[G2Y] - w2 * p2x) * ty
+                ff = -mu * f_el * math.tanh(vs / v0)
+            else:
+                vs = 0.0
+                ff = 0.0
+            ffx = ff * tx
+            ffy = ff * ty
+            acc[G1X] += -normal * nx + ffx
+            acc[G1Y] += -normal * ny + ffy
+            acc[G1T] += -normal * r1 + (p1x * ffy - p1y * ffx)
+            acc[G2X] += normal * nx - ffx
+            acc[G2Y] += normal * ny - ffy
+            acc[G2T] += normal * r2 - (p2x * ffy - p2y * ffx)
+            if not with_diag:
+                continue
+            if flank == 0:
+                diag[0] += f_el
+                diag[N_MESH_DIAG + int(mesh_cache[flank, j, C_TOOTH]) % slots] += f_el
+            else:
+                diag[1] += f_el
+            diag[2] += f_sq
+            diag[3] += p1x * ffy - p1y * ffx
+            diag[4] += -(p2x * ffy - p2y * ffx)
+            diag[5] += f_sq * vn - ff * vs
+
+
+@njit(cache=True)
+def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
     slots = m_int[I_SLOTS]
     omega = m_real[M_OMEGA]
     ratio = m_real[M_RATIO]
@@ -437,7 +290,10 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
 
 @njit(cache=True)
 def potential_energy(q, p, balls_cs, mesh_cache):
-    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth, k pen^2 / 2 [J]."""
+    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth [J].
+
+    The teeth: k pen^2 / 2 (pre-calculated model) or :func:`contact_energy` (original model).
+    """
     b_int, b_real, m_int = p[8], p[9], p[11]
     energy = 0.0
     for b in range(b_int.shape[0]):
@@ -446,6 +302,8 @@ def potential_energy(q, p, balls_cs, mesh_cache):
             d = q[ix] * balls_cs[b, j, 0] + q[ix + 1] * balls_cs[b, j, 1] - b_real[b, 1] - balls_cs[b, j, B_E]
             if d > 0.0:
                 energy += 0.4 * b_real[b, 0] * d * d * math.sqrt(d)
+    if m_int[I_MODEL] == MODEL_ORIGINAL:
+        return energy + contact_energy(q, m_int, p[12], mesh_cache, p[18])
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]
     for flank in range(2):
@@ -467,15 +325,18 @@ def rigid_normal_power(q, qd, p, mesh_cache):
     motion exchanges with contacts on the tip roundings.
     """
     m_int, m_real = p[11], p[12]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    if original:
+        mesh_contact_forces(q, m_int, m_real, mesh_cache, p[18])
     power = 0.0
     for flank in range(2):
         for j in range(m_int[I_SLOTS]):
             c = mesh_cache[flank, j]
             if c[C_VALID] == 0.0:
                 continue
-            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real)
+            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, original)
             power -= (f_el + f_sq) * omega * (c[C_R1] + ratio * c[C_R2])
     return power
 
@@ -484,7 +345,7 @@ def rigid_normal_power(q, qd, p, mesh_cache):
 def mechanical_energy(y, p, balls_cs, mesh_cache):
     """Kinetic energy of the total motion plus every elastic energy [J]."""
     minv, lin_data, lin_index, lin_pointer, m_real = p[0], p[1], p[5], p[6], p[12]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
     energy = potential_energy(y[:N_DOF], p, balls_cs, mesh_cache)
     for i in range(N_DOF):
@@ -507,10 +368,14 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
 
     dE/dt = P_in - P_out - P_dissipated + P_parametric holds for the total
     mechanical energy E: the explicit time derivative of the elastic energy at
-    fixed q (central difference) plus :func:`rigid_normal_power`.
+    fixed q (central difference) plus :func:`rigid_normal_power`. With a
+    varying speed the kinetic energy is that of the total motion, so the
+    nominal acceleration's power is part of P_in, P_out and the elastic terms.
     """
     q = y[:N_DOF]
     eps = 1e-7 / max(p[12][M_OMEGA], 1e-9)
+    work_mesh[:, :, C_FORCE] = mesh_cache[:, :, C_FORCE]
+    work_mesh[0, 0, C_PITCH] = mesh_cache[0, 0, C_PITCH]
     time_terms(t + eps, p, work_balls, work_mesh)
     up = potential_energy(q, p, work_balls, work_mesh)
     time_terms(t - eps, p, work_balls, work_mesh)
@@ -531,8 +396,36 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
             s -= lin_data[k] * y[lin_index[k]]
         acc[i] = s
         dydt[i] = qd[i]
+    m_int = p[11]
+    if m_int[I_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
+        acc[T_OUT] += mesh_cache[0, 0, C_TORQUE] - f_ext[T_OUT]
     bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
-    mesh_forces(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
+    mesh_forces(q, qd, acc, m_int, p[12], mesh_cache, mdiag, with_diag, p[18])
+    for i in range(N_DOF):
+        acc[i] *= minv[i]
+    if m_int[I_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration
+        accel = mesh_cache[0, 0, C_ACCEL]
+        ratio = p[12][M_RATIO]
+        for i in range(2, N_DOF, 3):
+            acc[i] -= accel if i < 9 else -ratio * accel
+        acc[T_OUT] += ratio * accel
+
+
+@njit(cache=True)
+def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
+    """:func:`rhs_cached` at constant torque and speed (the twin of :func:`mesh_terms_steady`)."""
+    minv, lin_data, lin_index, lin_pointer, f_ext = p[0], p[1], p[5], p[6], p[7]
+    q = y[:N_DOF]
+    qd = y[N_DOF:]
+    acc = dydt[N_DOF:]
+    for i in range(N_DOF):
+        s = f_ext[i]
+        for k in range(lin_pointer[i], lin_pointer[i + 1]):
+            s -= lin_data[k] * y[lin_index[k]]
+        acc[i] = s
+        dydt[i] = qd[i]
+    bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
+    mesh_forces_steady(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
     for i in range(N_DOF):
         acc[i] *= minv[i]
 
@@ -541,7 +434,8 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
 def new_caches(p, count):
     """Work arrays of ``count`` time-term caches."""
     zmax = p[10].shape[1]
-    return np.zeros((count, 4, zmax, N_BALL_CACHE)), np.zeros((count, 2, p[11][I_SLOTS], C_SIZE))
+    slots = p[11][I_SLOTS]
+    return np.zeros((count, 4, zmax, N_BALL_CACHE)), np.zeros((count, 2, slots, C_ROW + 2 * slots))
 
 
 @njit(cache=True)
@@ -556,11 +450,11 @@ def rhs(t, y, dydt, p):
 def diagnostics(y, p, balls_cs, mesh_cache, out, work, housing, mdiag):
     """Fill one output row: q, dq/dt, housing forces, mesh totals, powers, per-pair forces."""
     rhs_cached(y, work, p, balls_cs, mesh_cache, housing, mdiag, True)
-    write_row(y, p, out, housing, mdiag)
+    write_row(y, p, out, housing, mdiag, mesh_cache)
 
 
 @njit(cache=True)
-def write_row(y, p, out, housing, mdiag):
+def write_row(y, p, out, housing, mdiag, mesh_cache):
     """The output row of state y from the housing forces and mesh diagnostics of its rhs."""
     cd, ci, cp, b_int, b_real, m_int, m_real = p[2], p[3], p[4], p[8], p[9], p[11], p[12]
     for i in range(2 * N_DOF):
@@ -576,11 +470,11 @@ def write_row(y, p, out, housing, mdiag):
         out[D_MESH + i] = mdiag[i]
     for j in range(m_int[I_SLOTS]):
         out[D_PAIRS + j] = mdiag[N_MESH_DIAG + j]
-    omega = m_real[M_OMEGA]
+    omega = mesh_cache[0, 0, C_OMEGA]
     # input: the torque the imposed rotation sends through the coupling, times its speed
     out[D_POWER] = -(m_real[M_KIN] * q[2] + m_real[M_CIN] * qd[2]) * omega
     # output: the load torque absorbs T (ratio omega - dq_out/dt)
-    out[D_POWER + 1] = m_real[M_TLOAD] * (m_real[M_RATIO] * omega - qd[T_OUT])
+    out[D_POWER + 1] = mesh_cache[0, 0, C_TORQUE] * (m_real[M_RATIO] * omega - qd[T_OUT])
     diss = mdiag[5]
     for i in range(N_DOF):
         s = 0.0
@@ -606,7 +500,28 @@ def _diverged(y, limit_m, limit_rad):
 
 @njit(cache=True)
 def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad):
+    """Classical RK4 with ``substeps`` equal steps per sample interval (see :func:`_integrate`).
+
+    A run at constant torque and speed with the pre-calculated model goes
+    through the steady twins :func:`mesh_terms_steady` and
+    :func:`rhs_cached_steady`, every other run through the general functions.
+    """
+    m_int = p[11]
+    steady = (
+        m_int[I_SPEED_VARIES] == 0
+        and m_int[I_TORQUE_VARIES] == 0
+        and m_int[I_MODEL] == MODEL_PRECALCULATED
+        and m_int[I_TABLES] == 1
+    )
+    return _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, steady)
+
+
+@njit(cache=True)
+def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, fast):
     """Classical RK4 with ``substeps`` equal steps per sample interval.
+
+    ``terms(t, p, mesh_cache)`` evaluates the mesh time terms and
+    ``rhs_stage`` the right-hand side with them (:func:`rhs_cached`).
 
     Advances y in place from t0 over n_samples - 1 intervals (n_samples
     outputs including t0). The time terms are evaluated once per distinct
@@ -632,6 +547,7 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
     for b in range(p[8].shape[0]):
         if p[8][b, BI_FAULTS] > 0:
             faulty = True
+    steady = p[11][I_SPEED_VARIES] == 0
     interval_end = -1.0
     now, mid, end = 0, 1, 2
     time_terms(t0, p, balls_cs[now], mesh_cache[now])
@@ -639,7 +555,15 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
         base = t0 + s * sample_dt
         for sub in range(substeps):
             t = base + sub * h
-            if t + h < interval_end:
+            if not steady:  # the kinematic angles are not linear in t: evaluated at the stage times
+                tau_mid = kinematic_time(t + 0.5 * h, p)
+                tau_end = kinematic_time(t + h, p)
+                ball_terms(tau_mid, p, balls_cs[mid])
+                ball_terms(tau_end, p, balls_cs[end])
+                if faulty:
+                    fault_terms(tau_mid, p, balls_cs[mid])
+                    fault_terms(tau_end, p, balls_cs[end])
+            elif t + h < interval_end:
                 # inside a slip-knot interval the balls turn at constant rates
                 rotate_balls(balls_cs[now], rot_half, balls_cs[mid])
                 rotate_balls(balls_cs[now], rot_full, balls_cs[end])
@@ -653,12 +577,19 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
                 if faulty:
                     fault_terms(t + 0.5 * h, p, balls_cs[mid])
                     fault_terms(t + h, p, balls_cs[end])
-            mesh_terms(t + 0.5 * h, p, mesh_cache[mid])
-            mesh_terms(t + h, p, mesh_cache[end])
+            if fast:
+                mesh_terms_steady(t + 0.5 * h, p, mesh_cache[mid])
+                mesh_terms_steady(t + h, p, mesh_cache[end])
+            else:
+                mesh_terms(t + 0.5 * h, p, mesh_cache[mid])
+                mesh_terms(t + h, p, mesh_cache[end])
             first = record > 0 and sub == 0
-            rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
+            if fast:
+                rhs_cached_steady(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
+            else:
+                rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
             if first:  # the first stage at a sample is that sample's output
-                write_row(y, p, out[s], housing, mdiag)
+                write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
                 if record == 2:
                     out[s, D_POWER + 3] = parametric_power(
                         base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
@@ -666,13 +597,22 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
                     out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k1[i]
-            rhs_cached(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k2, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k2[i]
-            rhs_cached(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k3, p, balls_cs[mid], mesh_cache[mid], housing, mdiag, False)
             for i in range(n):
                 tmp[i] = y[i] + h * k3[i]
-            rhs_cached(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag)
+            if fast:
+                rhs_cached_steady(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag, False)
+            else:
+                rhs_cached(tmp, k4, p, balls_cs[end], mesh_cache[end], housing, mdiag, False)
             for i in range(n):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             now, end = end, now
