@@ -341,18 +341,11 @@ def simulate(
     transmission = _load_transmission(transmission_file)
     from .dynamics.simulate import simulate as run_simulation
     from .dynamics.summary import record_summary
-    from .io.mesh_tables import compliance_table, mesh_table
+    from .io.mesh_tables import table_getters
 
-    def get_table(torque):
-        return mesh_table(
-            transmission, torque, positions=options.positions, method=compliance, faults=options.gear_faults
-        )[0]
-
-    def get_compliance():
-        return compliance_table(
-            transmission, positions=options.positions, method=compliance, faults=options.gear_faults
-        )[0]
-
+    get_table, get_compliance = table_getters(
+        transmission, positions=options.positions, faults=options.gear_faults, method=compliance
+    )
     record = run_simulation(transmission, options, get_table=get_table, get_compliance=get_compliance)
     summary = record_summary(record, transmission.gear1.teeth, speed_rpm)
     if out_path is not None:

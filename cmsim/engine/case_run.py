@@ -15,19 +15,19 @@ from ..dynamics.record import Record
 from ..dynamics.simulate import simulate
 from ..features.extract import FeatureOptions, extract_features
 from ..geometry.bearing import orders_of_bearing
-from ..io.mesh_tables import compliance_table, mesh_table
+from ..io.mesh_tables import table_getters
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from .cases import Case
 from .faults import build_faults
 from .scenario import Scenario
 
 __all__ = [
-    "run_case",
-    "reference_frequencies",
     "channel_names",
     "expand_channels",
-    "feature_options",
     "feature_channels",
+    "feature_options",
+    "reference_frequencies",
+    "run_case",
     "tsa_enabled",
 ]
 
@@ -237,27 +237,13 @@ def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
     """Record (kept channels only) and features of one case."""
     transmission = scenario.transmission
     options = run_options(scenario, case)
-    compliance = compliance_options(scenario)
-
-    def get_table(torque_nm):
-        return mesh_table(
-            transmission,
-            torque_nm,
-            positions=options.positions,
-            plane=scenario.model["plane"],
-            faults=options.gear_faults,
-            **compliance,
-        )[0]
-
-    def get_compliance():
-        return compliance_table(
-            transmission,
-            positions=options.positions,
-            plane=scenario.model["plane"],
-            faults=options.gear_faults,
-            **compliance,
-        )[0]
-
+    get_table, get_compliance = table_getters(
+        transmission,
+        positions=options.positions,
+        plane=scenario.model["plane"],
+        faults=options.gear_faults,
+        **compliance_options(scenario),
+    )
     record = simulate(transmission, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance)
     add_sensors(record, scenario, np.random.default_rng(case.seed(scenario.seed, 1)))
     features = case_features(record, scenario, transmission, case.params)

@@ -9,7 +9,7 @@ from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission import transmission_to_mapping
 from .table_cache import cached_table
 
-__all__ = ["mesh_table", "mesh_table_inputs", "compliance_table", "compliance_table_inputs"]
+__all__ = ["compliance_table", "compliance_table_inputs", "mesh_table", "mesh_table_inputs", "table_getters"]
 
 
 def mesh_table_inputs(
@@ -142,3 +142,17 @@ def compliance_table(
         lambda arrays, meta: ComplianceTable.from_arrays(arrays, meta),
         folder=folder,
     )
+
+
+def table_getters(transmission, *, positions: int, plane: str = "plane_strain", faults: tuple = (), **compliance):
+    """``(get_table, get_compliance)`` for :func:`cmsim.dynamics.simulate.simulate`: the cached mesh
+    table at a torque and the cached compliance table of one transmission and compliance model
+    (``method``, ``fe``)."""
+
+    def get_table(torque_nm):
+        return mesh_table(transmission, torque_nm, positions=positions, plane=plane, faults=faults, **compliance)[0]
+
+    def get_compliance():
+        return compliance_table(transmission, positions=positions, plane=plane, faults=faults, **compliance)[0]
+
+    return get_table, get_compliance
