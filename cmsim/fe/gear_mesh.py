@@ -114,7 +114,8 @@ def _coons(left, right, bottom, top, a, b):
 
 
 def _half_pitch(tooth: ToothProfile, bore_radius_m: float, density: int):
-    """Vertex grids of the right half pitch: (tooth block, rim block) and the flank's vertex rows."""
+    """Vertex grids (rows, columns, 2) of the right half pitch's tooth and rim blocks, and the largest
+    turn [deg] of the fillet's normal over one element edge."""
     pts, arc, seg = tooth.points_m, tooth.arc_length_m, tooth.segment
     normals = tooth.normals
     # F: the fillet point whose outward normal is turned FILLET_SPLIT_DEG from the radial direction
@@ -154,8 +155,7 @@ def _half_pitch(tooth: ToothProfile, bore_radius_m: float, density: int):
     phi = np.arctan2(top_side[:, 0], top_side[:, 1])
     # radial layers growing by RIM_GROWTH from the root's element size towards the bore
     depth = tooth.root_radius_m - bore_radius_m
-    h_root = float(np.min(np.hypot(*np.diff(top_side, axis=0).T)[: n_across + 2]))
-    h_root = max(h_root, float(np.mean(np.hypot(*np.diff(top_side, axis=0).T))))
+    h_root = float(np.mean(np.hypot(*np.diff(top_side, axis=0).T)))  # mean element edge at the root
     n_rim = max(2 * density, math.ceil(math.log(1.0 + depth * (RIM_GROWTH - 1.0) / h_root) / math.log(RIM_GROWTH)))
     steps = RIM_GROWTH ** np.arange(n_rim)[::-1]
     radial = np.concatenate([[0.0], np.cumsum(steps)]) / steps.sum()
