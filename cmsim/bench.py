@@ -270,7 +270,10 @@ def _driver_peak_mb(scenario, out: Path) -> float:
         "from cmsim.engine.runner import generate\n"
         "s = scenario_from_mapping(json.loads(sys.argv[1]))\n"
         "generate(s, sys.argv[2], workers=2, progress=False)\n"
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
+        # VmHWM: this process's own high-water mark (ru_maxrss would also count the parent's
+        # image at the fork that started it)
+        "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')] if sys.platform == 'linux' else []\n"
+        "print(int(hwm[0].split()[1]) / 1024 if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)\n"
     )
     done = subprocess.run(
         [sys.executable, "-c", code, json.dumps(scenario.resolved), str(out)],
