@@ -126,7 +126,11 @@ def _print_geometry(summary: dict) -> None:
     show_default=True,
     help="Plane model of the tooth compliance.",
 )
-@click.option("--no-cache", is_flag=True, help="Recompute instead of using the table cache.")
+@click.option(
+    "--no-cache",
+    is_flag=True,
+    help="Recompute the tables instead of using the cache (FE influence tensors stay cached).",
+)
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
 @click.option("--plot", "plot_path", type=str, default=None, help="Draw STE, pair forces and stiffness to this PNG.")
 def mesh(torques, transmission_file, positions, method, compare, fe_density, plane, no_cache, as_json, plot_path):
@@ -153,8 +157,17 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
         if len(set(methods)) < 2:
             raise InputError("--compare", f"'{compare}' names fewer than two methods; allowed: two of {allowed}")
         methods = list(dict.fromkeys(methods))
-    fe = FESettings(density=fe_density) if "fe" in methods else None
     transmission = _load_transmission(transmission_file)
+    fe = None
+    if "fe" in methods:
+        from .fe.gear_mesh import check_fe_density
+        from .geometry.pair import pair_geometry
+        from .validation import check_int as _check_int
+
+        fe = FESettings(density=_check_int("--fe-density", fe_density, ge=1, le=16))
+        pair = pair_geometry(transmission)
+        for tooth, gear in ((pair.tooth1, transmission.gear1), (pair.tooth2, transmission.gear2)):
+            check_fe_density(tooth, gear.bore_radius_m, fe.density, "--fe-density")
     tables, summaries = [], {}
     for m in methods:
         if m == "fe" and sys.stderr.isatty():

@@ -270,7 +270,7 @@ def test_cli_mesh_with_fe_and_the_comparison(tmp_path):
         (("--compare", "analytic"), "fewer than two"),
         (("--compare", "analytic,bem"), "'bem' is not a compliance method"),
         (("--method", "fe", "--fe-density", "1"), "too coarse to resolve the fillet"),
-        (("--method", "fe", "--fe-density", "0"), "fe_density"),
+        (("--method", "fe", "--fe-density", "0"), "--fe-density"),
     ):
         out = cmsim("mesh", "--torque-nm", "10", *args)
         assert out.returncode == 2 and words in out.stderr, out.stderr
@@ -302,6 +302,8 @@ def test_scenario_selects_fe_and_the_manifest_records_it(tmp_path):
         scenario_from_mapping({**base, "model": {"fe_density": 3}})
     with pytest.raises(InputError, match="model.compliance"):
         scenario_from_mapping({**base, "model": {"compliance": "bem"}})
+    with pytest.raises(InputError, match="model.fe_density: 1 is too coarse to resolve the fillet"):
+        scenario_from_mapping({**base, "model": {"compliance": "fe", "fe_density": 1}})
     dte = {}
     for method in ("analytic", "fe"):
         out = tmp_path / method

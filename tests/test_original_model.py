@@ -28,10 +28,12 @@ SHAFT_HZ = 1000.0 / 60.0
 GMF = 28 * SHAFT_HZ
 
 
+@pytest.mark.parametrize("method", ["analytic", "fe"])
 @pytest.mark.parametrize("position", [0.1, 0.45, 0.8])
-def test_contact_solve_reproduces_the_quasi_static_load_sharing(paper, position):
-    """Impose the LTCA's rigid rotation at 60 N m: the kernel's solve returns the LTCA's forces."""
-    model = ContactModel(paper)
+def test_contact_solve_reproduces_the_quasi_static_load_sharing(paper, position, method):
+    """Impose the LTCA's rigid rotation at 60 N m: the kernel's solve returns the LTCA's forces
+    (with the FE compliance, whose loaded teeth also deflect each other)."""
+    model = ContactModel(paper, method=method)
     pair = model.pair
     start = pair.gear1_rotation_for_contact_rad(pair.start_of_contact_m)
     theta = start + position * 2 * math.pi / 28
@@ -68,6 +70,22 @@ def runs_100nm(paper):
         "precalculated": _figures(simulate(paper, RunOptions(**base))),
         "table_10nm": _figures(simulate(paper, RunOptions(**base, mesh_torque_nm=10.0))),
     }
+
+
+def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
+    """With the FE compliance, whose coupling between teeth goes through the kernel's solve: the DTE
+    and the first two GMF harmonics agree within 3 %. (The higher harmonics do not: a table of
+    per-pair secant stiffnesses cannot carry the dynamic coupling between the loaded teeth; see README.)"""
+    from cmsim.io.mesh_tables import table_getters
+
+    base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.3, settle_s=0.1)
+    get_table, get_compliance = table_getters(paper, positions=128, method="fe")
+    original = _figures(
+        simulate(paper, RunOptions(**base, mesh_model="original"), get_table=get_table, get_compliance=get_compliance)
+    )
+    precalculated = _figures(simulate(paper, RunOptions(**base), get_table=get_table, get_compliance=get_compliance))
+    assert original[0] == pytest.approx(precalculated[0], rel=0.03)
+    np.testing.assert_allclose(original[1][:2], precalculated[1][:2], rtol=0.03)
 
 
 def test_original_and_precalculated_models_agree_at_constant_torque(runs_100nm):

@@ -172,13 +172,10 @@ def test_friction_widens_the_orbit_off_the_line_of_action(numbers):
     assert rows[0.05]["loa_pp_m"] == pytest.approx(rows[0.0]["loa_pp_m"], rel=0.25)
 
 
-def test_the_original_model_is_run_when_the_dynamic_model_offers_it(numbers):
-    from cmsim.dynamics.options import RunOptions
-
-    offered = "mesh_model" in {f.name for f in dataclasses.fields(RunOptions)}
-    assert ("dte:original" in plan_runs(PaperOptions(**REDUCED))) == offered
-    assert numbers["original_model_available"] == offered
-    assert len(numbers["figure3"]["curves"]) == (3 if offered else 2)
+def test_figure_3_has_the_original_model_and_both_tables(numbers):
+    assert "dte:original" in plan_runs(PaperOptions(**REDUCED))
+    assert numbers["original_model_available"]
+    assert len(numbers["figure3"]["curves"]) == 3
 
 
 def test_a_failed_write_leaves_nothing_behind(tmp_path, study, monkeypatch):

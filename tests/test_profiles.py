@@ -190,3 +190,21 @@ def test_cli_runs_the_original_model_with_profiles(tmp_path):
     record = read_records(out)[0]
     np.testing.assert_allclose(record["torque_nm"][[0, 750, -1]], [40.0, 80.0, 80.0], rtol=1e-6)
     np.testing.assert_allclose(record["speed_rpm"][[0, -1]], [500.0, 1000.0], rtol=1e-6)
+
+
+def test_reference_frequencies_under_a_speed_profile_use_the_recorded_mean_speed():
+    from pathlib import Path
+
+    from cmsim.dynamics.profiles import value
+    from cmsim.engine.case_run import recorded_speed_rpm, tsa_enabled
+    from cmsim.engine.cases import expand_cases
+    from cmsim.engine.scenario import load_scenario
+
+    scenario = load_scenario(Path("scenarios") / "run_up.toml")
+    profile = scenario.profiles["speed_rpm"]
+    t = np.linspace(scenario.settle_s, scenario.settle_s + scenario.duration_s, 200001)
+    mean_rpm = np.trapezoid(value(profile, t), t) / scenario.duration_s  # quadrature, not the profile's integral
+    case = expand_cases(scenario)[0]
+    assert recorded_speed_rpm(scenario, case.params) == pytest.approx(mean_rpm, rel=1e-6)
+    assert recorded_speed_rpm(scenario, case.params) < case.params["speed_rpm"]  # the label: the largest value
+    assert not tsa_enabled(scenario)  # no synchronous average while the speed changes

@@ -62,7 +62,8 @@ class FESettings:
         Teeth meshed around the loaded one (odd, >= 2 neighbours + 1), cut
         faces fixed; None: the whole gear.
     neighbours : int
-        Teeth on each side of a loaded tooth whose deflection is kept, >= 1.
+        Teeth on each side of a loaded tooth whose deflection is kept, >= 1
+        (at most z/2 are kept).
     """
 
     density: int = 2
@@ -149,9 +150,7 @@ def fe_influence(
 
     mesh = gear_mesh(tooth, bore_radius_m, density=settings.density, sector_teeth=settings.sector_teeth)
     z = tooth.teeth
-    d_max = settings.neighbours
-    if d_max > z // 2:
-        raise InputError("fe_neighbours", f"{d_max} is not allowed; allowed: at most z/2 = {z // 2}")
+    d_max = min(settings.neighbours, z // 2)  # a small gear has fewer teeth to either side
     body = PlaneElasticBody(
         mesh.points_m, mesh.quads, mesh.fixed, youngs_modulus_pa, poisson_ratio, face_width_m, plane
     )
@@ -201,8 +200,19 @@ def fe_influence(
 
 def influence_inputs(tooth: ToothProfile, gear, plane: str, settings: FESettings) -> dict:
     """Everything an influence tensor depends on, JSON-able (the cache key's source)."""
+    from importlib.metadata import version
+
+    from ..fe.gear_mesh import ELEMENTS_PER_DENSITY, FILLET_SPLIT_DEG, MAX_FILLET_TURN_DEG, RIM_GROWTH
+
     shape = hashlib.sha256(np.ascontiguousarray(tooth.points_m).tobytes()).hexdigest()
     return {
+        "mesh": {
+            "fillet_split_deg": FILLET_SPLIT_DEG,
+            "rim_growth": RIM_GROWTH,
+            "max_fillet_turn_deg": MAX_FILLET_TURN_DEG,
+            "counts_per_density": list(ELEMENTS_PER_DENSITY),
+        },
+        "scikit_fem": version("scikit-fem"),
         "gear": dataclasses.asdict(gear),
         "tooth_points_sha256": shape,
         "plane": plane,

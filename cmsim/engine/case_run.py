@@ -72,6 +72,19 @@ def channel_names(scenario: Scenario, available) -> list[str]:
     return expand_channels(scenario.channels, available)
 
 
+def recorded_speed_rpm(scenario: Scenario, params: dict) -> float:
+    """Input speed [rpm] of a record: the point's, or under a speed profile its mean over the
+    recorded window [settle_s, settle_s + duration_s] (exact, from the profile's integral)."""
+    profile = scenario.profiles.get("speed_rpm")
+    if profile is None:
+        return params["speed_rpm"]
+    from ..dynamics.profiles import integral
+
+    t0, t1 = scenario.settle_s, scenario.settle_s + scenario.duration_s
+    rpm_s = integral(profile, [t0, t1])
+    return float((rpm_s[1] - rpm_s[0]) / (t1 - t0))
+
+
 def reference_frequencies(transmission, params: dict) -> dict[str, float]:
     """Shaft, mesh and bearing frequencies [Hz] of an operating point, nominal and slipped."""
     shaft1 = params["speed_rpm"] / 60.0
@@ -141,10 +154,14 @@ def feature_options(scenario: Scenario) -> FeatureOptions:
 
 
 def tsa_enabled(scenario: Scenario) -> bool:
-    """TSA gear metrics need at least two whole revolutions of the slowest shaft in every record."""
+    """TSA gear metrics need at least two whole revolutions of the slowest shaft in every record, at a
+    constant speed (the averaging resamples at the nominal shaft period)."""
     speed = scenario.axis("speed_rpm")
     if speed is None:  # a speed profile
-        slowest = scenario.profiles["speed_rpm"].minimum()
+        profile = scenario.profiles["speed_rpm"]
+        if profile.kind != "constant":
+            return False
+        slowest = profile.minimum()
     else:
         slowest = speed.low if speed.is_range else min(speed.values)
     ratio = min(1.0, scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth)
@@ -168,7 +185,7 @@ def feature_channels(scenario: Scenario, available) -> list[str]:
 def case_features(record: Record, scenario: Scenario, transmission, params: dict) -> dict[str, float]:
     """Features of one record (see :mod:`cmsim.features.extract`)."""
     options = feature_options(scenario)
-    freqs = reference_frequencies(transmission, params)
+    freqs = reference_frequencies(transmission, {**params, "speed_rpm": recorded_speed_rpm(scenario, params)})
     channels = feature_channels(scenario, record.channels)
     out: dict[str, float] = {}
     for shaft, teeth in ((1, transmission.gear1.teeth), (2, transmission.gear2.teeth)):

@@ -31,7 +31,14 @@ from ..io.dataset import (
     write_journal,
     write_shard,
 )
-from .case_run import feature_channels, feature_options, reference_frequencies, run_case, tsa_enabled
+from .case_run import (
+    feature_channels,
+    feature_options,
+    recorded_speed_rpm,
+    reference_frequencies,
+    run_case,
+    tsa_enabled,
+)
 from .cases import Case, expand_cases
 from .faults import fault_labels
 from .scenario import Scenario
@@ -95,7 +102,7 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
             "mesh_model": mesh_model,
             **profile_labels(scenario.profiles.get("torque_nm"), "torque"),
             **profile_labels(scenario.profiles.get("speed_rpm"), "speed"),
-            **reference_frequencies(scenario.transmission, p),
+            **reference_frequencies(scenario.transmission, {**p, "speed_rpm": recorded_speed_rpm(scenario, p)}),
             "root_seed": scenario.seed,
             "case_uid": str(c.case_uid),
         }

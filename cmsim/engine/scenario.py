@@ -368,6 +368,12 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     if compliance == "fe":
         model["compliance"] = "fe"
         model["fe_density"] = check_int("model.fe_density", model_t.get("fe_density", 2), ge=1, le=16)
+        from ..fe.gear_mesh import check_fe_density
+        from ..geometry.pair import pair_geometry
+
+        pair = pair_geometry(transmission)
+        for tooth, gear in ((pair.tooth1, transmission.gear1), (pair.tooth2, transmission.gear2)):
+            check_fe_density(tooth, gear.bore_radius_m, model["fe_density"], "model.fe_density")
     elif "fe_density" in model_t:
         raise InputError("model.fe_density", "is only for model.compliance 'fe'")
     if "mesh_model" in model_t:

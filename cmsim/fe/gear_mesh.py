@@ -34,12 +34,22 @@ import numpy as np
 from ..errors import InputError
 from ..geometry.tooth import FILLET, INVOLUTE, TIP_LAND, TIP_ROUNDING, ToothProfile
 
-__all__ = ["FILLET_SPLIT_DEG", "MAX_FILLET_TURN_DEG", "RIM_GROWTH", "GearMesh", "gear_mesh"]
+__all__ = [
+    "ELEMENTS_PER_DENSITY",
+    "FILLET_SPLIT_DEG",
+    "MAX_FILLET_TURN_DEG",
+    "RIM_GROWTH",
+    "GearMesh",
+    "check_fe_density",
+    "gear_mesh",
+]
 
 #: the fillet point F where tooth and rim blocks meet: fillet inclined this much [deg]
 FILLET_SPLIT_DEG = 60.0
 #: largest turn of the fillet's normal over one element edge accepted [deg]
 MAX_FILLET_TURN_DEG = 20.0
+#: elements per unit of density: across half a tooth, up the flank, along the lower fillet and root
+ELEMENTS_PER_DENSITY = (3, 10, 4)
 #: growth of the radial element size from the root down to the bore
 RIM_GROWTH = 1.3
 #: flank of a tooth in the body frame: the left flank (x < 0) and the right flank (x > 0)
@@ -131,10 +141,8 @@ def _half_pitch(tooth: ToothProfile, bore_radius_m: float, density: int):
     s_root_end = arc[fillet[0]]
     s_form = arc[np.where(seg == INVOLUTE)[0][0]]
     s_tip = arc[-1]
-    # element counts
-    n_across = 3 * density
-    n_up = 10 * density
-    n_lower = 4 * density  # outline from F down to the space middle
+    # element counts: across half the tooth, up the flank, outline from F down to the space middle
+    n_across, n_up, n_lower = (k * density for k in ELEMENTS_PER_DENSITY)
     # tooth block: right side F -> E along the outline (a little finer near the fillet), across graded
     # towards the flank, bottom an arc through F, top the tip land (and upper rounding)
     up = _graded(n_up, 0.5)
@@ -168,6 +176,21 @@ def _half_pitch(tooth: ToothProfile, bore_radius_m: float, density: int):
     angle = np.unwrap(np.arctan2(normals[:, 1], normals[:, 0]))
     fillet_turn = float(np.degrees(np.max(np.abs(np.diff(np.interp(nodes, arc, angle))))))
     return tooth_grid, rim_grid, fillet_turn
+
+
+def check_fe_density(tooth: ToothProfile, bore_radius_m: float, density: int, name: str = "fe_density") -> None:
+    """Refuse (InputError naming ``name``) a density whose elements cannot resolve the fillet."""
+    fillet_turn = _half_pitch(tooth, bore_radius_m, density)[2]
+    if fillet_turn > MAX_FILLET_TURN_DEG:
+        finer = next(
+            (d for d in range(density + 1, 65) if _half_pitch(tooth, bore_radius_m, d)[2] <= MAX_FILLET_TURN_DEG), None
+        )
+        raise InputError(
+            name,
+            f"{density} is too coarse to resolve the fillet (its normal turns {fillet_turn:.0f} deg over one "
+            "element edge); allowed: a density "
+            + (f">= {finer}" if finer else f"turning at most {MAX_FILLET_TURN_DEG:g} deg"),
+        )
 
 
 def _quads_of_grid(rows: int, cols: int, offset: int) -> np.ndarray:
@@ -210,17 +233,8 @@ def gear_mesh(
             raise InputError("sector_teeth", f"{sector_teeth} is not allowed; allowed: an odd integer in [3, {z}]")
         half = sector_teeth // 2
         teeth = tuple(range(-half, half + 1))
+    check_fe_density(tooth, bore_radius_m, density)
     tooth_grid, rim_grid, fillet_turn = _half_pitch(tooth, bore_radius_m, density)
-    if fillet_turn > MAX_FILLET_TURN_DEG:
-        finer = next(
-            (d for d in range(density + 1, 65) if _half_pitch(tooth, bore_radius_m, d)[2] <= MAX_FILLET_TURN_DEG), None
-        )
-        raise InputError(
-            "fe_density",
-            f"{density} is too coarse to resolve the fillet (its normal turns {fillet_turn:.0f} deg over one "
-            f"element edge); allowed: a density "
-            + (f">= {finer}" if finer else f"turning at most {MAX_FILLET_TURN_DEG:g} deg"),
-        )
     # one pitch: right half, then the mirrored left half (columns reversed to keep the orientation)
     blocks = []
     for grid in (tooth_grid, rim_grid):
