@@ -88,6 +88,11 @@ def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
     np.testing.assert_allclose(original[1][:2], precalculated[1][:2], rtol=0.03)
 
 
+def test_every_contact_solve_of_a_run_converges(paper):
+    record = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, mesh_model="original"))
+    assert record.meta["contact_solve_failures"] == 0
+
+
 def test_original_and_precalculated_models_agree_at_constant_torque(runs_100nm):
     """DTE RMS and the first five GMF harmonics of bearing 1b1 (line of action) within 3 %."""
     dte_o, harm_o = runs_100nm["original"]

@@ -68,8 +68,9 @@ W_SLOTS = 8
 
 
 def contact_work_size(candidates):
-    """Length of the contact solve's work array for up to ``candidates`` contacts."""
-    return W_SLOTS * candidates + 2 * candidates * candidates
+    """Length of the contact solve's work array for up to ``candidates`` contacts (its last
+    element counts the solves that did not converge)."""
+    return W_SLOTS * candidates + 2 * candidates * candidates + 1
 
 
 @njit(cache=True)
@@ -231,7 +232,8 @@ def mesh_contact_forces(q, m_int, m_real, mesh_cache, w):
         ia = int(w[W_INDEX * c + a])
         for b in range(n):
             w[cm + a * c + b] = mesh_cache[ia // slots, ia % slots, C_ROW + int(w[W_INDEX * c + b])]
-    _solve_contacts_work(w, c, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS)
+    if _solve_contacts_work(w, c, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS) >= CONTACT_MAX_ITERATIONS:
+        w[w.shape[0] - 1] += 1.0  # not converged: counted, reported in the record's meta
     for a in range(n):
         ia = int(w[W_INDEX * c + a])
         mesh_cache[ia // slots, ia % slots, C_FORCE] = w[W_FORCE * c + a]

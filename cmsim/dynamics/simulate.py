@@ -242,6 +242,7 @@ def simulate(
             channels[name][first : first + len(v)] = v
 
     width = K.D_PAIRS + packed.slots
+    failures_before = float(packed.params[18][-1])  # contact solves of the static equilibrium not counted
     if options.method == "dop853":
         _, y, ok, t_fail = integrate_reference(
             y, 0.0, 1.0 / fs, settle_samples, packed.params, rtol=options.rtol, record=False
@@ -293,6 +294,11 @@ def simulate(
             "(NaN or a displacement beyond the limits); nothing was written",
         )
     meta = {
+        **(
+            {"contact_solve_failures": int(packed.params[18][-1] - failures_before)}
+            if options.mesh_model == "original"
+            else {}
+        ),
         "torque_nm": options.torque_nm,
         "speed_rpm": options.speed_rpm,
         "friction": options.friction,
