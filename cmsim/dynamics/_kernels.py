@@ -132,11 +132,10 @@ def contact_normal_force(q, qd, c, m_real, original=False):
     return pen, vn, f_el, f_sq
 
 
-@njit(cache=True)
-def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
-    """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
-    slots = m_int[I_SLOTS]
-    omega = mesh_cache[0, 0, C_OMEGA]
+@njit(cache=True, inline="always")
+def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, omega, original):
+    """The loop of :func:`mesh_forces` over the valid slots: normal (elastic + squeeze) and friction
+    forces on both gears; the elastic force is the table's k pen, or the solved one (original model)."""
     ratio = m_real[M_RATIO]
     mu = m_real[M_FRICTION]
     v0 = m_real[M_V0]
@@ -150,12 +149,6 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
     dvy = qd[G1Y] - qd[G2Y]
     w1 = omega + qd[G1T]
     w2 = -ratio * omega + qd[G2T]
-    if with_diag:
-        for i in range(diag.shape[0]):
-            diag[i] = 0.0
-    original = m_int[I_MODEL] == MODEL_ORIGINAL
-    if original:
-        mesh_contact_forces(q, m_int, m_real, mesh_cache, work)
     for flank in range(2):
         for j in range(slots):
             if mesh_cache[flank, j, C_VALID] == 0.0:
@@ -214,78 +207,26 @@ def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
 
 
 @njit(cache=True)
-def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
-    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
-    slots = m_int[I_SLOTS]
-    omega = m_real[M_OMEGA]
-    ratio = m_real[M_RATIO]
-    mu = m_real[M_FRICTION]
-    v0 = m_real[M_V0]
-    sq = m_real[M_SQUEEZE]
-    hmin = m_real[M_HMIN]
-    hcut = m_real[M_HCUT]
-    centre = m_real[M_CENTRE]
-    dx = q[G1X] - q[G2X]
-    dy = q[G1Y] - q[G2Y]
-    dvx = qd[G1X] - qd[G2X]
-    dvy = qd[G1Y] - qd[G2Y]
-    w1 = omega + qd[G1T]
-    w2 = -ratio * omega + qd[G2T]
+def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
+    """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
     if with_diag:
         for i in range(diag.shape[0]):
             diag[i] = 0.0
-    for flank in range(2):
-        for j in range(slots):
-            if mesh_cache[flank, j, C_VALID] == 0.0:
-                continue
-            nx = mesh_cache[flank, j, C_NX]
-            ny = mesh_cache[flank, j, C_NY]
-            r1 = mesh_cache[flank, j, C_R1]
-            r2 = mesh_cache[flank, j, C_R2]
-            # the law of contact_normal_force, written out in the hot loop
-            pen = dx * nx + dy * ny + r1 * q[G1T] - r2 * q[G2T] - mesh_cache[flank, j, C_GAP]
-            if pen < -hcut:
-                continue
-            vn = dvx * nx + dvy * ny + r1 * qd[G1T] - r2 * qd[G2T]
-            f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
-            if -pen > hmin:  # separated by a film thicker than the threshold
-                ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
-                f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
-            else:
-                f_sq = mesh_cache[flank, j, C_SQMAX] * vn
-            normal = f_el + f_sq
-            # friction (seed eq. 1) on gear 1: -mu F tanh(v_s / v0) t, t = n turned +90 deg
-            p1x = mesh_cache[flank, j, C_P1X]
-            p1y = mesh_cache[flank, j, C_P1Y]
-            p2x = mesh_cache[flank, j, C_P2X]
-            p2y = mesh_cache[flank, j, C_P2Y] - centre
-            tx = -ny
-            ty = nx
-            if mu > 0.0 and f_el > 0.0:
-                vs = (qd[G1X] - w1 * p1y - qd[G2X] + w2 * p2y) * tx + (qd[G1Y] + w1 * p1x - qd[G2Y] - w2 * p2x) * ty
-                ff = -mu * f_el * math.tanh(vs / v0)
-            else:
-                vs = 0.0
-                ff = 0.0
-            ffx = ff * tx
-            ffy = ff * ty
-            acc[G1X] += -normal * nx + ffx
-            acc[G1Y] += -normal * ny + ffy
-            acc[G1T] += -normal * r1 + (p1x * ffy - p1y * ffx)
-            acc[G2X] += normal * nx - ffx
-            acc[G2Y] += normal * ny - ffy
-            acc[G2T] += normal * r2 - (p2x * ffy - p2y * ffx)
-            if not with_diag:
-                continue
-            if flank == 0:
-                diag[0] += f_el
-                diag[N_MESH_DIAG + int(mesh_cache[flank, j, C_TOOTH]) % slots] += f_el
-            else:
-                diag[1] += f_el
-            diag[2] += f_sq
-            diag[3] += p1x * ffy - p1y * ffx
-            diag[4] += -(p2x * ffy - p2y * ffx)
-            diag[5] += f_sq * vn - ff * vs
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    if original:
+        mesh_contact_forces(q, m_int, m_real, mesh_cache, work)
+    _add_pair_forces(
+        q, qd, acc, m_real, mesh_cache, diag, with_diag, m_int[I_SLOTS], mesh_cache[0, 0, C_OMEGA], original
+    )
+
+
+@njit(cache=True)
+def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
+    if with_diag:
+        for i in range(diag.shape[0]):
+            diag[i] = 0.0
+    _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, m_int[I_SLOTS], m_real[M_OMEGA], False)
 
 
 @njit(cache=True)
