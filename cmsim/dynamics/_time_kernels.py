@@ -202,37 +202,12 @@ def fault_terms(t, p, balls_cs):
                     balls_cs[b, j, B_E] -= depth * math.cos(size * u)
 
 
-@njit(cache=True)
-def mesh_terms(t, p, mesh_cache):
-    """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
-
-    With several tables (a varying torque, pre-calculated model) the
-    stiffness is interpolated linearly between the two tables around T(t).
-    With the original model also the local law and the row of global
-    compliances of each slot; the forces of the previous solve stay as the
-    next one's warm start, moved with their pairs when the slots turn a pitch.
-    """
+@njit(cache=True, inline="always")
+def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
+    """The loop of :func:`mesh_terms` over the slots at rotation theta: Catmull-Rom fields of
+    each slot's pair curve, the stiffness between two torque tables (ta, weight tw) when
+    ``tables`` > 1, and the original model's local law and compliance row."""
     m_int, m_real, curves = p[11], p[12], p[13]
-    if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
-        theta = m_real[M_OMEGA] * t
-        omega = m_real[M_OMEGA]
-        accel = 0.0
-        load = m_real[M_TLOAD]
-    else:
-        theta, omega, accel, load = operating_point(t, p)
-    mesh_cache[0, 0, C_OMEGA] = omega
-    mesh_cache[0, 0, C_TORQUE] = load
-    mesh_cache[0, 0, C_ACCEL] = accel
-    original = m_int[I_MODEL] == MODEL_ORIGINAL
-    tables = m_int[I_TABLES]
-    ta = 0
-    tw = 0.0
-    if tables > 1:
-        grid = p[17]
-        while ta < tables - 2 and load > grid[ta + 1]:
-            ta += 1
-        tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
-        tw = 0.0 if tw < 0.0 else (1.0 if tw > 1.0 else tw)
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]
@@ -315,70 +290,47 @@ def mesh_terms(t, p, mesh_cache):
 
 
 @njit(cache=True)
+def mesh_terms(t, p, mesh_cache):
+    """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
+
+    With several tables (a varying torque, pre-calculated model) the
+    stiffness is interpolated linearly between the two tables around T(t).
+    With the original model also the local law and the row of global
+    compliances of each slot; the forces of the previous solve stay as the
+    next one's warm start, moved with their pairs when the slots turn a pitch.
+    """
+    m_int, m_real = p[11], p[12]
+    if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
+        theta = m_real[M_OMEGA] * t
+        omega = m_real[M_OMEGA]
+        accel = 0.0
+        load = m_real[M_TLOAD]
+    else:
+        theta, omega, accel, load = operating_point(t, p)
+    mesh_cache[0, 0, C_OMEGA] = omega
+    mesh_cache[0, 0, C_TORQUE] = load
+    mesh_cache[0, 0, C_ACCEL] = accel
+    original = m_int[I_MODEL] == MODEL_ORIGINAL
+    tables = m_int[I_TABLES]
+    ta = 0
+    tw = 0.0
+    if tables > 1:
+        grid = p[17]
+        while ta < tables - 2 and load > grid[ta + 1]:
+            ta += 1
+        tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
+        tw = 0.0 if tw < 0.0 else (1.0 if tw > 1.0 else tw)
+    _slot_fields(p, mesh_cache, theta, original, tables, ta, tw)
+
+
+@njit(cache=True)
 def mesh_terms_steady(t, p, mesh_cache):
     """:func:`mesh_terms` of a run at constant torque and speed with the pre-calculated model: omega t.
 
-    The same numbers from a twin without the branches of profiles, torque tables
-    and the original model, which cost the hot loop of such runs half its speed.
+    The same numbers without the branches of profiles, which cost the hot loop of such runs
+    half its speed; the slot loop is the same, inlined with one table and no original model.
     """
-    m_int, m_real, curves = p[11], p[12], p[13]
-    n = m_int[I_N]
-    samples = m_int[I_SAMPLES]
-    slots = m_int[I_SLOTS]
-    ncurves = m_int[I_CURVES]
-    z1 = m_int[I_Z1]
-    jmin = m_int[I_JMIN]
-    period = m_int[I_PERIOD]
-    pitch = m_real[M_PITCH]
-    theta = m_real[M_OMEGA] * t
+    m_real = p[12]
     mesh_cache[0, 0, C_OMEGA] = m_real[M_OMEGA]
     mesh_cache[0, 0, C_TORQUE] = m_real[M_TLOAD]
-    m = math.floor(theta / pitch)
-    x_base = (theta - m * pitch) / m_real[M_DU]
-    first_pair = (jmin - int(m)) % period  # the pair in slot 0
-    for flank in range(2):
-        for j in range(slots):
-            c = mesh_cache[flank, j]
-            x = x_base + j * n
-            if x < 0.0 or x > samples - 1:
-                c[C_VALID] = 0.0
-                continue
-            k = int(x)
-            if k > samples - 2:
-                k = samples - 2
-            # the pair in slot j: gear-1 tooth (pair mod z1); the same teeth meet again every `period` pitches
-            pair = first_pair + j
-            if pair >= period:
-                pair -= period
-            tooth = pair % z1 if pair >= z1 else pair
-            data = curves[0, flank, pair if ncurves > 1 else 0]
-            if data[k, F_FAR] > 0.5:
-                c[C_VALID] = 0.0
-                continue
-            w0, w1, w2, w3 = catmull_rom_weights(x - k)
-            km1 = k - 1 if k > 0 else 0
-            kp2 = k + 2 if k + 2 < samples else samples - 1
-            r0 = data[km1]
-            r1 = data[k]
-            r2 = data[k + 1]
-            r3 = data[kp2]
-            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
-            if gap > FAR_SKIP_M:
-                c[C_VALID] = 0.0
-                continue
-            c[C_VALID] = 1.0
-            c[C_TOOTH] = tooth
-            c[C_GAP] = gap
-            for f in range(N_CACHED):
-                fi = CACHED_FIELDS[f]
-                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
-            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
-            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
-            # the curvature radii jump where a contact moves onto a tip rounding;
-            # keep the interpolated value positive
-            r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
-            r_eff = r_eff if r_eff > 1e-6 else 1e-6
-            c[C_REFF] = r_eff
-            # squeeze-film coefficient at the threshold film thickness
-            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
-            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
+    _slot_fields(p, mesh_cache, m_real[M_OMEGA] * t, False, 1, 0, 0.0)
