@@ -3,7 +3,10 @@
 Heavy modules (numpy, scipy, matplotlib, numba) are imported inside the
 commands, so ``cmsim --help`` answers at once. Every user error, from click or
 from the library (:class:`cmsim.errors.InputError`), ends in one line on stderr
-and exit code 2, without a traceback.
+and exit code 2, without a traceback; a failing environment
+(:class:`~cmsim.errors.EnvironmentFailure`: a full disk, a refused permission,
+a killed worker) and a damaged dataset (:class:`~cmsim.errors.DamagedDataset`)
+end in one line and exit code 1.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from pathlib import Path
 import click
 
 from . import __version__
-from .errors import InputError
+from .errors import DamagedDataset, EnvironmentFailure, InputError
 
 __all__ = ["cli", "main", "run"]
 
@@ -691,6 +694,9 @@ def run(argv: list[str] | None = None) -> int:
     except InputError as exc:
         click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
         return 2
+    except (EnvironmentFailure, DamagedDataset) as exc:
+        click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
+        return 1
     return rv if isinstance(rv, int) else 0
 
 

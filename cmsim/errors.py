@@ -1,8 +1,13 @@
-"""The one error type cmsim raises for bad input.
+"""The error types cmsim raises: bad input, a failing environment, a damaged dataset.
 
 Every user mistake (a wrong key, a value out of range, an unreadable file, a
 diverging integration) becomes an :class:`InputError` whose message is one line
-naming what is wrong and what is allowed. The CLI turns it into exit code 2.
+naming what is wrong and what is allowed; the CLI turns it into exit code 2.
+A problem of the machine rather than of the input (a full disk, a permission
+refused, a worker process killed) is an :class:`EnvironmentFailure`, and a
+dataset whose files do not match its manifest is a :class:`DamagedDataset`;
+the CLI turns both into exit code 1. All three survive pickling, so they
+cross from a worker process to the driver unchanged.
 """
 
 from __future__ import annotations
@@ -10,7 +15,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Iterable
 
-__all__ = ["InputError", "did_you_mean"]
+__all__ = ["DamagedDataset", "EnvironmentFailure", "InputError", "did_you_mean"]
 
 
 class InputError(ValueError):
@@ -30,6 +35,9 @@ class InputError(ValueError):
         self.reason = message
         super().__init__(f"{field}: {message}" if field else message)
 
+    def __reduce__(self):
+        return (type(self), (self.field, self.reason))
+
     def at(self, prefix: str) -> InputError:
         """The same error with ``prefix`` put in front of its field path."""
         if not prefix:
@@ -38,6 +46,47 @@ class InputError(ValueError):
         if self.field.startswith("["):
             field = f"{prefix}{self.field}"
         return InputError(field, self.reason)
+
+
+class EnvironmentFailure(RuntimeError):
+    """The machine, not the input, stopped the work: a full disk, a permission refused, a killed worker.
+
+    Parameters
+    ----------
+    field : str
+        What was being done or written (``"-o"``, ``"records/part-00003.parquet"``,
+        ``"case 1f2e...-0000"``); may be empty.
+    message : str
+        What happened, in one line.
+    """
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        self.reason = message
+        super().__init__(f"{field}: {message}" if field else message)
+
+    def __reduce__(self):
+        return (type(self), (self.field, self.reason))
+
+
+class DamagedDataset(RuntimeError):
+    """A dataset whose files do not match what its manifest promises.
+
+    Parameters
+    ----------
+    path : str
+        The dataset directory as the user gave it.
+    problem : str
+        The first problem found, in one line (``cmsim verify`` lists them all).
+    """
+
+    def __init__(self, path: str, problem: str):
+        self.path = path
+        self.problem = problem
+        super().__init__(f"dataset '{path}' is damaged: {problem}; run 'cmsim verify {path}' for every problem")
+
+    def __reduce__(self):
+        return (type(self), (self.path, self.problem))
 
 
 def did_you_mean(name: str, allowed: Iterable[str]) -> str:
