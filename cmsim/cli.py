@@ -12,7 +12,9 @@ end in one line and exit code 1.
 from __future__ import annotations
 
 import json
+import os
 import sys
+import traceback
 from pathlib import Path
 
 import click
@@ -679,23 +681,40 @@ def bench(as_json):
         _emit_json(figures)
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def run(argv: list[str] | None = None) -> int:
-    """Run the command line on ``argv`` and return the exit code (no ``sys.exit``)."""
+    """Run the command line on ``argv`` and return the exit code (no ``sys.exit``).
+
+    Every outcome is one line on stderr at most: 2 for bad input, 1 for a failing environment or a
+    damaged dataset, 130 for an interrupt, and 1 for anything unexpected (an internal error, whose
+    traceback ``CMSIM_TRACEBACK=1`` shows).
+    """
     try:
         rv = cli.main(args=argv, prog_name="cmsim", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort:
+    except (click.exceptions.Abort, KeyboardInterrupt):
         click.echo("cmsim: aborted", err=True)
         return 130
     except click.ClickException as exc:
-        click.echo(f"cmsim: error: {' '.join(exc.format_message().split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except InputError as exc:
-        click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc)}", err=True)
         return 2
     except (EnvironmentFailure, DamagedDataset) as exc:
-        click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc)}", err=True)
+        return 1
+    except Exception as exc:
+        if os.environ.get("CMSIM_TRACEBACK") == "1":
+            traceback.print_exc(file=sys.stderr)
+        click.echo(
+            f"cmsim: internal error: {type(exc).__name__}: {_one_line(exc)} (set CMSIM_TRACEBACK=1 to see the traceback)",
+            err=True,
+        )
         return 1
     return rv if isinstance(rv, int) else 0
 

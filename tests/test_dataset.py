@@ -212,8 +212,14 @@ def _run_and_kill(scenario_path, out, kill_after_shards, target):
         children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
         if children:
             os.kill(int(children[0]), signal.SIGKILL)
-    proc.wait(timeout=300)
-    os.killpg(proc.pid, signal.SIGKILL) if proc.poll() is None else None
+    try:
+        proc.communicate(timeout=60)  # returns once no process holds its stdout and stderr
+    finally:
+        try:  # whatever is left of the run's process group (the workers die with their driver)
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
 
 
 @pytest.mark.parametrize("target", ["driver", "worker"])

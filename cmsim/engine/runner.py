@@ -12,25 +12,16 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import sys
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 
-from ..errors import InputError
-from ..io.dataset import (
-    WORK,
-    atomic_write_bytes,
-    clean_temporaries,
-    finalize_dataset,
-    read_journal,
-    write_journal,
-    write_shard,
-)
+from ..errors import EnvironmentFailure, InputError
+from ..io.dataset import finalize_dataset, read_journal, write_journal, write_shard
+from ..io.ownership import claim_directory, release_claim
 from .case_run import (
     feature_channels,
     feature_options,
@@ -42,11 +33,14 @@ from .case_run import (
 from .cases import Case, expand_cases
 from .faults import fault_labels
 from .scenario import Scenario
+from .worker_pool import run_in_pool
 
 __all__ = ["GenerateResult", "generate", "plan_shards", "cases_frame"]
 
 #: target size of one records shard [bytes]
 SHARD_BYTES = 128 * 2**20
+#: how long to wait for a Dask scheduler to answer [s]
+SCHEDULER_TIMEOUT_S = 10.0
 
 
 @dataclass(frozen=True)
@@ -111,7 +105,11 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
 
 
 def run_shard(scenario: Scenario, root: str, index: int, cases: list[Case], keep_going: bool) -> dict:
-    """Run the cases of one shard, write it and its journal; return the journal entry (runs in workers)."""
+    """Run the cases of one shard, write it and its journal; return the journal entry (runs in workers).
+
+    A case that fails on its input is reported in the entry (InputError); a failing machine (a file that
+    cannot be written, no memory) raises :class:`EnvironmentFailure` naming the case or the shard and the file.
+    """
     out = Path(root)
     records, ids, feature_rows, failures = [], [], [], []
     channels, units = None, None
@@ -124,57 +122,44 @@ def run_shard(scenario: Scenario, root: str, index: int, cases: list[Case], keep
                 return {"shard": index, "failed": failure}
             failures.append(failure)
             continue
+        except (EnvironmentFailure, OSError, MemoryError) as exc:
+            raise EnvironmentFailure(f"case {case.record_id}", _machine_failure(exc)) from None
         records.append(record)
         ids.append(case.record_id)
         feature_rows.append({"record_id": case.record_id, **features})
         channels, units = record.names, record.units
-    entry = write_shard(out, index, records, ids, feature_rows)
-    entry["failures"] = failures
-    entry["channels"] = channels
-    entry["units"] = units
-    entry["samples"] = records[0].samples if records else None
-    write_journal(out, index, entry)
+    try:
+        entry = write_shard(out, index, records, ids, feature_rows)
+        entry["failures"] = failures
+        entry["channels"] = channels
+        entry["units"] = units
+        entry["samples"] = records[0].samples if records else None
+        write_journal(out, index, entry)
+    except (EnvironmentFailure, OSError, MemoryError) as exc:
+        raise EnvironmentFailure(_shard_label(index, cases), _machine_failure(exc)) from None
     return entry
+
+
+def _shard_label(index: int, cases: list[Case]) -> str:
+    """``shard 3 (cases a, b)`` or, for more than three cases, ``shard 3 (cases a ... z, 12 records)``."""
+    ids = [c.record_id for c in cases]
+    listed = ", ".join(ids) if len(ids) <= 3 else f"{ids[0]} ... {ids[-1]}, {len(ids)} records"
+    return f"shard {index} (cases {listed})"
+
+
+def _machine_failure(exc: BaseException) -> str:
+    """One line for a failure of the machine: the file and the reason."""
+    if isinstance(exc, EnvironmentFailure):
+        return exc.reason
+    if isinstance(exc, MemoryError):
+        return "out of memory"
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"cannot use '{exc.filename}': {exc.strerror or exc}"
+    return " ".join(str(exc).split()) or type(exc).__name__
 
 
 def _plain(params: dict) -> dict:
     return json.loads(json.dumps(params))
-
-
-def _prepare_directory(root: Path, scenario: Scenario, force: bool) -> None:
-    marker = root / WORK / "scenario.json"
-    if root.exists() and not root.is_dir():
-        raise InputError("-o", f"'{root}' exists and is not a directory")
-    if root.is_dir() and any(root.iterdir()):
-        known = None
-        for source in (marker, root / "manifest.json"):
-            try:
-                known = json.loads(source.read_text()).get("scenario_hash")
-                break
-            except (OSError, ValueError):
-                continue
-        if known is None and not force:
-            raise InputError(
-                "-o",
-                f"'{root}' is not empty and holds no cmsim dataset; allowed: an empty or new directory, or --force",
-            )
-        if known is not None and known != scenario.hash and not force:
-            raise InputError("-o", f"'{root}' holds a dataset of another scenario; use --force to replace it")
-        if force:
-            for name in ("manifest.json", "cases.parquet", "features.parquet"):
-                (root / name).unlink(missing_ok=True)
-            for folder in ("records", WORK):
-                shutil.rmtree(root / folder, ignore_errors=True)
-    try:
-        (root / "records").mkdir(parents=True, exist_ok=True)
-        (root / WORK).mkdir(exist_ok=True)
-        probe = root / WORK / ".write-probe.tmp"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        raise InputError("-o", f"cannot write to '{root}': {exc.strerror or exc}") from None
-    clean_temporaries(root)
-    atomic_write_bytes(marker, json.dumps({"scenario_hash": scenario.hash, "name": scenario.name}).encode())
 
 
 def _progress(total: int, label: str):
@@ -205,16 +190,33 @@ def generate(
     The shard size is part of the dataset's layout: a resume must use the same
     ``records_per_shard`` (None: sized to about 128 MiB per shard).
     """
-    from ..features.extract import feature_definitions
-
     root = Path(out)
     cases = expand_cases(scenario)
     if not cases:
         raise InputError("sweep", "expands to no case")
-    _prepare_directory(root, scenario, force)
     shards = plan_shards(
         scenario, cases, channels=max(4, len(scenario.channels) * 4), records_per_shard=records_per_shard
     )
+    # everything that can be refused is refused before the directory is touched
+    client = _connect_scheduler(scheduler) if scheduler else None
+    try:
+        claim = claim_directory(root, scenario.hash, scenario.name, force)
+        try:
+            return _run_and_finalize(root, scenario, cases, shards, client, workers, keep_going, progress, on_shard)
+        except InputError:
+            release_claim(claim)  # a refused run leaves a directory it made as it found it
+            raise
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _run_and_finalize(
+    root: Path, scenario: Scenario, cases, shards, client, workers, keep_going, progress, on_shard
+) -> GenerateResult:
+    """Run the shards the journal does not hold yet, then write cases, features and manifest."""
+    from ..features.extract import feature_definitions
+
     entries: dict[int, dict] = {}
     todo = []
     for k, shard in enumerate(shards):
@@ -243,8 +245,8 @@ def generate(
             on_shard(entry)
 
     try:
-        if scheduler:
-            _run_dask(scheduler, scenario, root, shards, todo, keep_going, finished)
+        if client is not None:
+            _run_dask(client, scenario, root, shards, todo, keep_going, finished)
         elif (workers or os.cpu_count() or 1) <= 1 or len(todo) <= 1:
             for k in todo:
                 finished(run_shard(scenario, str(root), k, shards[k], keep_going))
@@ -285,31 +287,40 @@ def _warm_up(scenario: Scenario, case: Case) -> None:
 
 def _run_pool(workers: int, scenario, root, shards, todo, keep_going, finished) -> None:
     _warm_up(scenario, shards[todo[0]][0])
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo))) as pool:
-        pending = {pool.submit(run_shard, scenario, str(root), k, shards[k], keep_going) for k in todo}
-        try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    finished(fut.result())
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
+    run_in_pool(
+        min(workers, len(todo)),
+        run_shard,
+        ((k, (scenario, str(root), k, shards[k], keep_going)) for k in todo),
+        finished,
+        describe=lambda k: _shard_label(k, shards[k]),
+    )
 
 
-def _run_dask(address: str, scenario, root, shards, todo, keep_going, finished) -> None:
+def _connect_scheduler(address: str):
+    """A Dask client connected to ``address``; a malformed or unreachable address is an InputError."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError:
         raise InputError("--scheduler", "needs dask[distributed]: pip install 'cmsim[dask]'") from None
     try:
-        client = Client(address, timeout=10)
+        return Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (ValueError, TypeError) as exc:
+        reason = " ".join(str(exc).split())
+        raise InputError(
+            "--scheduler", f"'{address}' is not a scheduler address ({reason}); allowed: e.g. tcp://host:8786"
+        ) from None
     except (OSError, TimeoutError) as exc:
-        raise InputError("--scheduler", f"cannot reach the Dask scheduler at '{address}': {exc}") from None
+        reason = " ".join(str(exc).split())
+        raise InputError("--scheduler", f"cannot reach the Dask scheduler at '{address}': {reason}") from None
+
+
+def _run_dask(client, scenario, root, shards, todo, keep_going, finished) -> None:
+    from distributed import as_completed
+
+    futures = [client.submit(run_shard, scenario, str(root), k, shards[k], keep_going, pure=False) for k in todo]
     try:
-        futures = [client.submit(run_shard, scenario, str(root), k, shards[k], keep_going, pure=False) for k in todo]
         for fut in as_completed(futures):
             finished(fut.result())
-    finally:
-        client.close()
+    except BaseException:
+        client.cancel(futures)
+        raise

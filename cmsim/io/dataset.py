@@ -67,14 +67,11 @@ def atomic_write_parquet(path: Path, table: pa.Table) -> None:
 
 
 def clean_temporaries(root: Path) -> int:
-    """Remove the temporary files a killed run left behind; returns how many."""
-    count = 0
-    for folder in (root, root / "records", root / WORK):
-        if folder.is_dir():
-            for p in folder.glob(".*.tmp"):
-                p.unlink(missing_ok=True)
-                count += 1
-    return count
+    """Remove the temporaries of cmsim's own files (``.<name>.<random>.tmp`` of a name the layout owns) that
+    a killed run left behind; returns how many. Any other ``.*.tmp`` file is not cmsim's and stays."""
+    from .ownership import remove_owned
+
+    return remove_owned(root, temporaries_only=True)
 
 
 def shard_name(index: int) -> str:
