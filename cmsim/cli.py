@@ -402,7 +402,11 @@ def simulate(
 @click.option("-o", "--output", required=True, help="Dataset directory.")
 @click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
 @click.option("--scheduler", default=None, help="Address of a Dask scheduler to run the cases on.")
-@click.option("--force", is_flag=True, help="Recompute everything; replace a dataset of another scenario.")
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Recompute everything; replace a dataset of another scenario (removes only the dataset's own files).",
+)
 @click.option("--keep-going", is_flag=True, help="Report failed cases and go on with the others.")
 @click.option(
     "--records-per-shard",
@@ -708,7 +712,7 @@ def run(argv: list[str] | None = None) -> int:
     except (EnvironmentFailure, DamagedDataset) as exc:
         click.echo(f"cmsim: error: {_one_line(exc)}", err=True)
         return 1
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001  (a bug: one line, not a traceback)
         if os.environ.get("CMSIM_TRACEBACK") == "1":
             traceback.print_exc(file=sys.stderr)
         click.echo(

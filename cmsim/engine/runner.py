@@ -6,6 +6,14 @@ in. Each task runs its shard's cases, writes the records shard and its feature
 rows itself and returns only a journal entry (ids, rows, hash). A finished
 shard whose files check out is skipped on the next run (resume); the final
 cases, features and manifest are written once all shards are done.
+
+Everything that can be refused (the cases, the scheduler address) is checked
+before the output directory is touched; the directory is then claimed
+(:mod:`cmsim.io.ownership`: cmsim writes and removes only its own files). A run
+refused later (a failing case without ``keep_going``) removes what it wrote in a
+directory it found empty; an interrupted or killed run keeps its finished
+shards for the resume. Pool workers die with their driver
+(:mod:`cmsim.engine.worker_pool`).
 """
 
 from __future__ import annotations
@@ -315,12 +323,19 @@ def _connect_scheduler(address: str):
 
 
 def _run_dask(client, scenario, root, shards, todo, keep_going, finished) -> None:
-    from distributed import as_completed
+    from distributed import KilledWorker, as_completed
 
-    futures = [client.submit(run_shard, scenario, str(root), k, shards[k], keep_going, pure=False) for k in todo]
+    futures = {client.submit(run_shard, scenario, str(root), k, shards[k], keep_going, pure=False): k for k in todo}
     try:
-        for fut in as_completed(futures):
-            finished(fut.result())
+        for fut in as_completed(list(futures)):
+            try:
+                entry = fut.result()
+            except KilledWorker:
+                k = futures[fut]
+                raise EnvironmentFailure(
+                    "", f"the Dask workers died while running {_shard_label(k, shards[k])}: killed or out of memory"
+                ) from None
+            finished(entry)
     except BaseException:
-        client.cancel(futures)
+        client.cancel(list(futures))
         raise

@@ -147,4 +147,4 @@ def run_in_pool(
     if broken:
         keys = _dead_keys(slots, processes)
         where = " or ".join(describe(k) for k in keys) if keys else "a task"
-        raise EnvironmentFailure("worker", f"a worker process died while running {where}: killed or out of memory")
+        raise EnvironmentFailure("", f"a worker process died while running {where}: killed or out of memory")
