@@ -568,6 +568,17 @@ def classify(dataset, heldout_torque_nm, as_json):
     )
 
 
+#: the files ``cmsim thresholds -o`` writes (names and patterns)
+_THRESHOLD_REPORT_FILES = (
+    "levels.parquet",
+    "rates.parquet",
+    "gain.parquet",
+    "levels_*.png",
+    "detection_heatmap.png",
+    "harmonics_*.png",
+)
+
+
 @cli.command(short_help="Alarm levels per load from the healthy records of a dataset, and what they detect.")
 @click.argument("dataset")
 @click.option("--feature", "features", multiple=True, help="Feature column (repeat; default: all).")
@@ -581,9 +592,12 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
     """Load-dependent alarm levels with confidence intervals, detection and false-alarm rates, and their
     gain over one load-independent level."""
     from .io.dataset import load_dataset
+    from .io.report_folder import check_report_targets, record_report_files
     from .thresholds.figures import report_figures
     from .thresholds.report import threshold_study
 
+    if output:  # a file of the report's names that cmsim did not write is refused
+        check_report_targets(output, _THRESHOLD_REPORT_FILES)
     table = load_dataset(dataset).features
     chosen = list(features) or None
     report = threshold_study(
@@ -598,7 +612,7 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
         figures=False,
     )
     if output:
-        report_figures(table, report, Path(output), by=by)
+        record_report_files(output, [*report.paths, *report_figures(table, report, Path(output), by=by)])
     levels = report.levels
     per_bin = levels[levels["bin"] != "all"]
     ok = int((per_bin["status"] == "ok").sum())

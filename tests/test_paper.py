@@ -73,7 +73,7 @@ def test_report_files_are_valid_and_do_not_depend_on_the_workers(tmp_path, numbe
         assert f"## Figure {k}:" in text
     for link in (line.split("](")[1].rstrip(")") for line in text.splitlines() if line.startswith("![")):
         assert (out / link).is_file()
-    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == []
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".cmsim-report"]  # the listing, no staging
     # the sweep runs of the 2-worker CLI run and the 1-worker study in this process agree exactly
     assert report["figure8"] == numbers["figure8"]
     assert report["figure7"] == numbers["figure7"]

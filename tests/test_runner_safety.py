@@ -426,3 +426,41 @@ def test_kill_9_of_the_driver_leaves_no_process_and_the_resume_is_byte_identical
         assert verify_dataset(out) == []
         assert tree(out) == tree(reference), moment
     print("\n".join(f"{m}: killed with {n} shards done, no process left after {s} s" for m, (n, s) in report.items()))
+
+
+# ---- 6. report folders: never overwrite a file cmsim did not write -------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "command, name",
+    [
+        (["paper", "--duration-s", "0.1"], "report.md"),
+        (["paper", "--duration-s", "0.1"], "fig7_spectra.png"),
+        (["thresholds", "no-such-dataset"], "levels.parquet"),
+        (["thresholds", "no-such-dataset"], "levels_accel_1b1_m_s2__RMS.png"),
+    ],
+)
+def test_a_report_never_overwrites_a_users_file(tmp_path, capsys, command, name):
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / name).write_bytes(b"my own file")
+    (folder / "notes.txt").write_text("notes\n")
+    before = tree(folder, skip_work=False)
+    assert run([*command, "-o", str(folder)]) == 2
+    assert f"{name}' exists and was not written by cmsim" in one_line(capsys.readouterr().err)
+    assert tree(folder, skip_work=False) == before
+
+
+def test_a_report_folder_lists_what_cmsim_wrote(tmp_path):
+    from cmsim.io.report_folder import LISTING, check_report_targets, record_report_files
+
+    folder = tmp_path / "r"
+    folder.mkdir()
+    (folder / "report.md").write_text("from cmsim\n")
+    (folder / "notes.txt").write_text("mine\n")
+    record_report_files(folder, [folder / "report.md"])
+    assert json.loads((folder / LISTING).read_text()) == ["report.md"]
+    check_report_targets(folder, ["report.md", "*.png"])  # its own file, and an unrelated one: accepted
+    (folder / "fig.png").symlink_to(folder / "notes.txt")
+    with pytest.raises(InputError, match="fig.png"):
+        check_report_targets(folder, ["report.md", "*.png"])

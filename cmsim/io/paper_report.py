@@ -2,7 +2,9 @@
 
 Everything is written into a hidden staging folder first (beside the target
 when it does not exist yet, inside it when it does) and moved into place only
-when every file is complete, so a failure leaves no partial report behind.
+when every file is complete, so a failure leaves no partial report behind. A
+file of the report's names that cmsim did not write is never replaced: the
+report is refused naming it (:mod:`cmsim.io.report_folder`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
+from .atomic import DIRECTORY_MODE, FILE_MODE
+from .report_folder import check_report_targets, record_report_files
 
 __all__ = ["REPORT_FILES", "check_report_folder", "write_paper_report"]
 
@@ -43,7 +47,14 @@ def check_report_folder(folder, field: str = "-o") -> Path:
     except OSError as exc:
         raise InputError(field, f"cannot write to '{place}': {exc.strerror or exc}") from None
     os.rmdir(probe)
+    check_report_targets(folder, _report_names(), field)
     return folder
+
+
+def _report_names() -> list[str]:
+    from ..plots.paper import FIGURES
+
+    return [*FIGURES.values(), *REPORT_FILES]
 
 
 def write_paper_report(study, folder, field: str = "-o") -> list[Path]:
@@ -67,21 +78,22 @@ def write_paper_report(study, folder, field: str = "-o") -> list[Path]:
         plot_paper_figures(study, staging)
         (staging / "report.json").write_text(json.dumps(numbers, indent=2) + "\n")
         (staging / "report.md").write_text(report_markdown(numbers, FIGURES))
-        names = [*FIGURES.values(), *REPORT_FILES]
-        mask = os.umask(0)
-        os.umask(mask)
+        names = _report_names()
         for name in names:  # temporary files are private; the report is not
-            os.chmod(staging / name, 0o666 & ~mask)
+            os.chmod(staging / name, FILE_MODE)
         if exists:
             for name in names:
                 os.replace(staging / name, folder / name)
             staging.rmdir()
         else:
-            os.chmod(staging, 0o777 & ~mask)
+            record_report_files(staging, names)
+            os.chmod(staging, DIRECTORY_MODE)
             os.rename(staging, folder)
     except OSError as exc:
         raise InputError(field, f"cannot write to '{folder}': {exc.strerror or exc}") from None
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+    if exists:
+        record_report_files(folder, names)
     return [folder / name for name in names]
