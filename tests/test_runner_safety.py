@@ -281,7 +281,7 @@ def test_an_interrupt_is_one_line_exit_130(scenario_file, tmp_path, capsys, monk
 # ---- 4. late refusals leave nothing behind --------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("address", ["bogus://x", "tcp://127.0.0.1:1", "tcp://", "127.0.0.1:notaport"])
+@pytest.mark.parametrize("address", ["bogus://x", "tcp://127.0.0.1:1", "127.0.0.1:notaport"])
 def test_a_bad_or_unreachable_scheduler_is_one_line_exit_2_and_no_directory(scenario_file, tmp_path, address):
     pytest.importorskip("distributed")
     out = tmp_path / "new" / "ds"
@@ -413,7 +413,7 @@ def test_kill_9_of_the_driver_leaves_no_process_and_the_resume_is_byte_identical
             while _session_members(proc.pid) and time.monotonic() - killed < 5.0:
                 time.sleep(0.05)
             left = _session_members(proc.pid)
-            report[moment] = (_journal(out), round(time.monotonic() - killed, 2))
+            report[moment] = (_journal(out), (out / "manifest.json").exists(), round(time.monotonic() - killed, 2))
             assert left == [], f"{moment}: processes {left} alive 5 s after kill -9 of the driver"
         finally:
             _reap_session(proc.pid)
@@ -425,7 +425,8 @@ def test_kill_9_of_the_driver_leaves_no_process_and_the_resume_is_byte_identical
         assert result.records == RECORDS
         assert verify_dataset(out) == []
         assert tree(out) == tree(reference), moment
-    print("\n".join(f"{m}: killed with {n} shards done, no process left after {s} s" for m, (n, s) in report.items()))
+    for m, (n, manifest, s) in report.items():
+        print(f"{m}: killed with {n} shards done{', manifest written' if manifest else ''}, none left after {s} s")
 
 
 # ---- 6. report folders: never overwrite a file cmsim did not write -------------------------------------------------

@@ -27,7 +27,6 @@ import dataclasses
 import math
 import os
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -398,20 +397,16 @@ def paper_study(
         for spec in specs:
             finished(run_one(transmission, spec, options))
     else:
-        from concurrent.futures import FIRST_COMPLETED, wait
+        from ..engine.worker_pool import run_in_pool  # workers that die with this process
 
         _warm_up(transmission, options)
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            pending = {pool.submit(run_one, transmission, spec, options) for spec in specs}
-            try:
-                while pending:
-                    ready, pending = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in ready:
-                        finished(fut.result())
-            except BaseException:
-                for fut in pending:
-                    fut.cancel()
-                raise
+        run_in_pool(
+            workers,
+            run_one,
+            ((i, (transmission, spec, options)) for i, spec in enumerate(specs)),
+            finished,
+            describe=lambda i: f"run {specs[i].label}",
+        )
     runs = {role: done[spec] for spec, roles in distinct.items() for role in roles}
     play = {node: b.radial_play_m for node, b in transmission.bearings.items()}
     return PaperStudy(options, {r: runs[r] for r in plan}, original_model_available(), play)
