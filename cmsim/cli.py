@@ -6,7 +6,9 @@ from the library (:class:`cmsim.errors.InputError`), ends in one line on stderr
 and exit code 2, without a traceback; a failing environment
 (:class:`~cmsim.errors.EnvironmentFailure`: a full disk, a refused permission,
 a killed worker) and a damaged dataset (:class:`~cmsim.errors.DamagedDataset`)
-end in one line and exit code 1.
+end in one line and exit code 1. Anything else is a bug: one line
+``cmsim: internal error: <type>: <message>`` and exit code 1 (the traceback
+with ``CMSIM_TRACEBACK=1``); an interrupt is one line and exit code 130.
 """
 
 from __future__ import annotations
