@@ -122,12 +122,15 @@ def run_in_pool(
     ctx = multiprocessing.get_context(_start_method())
     slots = ctx.Array("q", 2 * workers)
     broken = False
-    processes: dict = {}
     with ProcessPoolExecutor(
         max_workers=workers, mp_context=ctx, initializer=_bind_to_driver, initargs=(os.getpid(), slots)
     ) as pool:
         pending = {pool.submit(_run_task, task, key, args) for key, args in jobs}
-        processes = getattr(pool, "_processes", None) or {}
+        # the executor's table of its processes (pid -> Process; private, hence the default): once the pool
+        # is shut down their exit codes tell a killed worker from those the pool stopped
+        processes = getattr(pool, "_processes", None)
+        if not isinstance(processes, dict):
+            processes = {}
         try:
             while pending:
                 done, pending = wait(pending, return_when=FIRST_COMPLETED)
