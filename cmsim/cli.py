@@ -6,13 +6,17 @@ from the library (:class:`cmsim.errors.InputError`), ends in one line on stderr
 and exit code 2, without a traceback; a failing environment
 (:class:`~cmsim.errors.EnvironmentFailure`: a full disk, a refused permission,
 a killed worker) and a damaged dataset (:class:`~cmsim.errors.DamagedDataset`)
-end in one line and exit code 1.
+end in one line and exit code 1. Anything else is a bug: one line
+``cmsim: internal error: <type>: <message>`` and exit code 1 (the traceback
+with ``CMSIM_TRACEBACK=1``); an interrupt is one line and exit code 130.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
+import traceback
 from pathlib import Path
 
 import click
@@ -400,7 +404,11 @@ def simulate(
 @click.option("-o", "--output", required=True, help="Dataset directory.")
 @click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
 @click.option("--scheduler", default=None, help="Address of a Dask scheduler to run the cases on.")
-@click.option("--force", is_flag=True, help="Recompute everything; replace a dataset of another scenario.")
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Recompute everything; replace a dataset of another scenario (removes only the dataset's own files).",
+)
 @click.option("--keep-going", is_flag=True, help="Report failed cases and go on with the others.")
 @click.option(
     "--records-per-shard",
@@ -562,6 +570,17 @@ def classify(dataset, heldout_torque_nm, as_json):
     )
 
 
+#: the files ``cmsim thresholds -o`` writes (names and patterns)
+_THRESHOLD_REPORT_FILES = (
+    "levels.parquet",
+    "rates.parquet",
+    "gain.parquet",
+    "levels_*.png",
+    "detection_heatmap.png",
+    "harmonics_*.png",
+)
+
+
 @cli.command(short_help="Alarm levels per load from the healthy records of a dataset, and what they detect.")
 @click.argument("dataset")
 @click.option("--feature", "features", multiple=True, help="Feature column (repeat; default: all).")
@@ -575,9 +594,12 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
     """Load-dependent alarm levels with confidence intervals, detection and false-alarm rates, and their
     gain over one load-independent level."""
     from .io.dataset import load_dataset
+    from .io.report_folder import check_report_targets, record_report_files
     from .thresholds.figures import report_figures
     from .thresholds.report import threshold_study
 
+    if output:  # a file of the report's names that cmsim did not write is refused
+        check_report_targets(output, _THRESHOLD_REPORT_FILES)
     table = load_dataset(dataset).features
     chosen = list(features) or None
     report = threshold_study(
@@ -592,7 +614,7 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
         figures=False,
     )
     if output:
-        report_figures(table, report, Path(output), by=by)
+        record_report_files(output, [*report.paths, *report_figures(table, report, Path(output), by=by)])
     levels = report.levels
     per_bin = levels[levels["bin"] != "all"]
     ok = int((per_bin["status"] == "ok").sum())
@@ -679,23 +701,40 @@ def bench(as_json):
         _emit_json(figures)
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
 def run(argv: list[str] | None = None) -> int:
-    """Run the command line on ``argv`` and return the exit code (no ``sys.exit``)."""
+    """Run the command line on ``argv`` and return the exit code (no ``sys.exit``).
+
+    Every outcome is one line on stderr at most: 2 for bad input, 1 for a failing environment or a
+    damaged dataset, 130 for an interrupt, and 1 for anything unexpected (an internal error, whose
+    traceback ``CMSIM_TRACEBACK=1`` shows).
+    """
     try:
         rv = cli.main(args=argv, prog_name="cmsim", standalone_mode=False)
     except click.exceptions.Exit as exc:
         return exc.exit_code
-    except click.exceptions.Abort:
+    except (click.exceptions.Abort, KeyboardInterrupt):
         click.echo("cmsim: aborted", err=True)
         return 130
     except click.ClickException as exc:
-        click.echo(f"cmsim: error: {' '.join(exc.format_message().split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc.format_message())}", err=True)
         return 2
     except InputError as exc:
-        click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc)}", err=True)
         return 2
     except (EnvironmentFailure, DamagedDataset) as exc:
-        click.echo(f"cmsim: error: {' '.join(str(exc).split())}", err=True)
+        click.echo(f"cmsim: error: {_one_line(exc)}", err=True)
+        return 1
+    except Exception as exc:  # noqa: BLE001  (a bug: one line, not a traceback)
+        if os.environ.get("CMSIM_TRACEBACK") == "1":
+            traceback.print_exc(file=sys.stderr)
+        click.echo(
+            f"cmsim: internal error: {type(exc).__name__}: {_one_line(exc)} (set CMSIM_TRACEBACK=1 to see the traceback)",
+            err=True,
+        )
         return 1
     return rv if isinstance(rv, int) else 0
 
