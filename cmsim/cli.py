@@ -440,17 +440,18 @@ def generate(scenario_file, output, workers, scheduler, force, keep_going, recor
 @click.argument("dataset")
 @click.option("--json", "as_json", is_flag=True, help="Print as JSON.")
 def info(dataset, as_json):
-    """Summary of a dataset directory."""
+    """Summary of a dataset directory (checked against its manifest first, as every reading command does)."""
     from .io.dataset import load_dataset
+    from .io.layout import owned_entries
 
     ds = load_dataset(dataset)
     cases = ds.cases
-    size = sum(p.stat().st_size for p in Path(dataset).rglob("*") if p.is_file())
+    size = sum((ds.path / rel).stat().st_size for rel in owned_entries(ds.path))
     summary = {
         "name": ds.manifest["name"],
-        "records": int(len(cases)),
+        "records": len(cases),
         "channels": len(ds.channels),
-        "samples_per_record": ds.manifest["samples_per_record"],
+        "samples_per_record": ds.samples_per_record,
         "sample_rate_hz": ds.sample_rate_hz,
         "size_bytes": size,
         "scenario_hash": ds.manifest["scenario_hash"],
@@ -459,7 +460,7 @@ def info(dataset, as_json):
         "by_operating_point": {
             f"{t:g} N m, {n:g} rpm": int(v) for (t, n), v in cases.groupby(["torque_nm", "speed_rpm"]).size().items()
         },
-        "failures": len(ds.manifest.get("failures", [])),
+        "failures": len(ds.manifest["failures"]),
     }
     if as_json:
         _emit_json(summary)
@@ -473,16 +474,17 @@ def info(dataset, as_json):
         click.echo(key.replace("_", " ") + ": " + ", ".join(f"{k}: {v}" for k, v in summary[key].items()))
 
 
-@cli.command(short_help="Re-hash and check a dataset; exit 1 if anything is wrong.")
+@cli.command(short_help="Check a dataset against everything its manifest promises; exit 1 if anything is wrong.")
 @click.argument("dataset")
 def verify(dataset):
-    """Hashes, row counts, schema and finiteness of every file of a dataset."""
+    """Marker and foreign files, manifest schema, scenario hash, hashes and rows of every file, channels and
+    sample rate of every shard, the same record ids everywhere, finite features and samples."""
     from .io.dataset import verify_dataset
 
     problems = verify_dataset(dataset)
     if problems:
         for p in problems:
-            click.echo(f"cmsim: verify: {p}", err=True)
+            click.echo(f"cmsim: verify: {' '.join(p.split())}", err=True)
         return 1
     click.echo(f"{dataset}: ok")
     return 0
@@ -491,7 +493,8 @@ def verify(dataset):
 @cli.command(name="features", short_help="Recompute the features of a dataset from its records.")
 @click.argument("dataset")
 def features_cmd(dataset):
-    """Recompute features.parquet (and the manifest) from the records and the dataset's scenario."""
+    """Recompute features.parquet (and the manifest) from the records and the dataset's scenario; a dataset
+    that does not match its manifest is refused and left as it is."""
     from .engine.recompute import recompute_features
 
     n = recompute_features(dataset)
@@ -501,7 +504,7 @@ def features_cmd(dataset):
 @cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit.")
 @click.argument("dataset")
 @click.option("--kind", type=click.Choice(["spectrum", "harmonics", "waterfall", "orbit"]), required=True)
-@click.option("-o", "--output", required=True, help="PNG file.")
+@click.option("-o", "--output", required=True, help="PNG file (outside the dataset directory).")
 @click.option("--channel", default="bearing_1b1_force_loa_n", show_default=True, help="Channel to draw.")
 def plot(dataset, kind, output, channel):
     """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ..."""
@@ -509,6 +512,7 @@ def plot(dataset, kind, output, channel):
     from .plots.dataset import plot_dataset
 
     out = _check_plot_path(output)
+    _outside_dataset("-o", output, dataset)
     ds = load_dataset(dataset)
     if channel not in ds.channels:
         from .errors import did_you_mean
@@ -521,16 +525,20 @@ def plot(dataset, kind, output, channel):
 @cli.command(short_help="Export a dataset to one HDF5 file (h5py, MATLAB).")
 @click.argument("dataset")
 @click.option("--to", "fmt", type=click.Choice(["hdf5"]), default="hdf5", show_default=True)
-@click.option("-o", "--output", default=None, help="Output file (default: DATASET/<name>.h5).")
+@click.option("-o", "--output", default=None, help="Output file (default: DATASET/<name>.h5, or DATASET/dataset.h5).")
 def export(dataset, fmt, output):
-    """One dataset per channel (records x samples, chunked and compressed) and the labels under /cases."""
+    """One dataset per channel (records x samples, chunked and compressed) and the labels under /cases.
+
+    The default file is named after the dataset when its name is a plain file name, else dataset.h5; an
+    export inside the dataset directory is listed in its .work/exports.json."""
     from .io.dataset import export_hdf5, load_dataset
+    from .io.export import default_export_path
 
     ds = load_dataset(dataset)
-    out = Path(output) if output else Path(dataset) / f"{ds.manifest['name']}.h5"
+    out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
     if out.parent != Path("") and not out.parent.is_dir():
         raise InputError("-o", f"folder '{out.parent}' does not exist")
-    export_hdf5(dataset, out)
+    export_hdf5(ds, out)
     click.echo(f"{fmt} written to {out}")
 
 
@@ -562,6 +570,17 @@ def classify(dataset, heldout_torque_nm, as_json):
     )
 
 
+def _outside_dataset(option: str, path: str | None, dataset: str) -> None:
+    """Refuse an output path inside the dataset directory (it would become a foreign file there)."""
+    if path is None:
+        return
+    import os
+
+    target, root = Path(os.path.realpath(path)), Path(os.path.realpath(dataset))
+    if target == root or root in target.parents:
+        raise InputError(option, f"'{path}' is inside the dataset directory '{dataset}'; allowed: a path outside it")
+
+
 @cli.command(short_help="Alarm levels per load from the healthy records of a dataset, and what they detect.")
 @click.argument("dataset")
 @click.option("--feature", "features", multiple=True, help="Feature column (repeat; default: all).")
@@ -570,7 +589,12 @@ def classify(dataset, heldout_torque_nm, as_json):
 @click.option("--k", "k", type=float, default=3.0, show_default=True, help="sigma method: mean + k std.")
 @click.option("--percentile", type=float, default=99.5, show_default=True, help="percentile and extreme methods.")
 @click.option("--min-records", type=int, default=5, show_default=True, help="Healthy records a bin needs.")
-@click.option("-o", "--output", default=None, help="Report folder: levels.parquet, rates.parquet, gain.parquet, PNGs.")
+@click.option(
+    "-o",
+    "--output",
+    default=None,
+    help="Report folder (outside the dataset directory): levels.parquet, rates.parquet, gain.parquet, PNGs.",
+)
 def thresholds(dataset, features, by, method, k, percentile, min_records, output):
     """Load-dependent alarm levels with confidence intervals, detection and false-alarm rates, and their
     gain over one load-independent level."""
@@ -578,6 +602,7 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
     from .thresholds.figures import report_figures
     from .thresholds.report import threshold_study
 
+    _outside_dataset("-o", output, dataset)
     table = load_dataset(dataset).features
     chosen = list(features) or None
     report = threshold_study(

@@ -38,6 +38,7 @@ __all__ = [
     "WORK",
     "feature_part_name",
     "foreign_entries",
+    "is_export_name",
     "is_marked",
     "journal_name",
     "listed_exports",
@@ -84,6 +85,11 @@ def is_marked(root) -> bool:
     """True if ``root`` holds the marker as a regular file (not a link)."""
     marker = Path(root) / MARKER
     return marker.is_file() and not marker.is_symlink()
+
+
+def is_export_name(name: str) -> bool:
+    """True if ``name`` may be an export in the top folder of a dataset (a plain ``*.h5`` file name)."""
+    return _EXPORT_NAME.fullmatch(name) is not None
 
 
 def listed_exports(root) -> set[str]:

@@ -1,0 +1,130 @@
+"""The checked reader: the one way every reading command (and library user) opens a dataset.
+
+:func:`load_dataset` runs :func:`~cmsim.io.integrity.inspect_dataset` first:
+the manifest's schema and scenario, cases.parquet and features.parquet
+(hashed, then parsed from the hashed bytes), the SHA-256, footer, metadata and
+record ids of every records shard, and that the directory holds nothing
+foreign. A dataset with any problem is refused with
+:class:`~cmsim.errors.DamagedDataset` (the first problem; ``cmsim verify``
+lists them all). When records are then read, each shard is hashed again
+before its bytes are used, and every record must hold the manifest's number
+of finite samples.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from ..errors import DamagedDataset, InputError
+from .integrity import channel_values, inspect_dataset
+from .plainfile import FileProblem, read_plain_file, sha256_bytes
+
+__all__ = ["Dataset", "load_dataset"]
+
+
+@dataclass(frozen=True, eq=False)
+class Dataset:
+    """A dataset directory opened for reading, checked against its manifest (see :func:`load_dataset`)."""
+
+    path: Path
+    manifest: dict
+    checked_cases: pd.DataFrame = field(repr=False)
+    checked_features: pd.DataFrame = field(repr=False)
+    #: shard path -> its record ids, as checked at open
+    shard_ids: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def cases(self) -> pd.DataFrame:
+        """cases.parquet (a copy of the frame read and checked at open)."""
+        return self.checked_cases.copy()
+
+    @property
+    def features(self) -> pd.DataFrame:
+        """features.parquet (a copy of the frame read and checked at open)."""
+        return self.checked_features.copy()
+
+    @property
+    def channels(self) -> list[str]:
+        return [c["name"] for c in self.manifest["channels"]]
+
+    @property
+    def units(self) -> dict[str, str]:
+        return {c["name"]: c["unit"] for c in self.manifest["channels"]}
+
+    @property
+    def sample_rate_hz(self) -> float:
+        return float(self.manifest["sample_rate_hz"])
+
+    @property
+    def samples_per_record(self) -> int:
+        return int(self.manifest["samples_per_record"])
+
+    def shard_paths(self) -> list[Path]:
+        return [self.path / s["path"] for s in self.manifest["shards"]]
+
+    def _damaged(self, problem: str) -> DamagedDataset:
+        return DamagedDataset(str(self.path), problem)
+
+    def iter_records(self, channels: list[str] | None = None) -> Iterator[tuple[list[str], dict[str, np.ndarray]]]:
+        """(record_ids, {channel: array (rows, samples) float32}) for each shard in turn.
+
+        Each shard's bytes are hashed against the manifest before they are parsed.
+        """
+        cols = list(channels) if channels else self.channels
+        for c in cols:
+            if c not in self.channels:
+                from ..errors import did_you_mean
+
+                raise InputError("channel", f"'{c}' is not in the dataset{did_you_mean(c, self.channels)}")
+        for entry in self.manifest["shards"]:
+            rel = entry["path"]
+            try:
+                data = read_plain_file(self.path / rel)
+            except FileProblem as exc:
+                raise self._damaged(f"{rel}: {exc}") from None
+            if sha256_bytes(data) != entry["sha256"]:
+                raise self._damaged(f"{rel}: SHA-256 differs from the manifest (changed since the dataset was opened)")
+            try:
+                table = pq.read_table(pa.BufferReader(data), columns=["record_id", *cols])
+                ids = table.column("record_id").to_pylist()
+            except Exception as exc:  # noqa: BLE001 - the bytes hashed right; any parse failure is still damage
+                raise self._damaged(f"{rel}: unreadable as Parquet ({' '.join(str(exc).split())[:160]})") from None
+            if ids != self.shard_ids.get(rel):
+                raise self._damaged(f"{rel}: record ids differ from those checked at open")
+            arrays = {}
+            for c in cols:
+                try:
+                    arrays[c] = channel_values(table.column(c), len(ids), self.samples_per_record)
+                except ValueError as exc:
+                    raise self._damaged(f"{rel}: channel '{c}' {exc}") from None
+            yield ids, arrays
+
+    def channel(self, name: str) -> tuple[list[str], np.ndarray]:
+        """All records of one channel: (record ids, array (records, samples) float32)."""
+        ids, parts = [], []
+        for rid, arrays in self.iter_records([name]):
+            ids.extend(rid)
+            parts.append(arrays[name])
+        return ids, np.concatenate(parts) if parts else np.empty((0, self.samples_per_record), np.float32)
+
+
+def load_dataset(path) -> Dataset:
+    """Open the dataset directory ``path`` after checking it (see the module doc).
+
+    Raises :class:`~cmsim.errors.InputError` if ``path`` is no dataset (not a
+    directory, no manifest.json) and :class:`~cmsim.errors.DamagedDataset` if
+    any file does not match the manifest.
+    """
+    if isinstance(path, Dataset):
+        return path
+    found = inspect_dataset(path, decode_records=False)
+    if found.problems:
+        raise DamagedDataset(str(path), found.problems[0])
+    return Dataset(Path(path), found.manifest, found.cases, found.features, found.shard_ids)
