@@ -108,43 +108,55 @@ def inspect_dataset(path, *, decode_records: bool = True) -> Inspection:
             "dataset", f"'{path}' is not a complete cmsim dataset (no {layout.MANIFEST}; a generation not finished?)"
         )
     out = Inspection(root)
-    _check_layout(root, out.problems)
+    problems = out.problems
+    _guarded(problems, "dataset directory", _check_layout, root, problems)
     try:
         raw = read_plain_file(root / layout.MANIFEST, MANIFEST_LIMIT_BYTES)
     except FileProblem as exc:
-        out.problems.append(f"{layout.MANIFEST}: {exc}")
+        problems.append(f"{layout.MANIFEST}: {exc}")
         return out
-    manifest, problems, bad = parse_manifest(raw)
-    out.problems.extend(problems)
+    manifest, found, bad = parse_manifest(raw)
+    problems.extend(found)
     if manifest is None or "format_version" in bad:
         return out
     out.manifest = manifest
     if "shards" not in bad:
-        _check_unlisted_shards(root, manifest, out.problems)
-    _check_scenario(manifest, bad, out.problems)
+        _guarded(problems, layout.RECORDS, _check_unlisted_shards, root, manifest, problems)
+    _guarded(problems, f"{layout.MANIFEST} scenario", _check_scenario, manifest, bad, problems)
     if "files" not in bad:
-        out.cases = _read_table(root, layout.CASES, manifest["files"][layout.CASES], out.problems)
-        out.features = _read_table(root, layout.FEATURES, manifest["files"][layout.FEATURES], out.problems)
+        files = manifest["files"]
+        out.cases = _guarded(problems, layout.CASES, _read_table, root, layout.CASES, files[layout.CASES], problems)
+        out.features = _guarded(
+            problems, layout.FEATURES, _read_table, root, layout.FEATURES, files[layout.FEATURES], problems
+        )
         for name in manifest["files"]:
             if name not in REQUIRED_FILES:
-                _check_extra_file(root, name, manifest["files"][name], out.problems)
-    if out.cases is not None and not _check_cases(out.cases, out.problems):
+                _guarded(problems, layout.MANIFEST, _check_extra_file, root, name, manifest["files"][name], problems)
+    if out.cases is not None and not _guarded(problems, layout.CASES, _check_cases, out.cases, problems):
         out.cases = None
     if out.cases is not None and "records" not in bad and len(out.cases) != manifest["records"]:
-        out.problems.append(
+        problems.append(
             f"{layout.CASES}: {len(out.cases)} records, the manifest's 'records' says {manifest['records']}"
         )
     if out.cases is not None and out.features is not None:
-        _check_features(out.cases, out.features, out.problems)
+        _guarded(problems, layout.FEATURES, _check_features, out.cases, out.features, problems)
     if not ({"shards", "channels", "sample_rate_hz", "samples_per_record"} & bad):
-        _check_shards(root, manifest, out, decode_records)
-        if "records" not in bad:
-            rows = sum(s["rows"] for s in manifest["shards"])
-            if rows != manifest["records"]:
-                out.problems.append(
-                    f"{layout.MANIFEST}: the shards listed hold {rows} records, its 'records' says {manifest['records']}"
-                )
+        _guarded(problems, layout.RECORDS, _check_shards, root, manifest, out, decode_records)
+        rows = sum(s["rows"] for s in manifest["shards"])
+        if "records" not in bad and rows != manifest["records"]:
+            problems.append(
+                f"{layout.MANIFEST}: the shards listed hold {rows} records, its 'records' says {manifest['records']}"
+            )
     return out
+
+
+def _guarded(problems: list[str], what: str, check, *args):
+    """``check(*args)``; whatever it trips on in untrusted content becomes one more problem line (and None)."""
+    try:
+        return check(*args)
+    except Exception as exc:  # noqa: BLE001 - damaged content may break a parser in any way; report, never raise
+        problems.append(f"{what}: could not be checked ({type(exc).__name__}: {_short(exc)})")
+        return None
 
 
 # -- the directory ------------------------------------------------------------------------------------------
