@@ -281,7 +281,7 @@ def cli(capsys, *args) -> tuple[int, str, str]:
 def reading_commands(root: Path, out: Path) -> dict[str, tuple[list, Path | None]]:
     """command -> (argv, the file or folder it writes, if any)."""
     return {
-        "info": (["info", root], None),
+        "info": (["info", root, "--json"], None),
         "features": (["features", root], None),
         "plot": (
             ["plot", root, "--kind", "spectrum", "--channel", CHANNEL, "-o", out / "spectrum.png"],
@@ -332,15 +332,15 @@ def test_the_undamaged_dataset_passes_every_command(ds, tmp_path, capsys):
     assert (code, out.strip(), err) == (0, f"{ds}: ok", "")
     outputs = tmp_path / "outputs"
     outputs.mkdir()
+    printed = {}
     for command, (argv, target) in reading_commands(ds, outputs).items():
-        code, out, err = cli(capsys, *argv)
+        code, printed[command], err = cli(capsys, *argv)
         assert code == 0, (command, err)
         assert target is None or target.exists(), command
-    info = json.loads(cli(capsys, "info", ds, "--json")[1])
+    info = json.loads(printed["info"])
     assert info["records"] == RECORDS and info["samples_per_record"] == SAMPLES
     assert info["by_fault_type"] == {"healthy": 4, "outer_race_defect": 4}
-    result = json.loads(cli(capsys, "classify", ds, "--heldout-torque-nm", "40", "--json")[1])
-    assert result["chance"] == pytest.approx(0.5)  # two classes
+    assert json.loads(printed["classify"])["chance"] == pytest.approx(0.5)  # two classes
     # the default export is listed, so the dataset still verifies after it and after features
     assert json.loads((ds / ".work" / "exports.json").read_text()) == ["integrity.h5"]
     assert verify_dataset(ds) == []
@@ -517,8 +517,9 @@ def _rename(root: Path, name: str) -> None:
     write_manifest(root, m)
 
 
-@pytest.mark.parametrize("name", ["../escaped", "/tmp/abs", "a/b", ".hidden", "..", "nul\x00byte", "tab\there"])
+@pytest.mark.parametrize("name", ["../escaped", "ABSOLUTE", "a/b", ".hidden", "..", "nul\x00byte", "tab\there"])
 def test_the_default_export_never_leaves_the_dataset(ds, tmp_path, name, capsys):
+    name = str(tmp_path / "absolute") if name == "ABSOLUTE" else name
     _rename(ds, name)
     accepted = verify_dataset(ds) == []  # a name the scenario accepts is still not trusted as a path
     outside = set(tmp_path.rglob("*")) - set(ds.rglob("*"))
