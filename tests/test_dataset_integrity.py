@@ -389,9 +389,14 @@ def test_verify_reports_an_edited_scenario_hash(ds):
 
 def test_verify_reports_a_stray_file_and_a_symlinked_records_folder(ds, tmp_path):
     stray_file(ds, tmp_path)
-    symlinked_records(ds, tmp_path)
+    (ds / "records" / "part-1.parquet").write_bytes(b"")
     problems = verify_dataset(ds)
     assert any(p.startswith("notes.txt: ") for p in problems), problems
+    assert [p for p in problems if "part-1.parquet" in p] == [
+        "records/part-1.parquet: not a file cmsim writes (not in the dataset layout)"
+    ]
+    symlinked_records(ds, tmp_path)
+    problems = verify_dataset(ds)
     assert any(p.startswith("records: ") and "link" in p for p in problems), problems
 
 

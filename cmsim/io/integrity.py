@@ -32,6 +32,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -68,6 +69,8 @@ NOT_REPEATED = ("case_uid", "root_seed")
 MANIFEST_LIMIT_BYTES = 256 * 2**20
 #: foreign entries listed one per line; the rest are counted
 MAX_FOREIGN_LISTED = 20
+#: a records shard's file name (the layout's ``records/part-NNNNN.parquet``)
+_SHARD_FILE = re.compile(r"part-\d{5}\.parquet")
 
 
 @dataclass
@@ -187,7 +190,7 @@ def _check_unlisted_shards(root: Path, manifest: dict, problems: list[str]) -> N
     listed = {s["path"] for s in manifest["shards"]}
     for entry in sorted(folder.iterdir()):
         rel = f"{layout.RECORDS}/{entry.name}"
-        if rel not in listed and entry.name.startswith("part-") and entry.name.endswith(".parquet"):
+        if rel not in listed and _SHARD_FILE.fullmatch(entry.name):
             problems.append(f"{shown(rel)}: present but not listed in the manifest")
 
 
