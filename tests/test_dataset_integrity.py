@@ -563,9 +563,8 @@ def test_a_failed_export_leaves_no_listing(ds, monkeypatch, capsys):
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(export, "_write_hdf5", broken)
-    with pytest.raises(OSError):
-        run(["export", str(ds)])
-    capsys.readouterr()
+    assert run(["export", str(ds)]) == 1
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
     assert not (ds / ".work" / "exports.json").exists() and not (ds / "integrity.h5").exists()
 
 

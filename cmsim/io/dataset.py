@@ -35,7 +35,6 @@ import pyarrow.parquet as pq
 from .. import __version__
 from .atomic import atomic_path, atomic_write_bytes
 from .export import export_hdf5
-from .layout import MARKER
 from .manifest import FORMAT_VERSION
 from .reader import Dataset, load_dataset
 from .records import write_records
@@ -143,10 +142,8 @@ def finalize_dataset(
     feature_definitions: dict,
     failures: list[dict],
 ) -> dict:
-    """Write cases.parquet, features.parquet and, last, manifest.json (and the marker, if it is missing)."""
-    marker = root / MARKER
-    if not marker.exists() and not marker.is_symlink():
-        atomic_write_bytes(marker, b"")
+    """Write cases.parquet, features.parquet and, last, manifest.json (in a directory claimed by
+    :func:`cmsim.io.ownership.claim_directory`, which wrote the marker first)."""
     done = {rid for e in entries for rid in e["record_ids"]}
     cases_frame = cases_frame[cases_frame["record_id"].isin(done)].sort_values("record_id").reset_index(drop=True)
     atomic_write_parquet(root / "cases.parquet", pa.Table.from_pandas(cases_frame, preserve_index=False))
