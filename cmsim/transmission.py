@@ -36,7 +36,14 @@ from typing import TYPE_CHECKING, Any
 
 from cmsim.errors import InputError
 from cmsim.io.toml_files import read_toml
-from cmsim.validation import FrozenMap, check_frozen_map, check_int, check_real, describe, format_number
+from cmsim.transmission_checks import (
+    check_dynamic_limits,
+    check_mesh_geometry,
+    check_thinned_tips,
+    tip_thickness_m,
+    zero_backlash_center_distance_m,
+)
+from cmsim.validation import FrozenMap, check_frozen_map, check_int, check_real, describe, format_number, range_error
 
 if TYPE_CHECKING:
     from cmsim.transmission_config import transmission_from_mapping, transmission_to_mapping
@@ -64,9 +71,12 @@ BEARING_KEYS: tuple[str, ...] = ("1b1", "1b2", "2b1", "2b2")
 #: Shaft segments between a bearing node and the gear node ``"<shaft>R1"``.
 SHAFT_KEYS: tuple[str, ...] = ("1b1_1R1", "1R1_1b2", "2b1_2R1", "2R1_2b2")
 
+#: The largest diametral clearance of a bearing, as a fraction of its ball diameter.
+MAX_CLEARANCE_PER_BALL_DIAMETER = 0.01
+
 
 # --------------------------------------------------------------------------
-# helpers: checked fields, involute
+# helpers: checked fields
 # --------------------------------------------------------------------------
 
 
@@ -84,38 +94,6 @@ def _int_field(obj: object, name: str, **bounds: int) -> None:
     _set(obj, name, check_int(name, getattr(obj, name), **bounds))
 
 
-def _inv(angle_rad: float) -> float:
-    """The involute function inv(a) = tan(a) - a."""
-    return math.tan(angle_rad) - angle_rad
-
-
-def _inv_inverse(value: float) -> float:
-    """The angle a in (0, pi/2) with inv(a) = ``value`` (> 0), by bisection."""
-    lo, hi = 0.0, math.pi / 2.0
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if mid in (lo, hi):
-            break
-        if _inv(mid) < value:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def _tip_thickness(gear: SpurGear, x: float) -> float:
-    """Tip thickness [m] of ``gear`` with profile shift coefficient ``x`` (<= 0 if pointed)."""
-    alpha = gear.pressure_angle_rad
-    m = gear.module_m
-    r = gear.teeth * m / 2.0
-    r_a = r + m * (gear.rack_dedendum_coef + x)
-    r_b = r * math.cos(alpha)
-    if r_a <= r_b:
-        return -math.inf
-    s = m * (math.pi / 2.0 + 2.0 * x * math.tan(alpha))
-    return 2.0 * r_a * (s / (2.0 * r) + _inv(alpha) - _inv(math.acos(r_b / r_a)))
-
-
 # --------------------------------------------------------------------------
 # components
 # --------------------------------------------------------------------------
@@ -130,16 +108,25 @@ class SpurGear:
     teeth : int
         Number of teeth z, 12 to 400.
     module_m : float
-        Module m [m], > 0 and < 0.1.
+        Module m [m], >= 1e-4 and < 0.1.
     face_width_m : float
-        Face width b [m], > 0.
+        Face width b [m], from one module (a narrower body is a disc, not
+        a tooth, for the plane tooth models) to twice the pitch diameter
+        z m (beyond b/d = 2 the load no longer spreads evenly over the face,
+        ISO 6336-1's face load factor, which a plane model does not carry).
     mass_kg : float
-        Mass of the gear body [kg], > 0.
+        Mass of the gear body [kg], > 0 and <= 1e6. A transmission file
+        derives it from the tooth geometry unless it is given
+        (:func:`cmsim.geometry.mass.gear_mass_properties`).
     inertia_kg_m2 : float
-        Polar moment of inertia about the gear axis [kg m^2], > 0.
+        Polar moment of inertia about the gear axis [kg m^2], > 0, with a
+        radius of gyration sqrt(J / m) no larger than the tip radius (a body
+        inside its tip circle). Derived like ``mass_kg``.
     bore_radius_m : float
-        Radius of the bore, i.e. of the shaft the gear sits on [m]; > 0 and
-        below the root radius by at least one module (a rim must remain).
+        Radius of the bore, i.e. of the shaft the gear sits on [m]; from a
+        seventh of the root radius (the fillet-foundation compliance of
+        Sainsot et al. 2004 is fitted for r_f / r_bore <= 7) to the root
+        radius less one module (a rim must remain).
     pressure_angle_deg : float
         Reference pressure angle alpha [deg], 10 to 35. Default 20.
     rack_addendum_coef : float
@@ -154,13 +141,20 @@ class SpurGear:
         the rack tooth's tip land. Default 0.25.
     tip_rounding_coef : float
         Radius of the rounding of the gear's tooth tip, as a multiple of m,
-        0 to 0.5 and smaller than half the tip thickness. Default 0.05.
+        1e-4 to 0.5 and smaller than half the tip thickness (the contact
+        analysis needs a radius of curvature at the tip). Default 0.05.
     profile_shift_coef : float
         Profile shift coefficient x, -1 to 1. Default 0.
     youngs_modulus_pa : float
-        Young's modulus E of the gear material [Pa], > 0. Default 210e9.
+        Young's modulus E of the gear material [Pa], 40e9 to 700e9
+        (metallic gear materials, from magnesium alloys to tungsten
+        carbide). Default 210e9.
     poisson_ratio : float
         Poisson's ratio nu, in [0, 0.5). Default 0.3.
+    density_kg_m3 : float
+        Density of the gear material [kg/m^3], 1500 to 20000 (magnesium to
+        tungsten); used where mass and inertia are derived. Default 7850
+        (steel).
 
     Raises
     ------
@@ -183,12 +177,23 @@ class SpurGear:
     profile_shift_coef: float = 0.0
     youngs_modulus_pa: float = 210e9
     poisson_ratio: float = 0.3
+    density_kg_m3: float = 7850.0
 
     def __post_init__(self) -> None:
         _int_field(self, "teeth", ge=12, le=400)
-        _real_field(self, "module_m", gt=0.0, lt=0.1)
+        _real_field(self, "module_m", ge=1e-4, lt=0.1)
         _real_field(self, "pressure_angle_deg", ge=10.0, le=35.0)
         _real_field(self, "face_width_m", gt=0.0)
+        widest = 2.0 * self.teeth * self.module_m
+        if not self.module_m <= self.face_width_m <= widest:
+            raise range_error(
+                "face_width_m",
+                self.face_width_m,
+                f"is out of range at module {self.module_m!r} m and {self.teeth} teeth "
+                "(one module to twice the pitch diameter)",
+                ge=self.module_m,
+                le=widest,
+            )
         _real_field(self, "rack_addendum_coef", gt=0.0, le=2.0)
         _real_field(self, "rack_dedendum_coef", gt=0.0, le=2.0)
         alpha = self.pressure_angle_rad
@@ -207,22 +212,37 @@ class SpurGear:
         # rho (1 - sin alpha) / cos alpha from the corner.
         max_rho = half_tip * math.cos(alpha) / (1.0 - math.sin(alpha)) / m
         _real_field(self, "rack_tip_radius_coef", ge=0.0, le=max_rho)
-        _real_field(self, "tip_rounding_coef", ge=0.0, le=0.5)
+        _real_field(self, "tip_rounding_coef", ge=1e-4, le=0.5)
         _real_field(self, "profile_shift_coef", ge=-1.0, le=1.0)
-        _real_field(self, "youngs_modulus_pa", gt=0.0)
+        _real_field(self, "youngs_modulus_pa", ge=40e9, le=700e9)
         _real_field(self, "poisson_ratio", ge=0.0, lt=0.5)
-        _real_field(self, "mass_kg", gt=0.0)
+        _real_field(self, "density_kg_m3", ge=1500.0, le=20000.0)
+        _real_field(self, "mass_kg", gt=0.0, le=1e6)
         _real_field(self, "inertia_kg_m2", gt=0.0)
+        if not self.inertia_kg_m2 <= self.mass_kg * self.tip_radius_m**2:
+            raise range_error(
+                "inertia_kg_m2",
+                self.inertia_kg_m2,
+                f"puts the radius of gyration of {self.mass_kg!r} kg outside the tip circle "
+                f"(radius {format_number(self.tip_radius_m)} m)",
+                gt=0.0,
+                le=self.mass_kg * self.tip_radius_m**2,
+            )
         _real_field(self, "bore_radius_m", gt=0.0)
         self._check_undercut()
         self._check_tip()
         rim_limit = self.root_radius_m - m
-        if not self.bore_radius_m < rim_limit:
+        foundation_limit = self.root_radius_m / 7.0
+        if not foundation_limit <= self.bore_radius_m < rim_limit:
+            what = (
+                "leaves no rim under root radius"
+                if self.bore_radius_m >= rim_limit
+                else "is below the range of the fillet-foundation model (r_f / r_bore <= 7) at root radius"
+            )
             raise InputError(
                 "bore_radius_m",
-                f"{self.bore_radius_m!r} leaves no rim under root radius "
-                f"{format_number(self.root_radius_m)} m; allowed: > 0 and < root radius - 1 module "
-                f"= {format_number(rim_limit)}",
+                f"{self.bore_radius_m!r} {what} {format_number(self.root_radius_m)} m; allowed: >= root radius / 7 "
+                f"= {format_number(foundation_limit)} and < root radius - 1 module = {format_number(rim_limit)}",
             )
 
     def _check_undercut(self) -> None:
@@ -261,10 +281,10 @@ class SpurGear:
         s_a = self.tip_thickness_m
         if not s_a > 0.0:
             lo, hi = -1.0, x
-            if _tip_thickness(self, lo) > 0.0:
+            if tip_thickness_m(self, lo) > 0.0:
                 for _ in range(60):
                     mid = 0.5 * (lo + hi)
-                    lo, hi = (mid, hi) if _tip_thickness(self, mid) > 0.0 else (lo, mid)
+                    lo, hi = (mid, hi) if tip_thickness_m(self, mid) > 0.0 else (lo, mid)
                 allowed = f">= -1 and < {format_number(hi)} at rack_dedendum_coef {self.rack_dedendum_coef!r}"
             else:
                 allowed = "none at this rack_dedendum_coef; reduce rack_dedendum_coef"
@@ -324,7 +344,7 @@ class SpurGear:
 
         s_a = 2 r_a (s / (2 r) + inv(alpha) - inv(alpha_a)), cos(alpha_a) = r_b / r_a.
         """
-        return _tip_thickness(self, self.profile_shift_coef)
+        return tip_thickness_m(self, self.profile_shift_coef)
 
 
 @dataclass(frozen=True)
@@ -337,29 +357,36 @@ class BallBearing:
         Number of balls Z, 3 to 60, and few enough to fit around the pitch
         circle (D < d_m sin(pi / Z)).
     ball_diameter_m : float
-        Ball diameter D [m], > 0.
+        Ball diameter D [m], 0.5e-3 to 0.15.
     outer_race_diameter_m : float
-        Diameter of the outer ring's raceway bottom d_o [m], > d_i.
+        Diameter of the outer ring's raceway bottom d_o [m], > d_i and <= 5.
     inner_race_diameter_m : float
         Diameter of the inner ring's raceway bottom d_i [m], > 0.
     outer_groove_radius_m, inner_groove_radius_m : float
         Cross-section radii of the raceway grooves [m], from D/2 to D.
     contact_stiffness_n_per_m1_5 : float
         Hertz constant K of the ball load-deflection law F = K delta^1.5
-        [N/m^1.5], > 0.
+        [N/m^1.5], 1e9 to 1e11 (steel or ceramic balls of 0.5 to 150 mm:
+        K grows about as sqrt(D); the 209's 12.7 mm balls give 1.2e10).
     damping_n_s_per_m : float
-        Viscous damping of the bearing [N s/m], >= 0.
+        Viscous damping of the bearing [N s/m], >= 0 and at most critical
+        damping of the node on its shaft segment (checked by
+        :class:`Transmission`).
     node_mass_kg : float
-        Mass of the lumped shaft/bearing node [kg], > 0.
+        Mass of the lumped shaft/bearing node [kg], > 0 and <= 1e6.
     node_inertia_kg_m2 : float
-        Polar moment of inertia of the lumped node [kg m^2], > 0.
+        Polar moment of inertia of the lumped node [kg m^2], > 0, with a
+        radius of gyration sqrt(J / m) no larger than the outer raceway's
+        radius d_o / 2.
     contact_angle_deg : float
         Nominal contact angle [deg], in [0, 45). Default 0 (radial bearing).
 
     Notes
     -----
-    The diametral clearance is d_o - d_i - 2 D and must be >= 0; each ball
-    sees half of it (:attr:`radial_play_m`) when the rings are concentric.
+    The diametral clearance is d_o - d_i - 2 D, from 0 to 1 % of D (the
+    largest internal clearance group of ISO 5753-1, C5, stays below about
+    0.6 % of the ball diameter); each ball sees half of it
+    (:attr:`radial_play_m`) when the rings are concentric.
     """
 
     balls: int
@@ -376,8 +403,9 @@ class BallBearing:
 
     def __post_init__(self) -> None:
         _int_field(self, "balls", ge=3, le=60)
-        for name in ("ball_diameter_m", "outer_race_diameter_m", "inner_race_diameter_m"):
-            _real_field(self, name, gt=0.0)
+        _real_field(self, "ball_diameter_m", ge=0.5e-3, le=0.15)
+        _real_field(self, "outer_race_diameter_m", gt=0.0, le=5.0)
+        _real_field(self, "inner_race_diameter_m", gt=0.0)
         d_o, d_i, ball = (
             self.outer_race_diameter_m,
             self.inner_race_diameter_m,
@@ -397,6 +425,13 @@ class BallBearing:
                 f"{format_number(clearance)} m); allowed: ball_diameter_m <= (d_o - d_i) / 2 "
                 f"= {format_number((d_o - d_i) / 2.0)}",
             )
+        if clearance > MAX_CLEARANCE_PER_BALL_DIAMETER * ball:
+            raise InputError(
+                "outer_race_diameter_m",
+                f"{d_o!r} gives a diametral clearance of {format_number(clearance)} m (outer {d_o!r} m - inner "
+                f"{d_i!r} m - 2 x ball {ball!r} m), more than 1 % of the ball diameter; allowed: >= "
+                f"{format_number(d_i + 2.0 * ball)} and <= {format_number(d_i + (2.0 + MAX_CLEARANCE_PER_BALL_DIAMETER) * ball)}",
+            )
         d_m = self.pitch_diameter_m
         if not ball < d_m * math.sin(math.pi / self.balls):
             max_balls = math.ceil(math.pi / math.asin(min(1.0, ball / d_m))) - 1
@@ -407,10 +442,20 @@ class BallBearing:
             )
         for name in ("outer_groove_radius_m", "inner_groove_radius_m"):
             _real_field(self, name, ge=ball / 2.0, le=ball)
-        _real_field(self, "contact_stiffness_n_per_m1_5", gt=0.0)
+        _real_field(self, "contact_stiffness_n_per_m1_5", ge=1e9, le=1e11)
         _real_field(self, "damping_n_s_per_m", ge=0.0)
-        _real_field(self, "node_mass_kg", gt=0.0)
+        _real_field(self, "node_mass_kg", gt=0.0, le=1e6)
         _real_field(self, "node_inertia_kg_m2", gt=0.0)
+        gyration_limit = self.node_mass_kg * (d_o / 2.0) ** 2
+        if not self.node_inertia_kg_m2 <= gyration_limit:
+            raise range_error(
+                "node_inertia_kg_m2",
+                self.node_inertia_kg_m2,
+                f"puts the radius of gyration of {self.node_mass_kg!r} kg outside the outer raceway "
+                f"(radius {format_number(d_o / 2.0)} m)",
+                gt=0.0,
+                le=gyration_limit,
+            )
         _real_field(self, "contact_angle_deg", ge=0.0, lt=45.0)
 
     @property
@@ -441,13 +486,18 @@ class ShaftSegment:
     Parameters
     ----------
     flexion_stiffness_n_per_m : float
-        Lateral (bending) stiffness [N/m], > 0.
+        Lateral (bending) stiffness [N/m], 1e6 to 1e11 (48 E I / L^3 of
+        steel shafts from a slender 20 mm x 0.5 m to a stub 100 mm x 0.1 m;
+        below, the deflections leave the small-displacement model).
     flexion_damping_n_s_per_m : float
-        Lateral damping [N s/m], >= 0.
+        Lateral damping [N s/m], >= 0 and at most critical (checked by
+        :class:`Transmission`).
     torsion_stiffness_n_m_per_rad : float
-        Torsional stiffness [N m/rad], > 0.
+        Torsional stiffness [N m/rad], 1e3 to 1e9 (below, the twist under
+        load approaches the model's limit of 0.5 rad).
     torsion_damping_n_m_s_per_rad : float
-        Torsional damping [N m s/rad], >= 0.
+        Torsional damping [N m s/rad], >= 0 and at most critical (checked by
+        :class:`Transmission`).
     """
 
     flexion_stiffness_n_per_m: float
@@ -456,16 +506,10 @@ class ShaftSegment:
     torsion_damping_n_m_s_per_rad: float
 
     def __post_init__(self) -> None:
-        for name, positive in (
-            ("flexion_stiffness_n_per_m", True),
-            ("flexion_damping_n_s_per_m", False),
-            ("torsion_stiffness_n_m_per_rad", True),
-            ("torsion_damping_n_m_s_per_rad", False),
-        ):
-            if positive:
-                _real_field(self, name, gt=0.0)
-            else:
-                _real_field(self, name, ge=0.0)
+        _real_field(self, "flexion_stiffness_n_per_m", ge=1e6, le=1e11)
+        _real_field(self, "flexion_damping_n_s_per_m", ge=0.0)
+        _real_field(self, "torsion_stiffness_n_m_per_rad", ge=1e3, le=1e9)
+        _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0)
 
 
 @dataclass(frozen=True)
@@ -475,16 +519,19 @@ class Coupling:
     Parameters
     ----------
     torsion_stiffness_n_m_per_rad : float
-        Torsional stiffness [N m/rad], > 0.
+        Torsional stiffness [N m/rad], 1e3 to 1e9 (flexible elastomer
+        couplings to rigid flanges; below, the twist under load approaches
+        the model's limit of 0.5 rad).
     torsion_damping_n_m_s_per_rad : float
-        Torsional damping [N m s/rad], >= 0.
+        Torsional damping [N m s/rad], >= 0 and at most critical (checked by
+        :class:`Transmission`).
     """
 
     torsion_stiffness_n_m_per_rad: float
     torsion_damping_n_m_s_per_rad: float
 
     def __post_init__(self) -> None:
-        _real_field(self, "torsion_stiffness_n_m_per_rad", gt=0.0)
+        _real_field(self, "torsion_stiffness_n_m_per_rad", ge=1e3, le=1e9)
         _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0)
 
 
@@ -507,9 +554,12 @@ class Transmission:
     input_coupling, output_coupling : Coupling
         Motor to shaft 1 and shaft 2 to load.
     output_inertia_kg_m2 : float
-        Polar moment of inertia of the load [kg m^2], > 0.
+        Polar moment of inertia of the load [kg m^2], > 0 and <= 1e6.
     oil_viscosity_pa_s : float
-        Dynamic viscosity of the lubricant [Pa s], >= 0. Default 0.004.
+        Dynamic viscosity of the lubricant [Pa s], >= 0 and <= 1 (gear oils
+        at their working temperature), and low enough that the squeeze film
+        damps the mesh at most critically (about 0.11 Pa s for the paper's
+        gears; :mod:`cmsim.transmission_checks`). Default 0.004.
     friction_coefficient : float
         Coulomb friction coefficient of the tooth contact, 0 to 0.5. Default 0.
     backlash_m : float
@@ -523,8 +573,20 @@ class Transmission:
         a_w = (r1 + r2) cos(alpha) / cos(alpha_w) with
         inv(alpha_w) = inv(alpha) + 2 tan(alpha) (x1 + x2) / (z1 + z2). The
         effective value must let the tips clear the roots
-        (> r_a1 + r_f2 and > r_f1 + r_a2) and keep the teeth overlapping
-        (< r_a1 + r_a2).
+        (> r_a1 + r_f2 and > r_f1 + r_a2), keep each tip above the mating
+        gear's form circle (no interference with its fillet) and give a
+        transverse contact ratio of at least 1, with sharp tips (ISO 21771)
+        and with the tip roundings (:mod:`cmsim.transmission_checks`).
+
+    Raises
+    ------
+    InputError
+        For a value out of range, a mesh that cannot carry the teeth (above),
+        or a part the dynamic model cannot step: a linear element (shaft
+        segment, coupling, mesh) with a natural frequency above 100 kHz, or a
+        damper (bearing, shaft, coupling, squeeze film) more than critically
+        damped (:func:`cmsim.transmission_checks.check_dynamic_limits`). The
+        field is the path of the part (``bearings.1b1.damping_n_s_per_m``).
     """
 
     gear1: SpurGear
@@ -561,71 +623,17 @@ class Transmission:
         for name in ("input_coupling", "output_coupling"):
             if not isinstance(getattr(self, name), Coupling):
                 raise InputError(name, f"{describe(getattr(self, name))}, expected a Coupling")
-        _real_field(self, "output_inertia_kg_m2", gt=0.0)
-        _real_field(self, "oil_viscosity_pa_s", ge=0.0)
+        _real_field(self, "output_inertia_kg_m2", gt=0.0, le=1e6)
+        _real_field(self, "oil_viscosity_pa_s", ge=0.0, le=1.0)
         _real_field(self, "friction_coefficient", ge=0.0, le=0.5)
         quarter_pitch = 0.25 * math.pi * g1.module_m
         _real_field(self, "backlash_m", ge=0.0, lt=quarter_pitch)
         if self.center_distance_m is not None:
             _real_field(self, "center_distance_m", gt=0.0)
-        self._check_center_distance()
-        self._check_thinned_tips()
-
-    def _zero_backlash_center_distance(self) -> float:
-        g1, g2 = self.gear1, self.gear2
-        alpha = g1.pressure_angle_rad
-        x_sum = g1.profile_shift_coef + g2.profile_shift_coef
-        r_sum = g1.pitch_radius_m + g2.pitch_radius_m
-        if x_sum == 0.0:
-            return r_sum
-        target = _inv(alpha) + 2.0 * math.tan(alpha) * x_sum / (g1.teeth + g2.teeth)
-        if not target > 0.0:
-            limit = -_inv(alpha) * (g1.teeth + g2.teeth) / (2.0 * math.tan(alpha))
-            raise InputError(
-                "gear2.profile_shift_coef",
-                f"{g2.profile_shift_coef!r} with gear1's {g1.profile_shift_coef!r} gives a "
-                f"profile shift sum {format_number(x_sum)} without a zero-backlash working pressure angle; "
-                f"allowed: x1 + x2 > {format_number(limit)}, or set center_distance_m",
-            )
-        alpha_w = _inv_inverse(target)
-        return r_sum * math.cos(alpha) / math.cos(alpha_w)
-
-    def _check_center_distance(self) -> None:
-        g1, g2 = self.gear1, self.gear2
-        low = max(g1.tip_radius_m + g2.root_radius_m, g1.root_radius_m + g2.tip_radius_m)
-        high = g1.tip_radius_m + g2.tip_radius_m
-        a = self.working_center_distance_m
-        if low < a < high:
-            return
-        what = "no longer overlap" if a >= high else "hit the roots of the mating gear"
-        allowed = (
-            f"allowed: > {format_number(low)} (tips clear the roots: max(r_a1 + r_f2, r_f1 + r_a2)) "
-            f"and < {format_number(high)} (teeth overlap: r_a1 + r_a2)"
-        )
-        if self.center_distance_m is not None:
-            raise InputError("center_distance_m", f"{a!r} is out of range, the teeth {what}; {allowed}")
-        raise InputError(
-            "center_distance_m",
-            f"None: the zero-backlash working centre distance {format_number(a)} m from profile shifts "
-            f"{g1.profile_shift_coef!r} and {g2.profile_shift_coef!r} is out of range, the teeth "
-            f"{what}; {allowed}",
-        )
-
-    def _check_thinned_tips(self) -> None:
-        for name, gear in (("gear1", self.gear1), ("gear2", self.gear2)):
-            # Thinning by backlash/2 on the pitch circle turns the flanks by
-            # (backlash/2) / r, i.e. thins the tip by (backlash/2) r_a / r.
-            scale = gear.tip_radius_m / gear.pitch_radius_m
-            thinned = gear.tip_thickness_m - 0.5 * self.backlash_m * scale
-            rho = gear.tip_rounding_coef * gear.module_m
-            if not thinned > 2.0 * rho:
-                limit = 2.0 * (gear.tip_thickness_m - 2.0 * rho) / scale
-                raise InputError(
-                    "backlash_m",
-                    f"{self.backlash_m!r} thins {name}'s tooth tip to {format_number(thinned)} m, no room "
-                    f"for its tip rounding of radius {format_number(rho)} m; allowed: >= 0 and < "
-                    f"{format_number(limit)}",
-                )
+        zero_backlash_center_distance_m(self)
+        check_thinned_tips(self)
+        check_mesh_geometry(self)
+        check_dynamic_limits(self)
 
     @property
     def working_center_distance_m(self) -> float:
@@ -633,7 +641,7 @@ class Transmission:
         zero-backlash working centre distance from the profile shifts."""
         if self.center_distance_m is not None:
             return self.center_distance_m
-        return self._zero_backlash_center_distance()
+        return zero_backlash_center_distance_m(self)
 
     @property
     def gear_ratio(self) -> float:

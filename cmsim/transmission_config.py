@@ -21,6 +21,16 @@ reads the mapping from a TOML file::
 Errors name the full dotted path of the offending key
 (``transmission.gear1.teeth``); an override from a shared table (``[gears]``,
 ``[bearings.all]``) that fails for one part also names that part.
+
+Gear mass and inertia follow the geometry: when a gear's tables
+(``[gears]``, ``[gearN]``) override any of its geometry keys
+(:data:`GEAR_GEOMETRY_KEYS`: teeth, module, face width, bore, pressure angle,
+rack coefficients, tip rounding, profile shift, density) but not
+``mass_kg`` or ``inertia_kg_m2``, the missing ones are derived from the
+generated tooth outline, bore removed, face width and density
+(:func:`cmsim.geometry.mass.gear_mass_properties`). A gear whose geometry is
+the preset's keeps the preset's mass and inertia (the paper's 0.7999 kg and
+4.0e-4 kg m^2, which include more than the toothed disc).
 """
 
 from __future__ import annotations
@@ -30,6 +40,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from cmsim.errors import InputError, did_you_mean
+from cmsim.geometry.mass import gear_mass_properties
 from cmsim.transmission import (
     BEARING_KEYS,
     PRESETS,
@@ -42,7 +53,24 @@ from cmsim.transmission import (
 )
 from cmsim.validation import check_keys, check_table, describe, join_path
 
-__all__ = ["transmission_from_mapping", "transmission_to_mapping"]
+__all__ = ["GEAR_GEOMETRY_KEYS", "transmission_from_mapping", "transmission_to_mapping"]
+
+#: The gear keys that change its body: overriding one derives the mass and inertia not given.
+GEAR_GEOMETRY_KEYS = (
+    "teeth",
+    "module_m",
+    "face_width_m",
+    "bore_radius_m",
+    "pressure_angle_deg",
+    "rack_addendum_coef",
+    "rack_dedendum_coef",
+    "rack_tip_radius_coef",
+    "tip_rounding_coef",
+    "profile_shift_coef",
+    "density_kg_m3",
+)
+#: Stand-ins while the derived values are computed: within range for any geometry.
+_PLACEHOLDERS = {"mass_kg": 1e6, "inertia_kg_m2": 1e-30}
 
 _GEAR_KEYS = tuple(f.name for f in dataclasses.fields(SpurGear))
 _BEARING_FIELDS = tuple(f.name for f in dataclasses.fields(BallBearing))
@@ -93,6 +121,21 @@ def _apply(obj: Any, own_path: str, layers: list[tuple[str, Mapping]]) -> Any:
         raise err.at(where) from None
 
 
+def _gear(base: SpurGear, own_path: str, layers: list[tuple[str, Mapping]]) -> SpurGear:
+    """``base`` with the overrides of ``layers``; mass and inertia derived as the module doc says."""
+    keys = {key for _, table in layers for key in table}
+    derive = [name for name in _PLACEHOLDERS if name not in keys] if keys & set(GEAR_GEOMETRY_KEYS) else []
+    if not derive:
+        return _apply(base, own_path, layers)
+    gear = _apply(base, own_path, [*layers, (own_path, {name: _PLACEHOLDERS[name] for name in derive})])
+    mass, inertia = gear_mass_properties(gear)
+    derived = {"mass_kg": mass, "inertia_kg_m2": inertia}
+    try:
+        return dataclasses.replace(gear, **{name: derived[name] for name in derive})
+    except InputError as err:
+        raise InputError(err.field, f"{err.reason} (derived from the tooth geometry)").at(own_path) from None
+
+
 def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Transmission:
     """A :class:`~cmsim.transmission.Transmission` from a preset plus overrides (the TOML syntax).
 
@@ -106,6 +149,7 @@ def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Tran
         sub-tables ``all`` and ``1b1`` ... (applied after ``all``), ``shafts``
         with ``all`` and ``1b1_1R1`` ..., ``input_coupling``,
         ``output_coupling``. ``center_distance_m`` may be None (the default).
+        A gear's mass and inertia are derived where the module doc says.
     path : str
         Dotted path of ``data`` used in error messages.
 
@@ -142,7 +186,7 @@ def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Tran
     for name in ("gear1", "gear2"):
         own = join_path(path, name)
         table = check_table(data, name, path, _GEAR_KEYS)
-        changes[name] = _apply(getattr(base, name), own, [(gears_path, gears), (own, table)])
+        changes[name] = _gear(getattr(base, name), own, [(gears_path, gears), (own, table)])
 
     for group, keys, fields in (
         ("bearings", BEARING_KEYS, _BEARING_FIELDS),
@@ -176,15 +220,28 @@ def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Tran
         raise err.at(path) from None
 
 
+#: Fields left out of :func:`transmission_to_mapping` at their default: added after the mapping's
+#: first form, they change nothing of a transmission that does not use them (the density only
+#: matters while a mass is derived, and the mapping holds the mass), and leaving them out keeps the
+#: mapping, and so the scenario hash and case ids, of such a transmission what it was.
+_OMITTED_AT_DEFAULT = {"density_kg_m3": 7850.0}
+
+
 def _plain(obj: Any) -> dict[str, Any]:
-    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    return {
+        f.name: getattr(obj, f.name)
+        for f in dataclasses.fields(obj)
+        if not (f.name in _OMITTED_AT_DEFAULT and getattr(obj, f.name) == _OMITTED_AT_DEFAULT[f.name])
+    }
 
 
 def transmission_to_mapping(t: Transmission) -> dict[str, Any]:
     """All fields of ``t`` as plain nested dicts (the inverse of :func:`transmission_from_mapping`).
 
     ``transmission_from_mapping({"preset": "paper", **transmission_to_mapping(t)})``
-    equals ``t``. ``center_distance_m`` is included, possibly as None.
+    equals ``t``. ``center_distance_m`` is included, possibly as None; a gear's
+    ``density_kg_m3`` only if it is not the default 7850 (the mapping holds the
+    mass and inertia it served for).
     """
     if not isinstance(t, Transmission):
         raise TypeError(f"expected a Transmission, got {type(t).__name__}")

@@ -29,6 +29,8 @@ __all__ = [
     "describe_bounds",
     "format_number",
     "join_path",
+    "range_error",
+    "rescale_range_error",
 ]
 
 
@@ -161,8 +163,79 @@ def check_real(
         or (le is not None and not number <= le)
         or (lt is not None and not number < lt)
     ):
-        raise InputError(field, f"{number!r} is out of range; allowed: {allowed}")
+        raise range_error(field, number, ge=ge, gt=gt, le=le, lt=lt)
     return number
+
+
+def range_error(
+    field: str,
+    value: float,
+    why: str = "is out of range",
+    *,
+    ge: float | None = None,
+    gt: float | None = None,
+    le: float | None = None,
+    lt: float | None = None,
+) -> InputError:
+    """The :class:`~cmsim.errors.InputError` of a number out of its range, with the numbers attached.
+
+    Parameters
+    ----------
+    field : str
+        Dotted path of the field.
+    value : float
+        The offending value, in the unit of the field.
+    why : str
+        What is wrong, without numbers in any unit (``"is out of range"``,
+        ``"goes through the tooth"``), so that a caller can say the same in
+        another unit.
+    ge, gt, le, lt : float or None
+        The allowed range, in the unit of the field.
+
+    Returns
+    -------
+    InputError
+        Message ``"<value> <why>; allowed: <bounds>"``. Its attributes
+        ``value``, ``bounds`` (the bounds given, by name) and ``why`` let a
+        caller that knows the user's unit re-express it
+        (:func:`rescale_range_error`). They are not pickled: an unpickled
+        error keeps its field and message only.
+    """
+    bounds = {name: bound for name, bound in (("ge", ge), ("gt", gt), ("le", le), ("lt", lt)) if bound is not None}
+    err = InputError(field, f"{value!r} {why}; allowed: {describe_bounds(**bounds)}")
+    err.value = value
+    err.bounds = bounds
+    err.why = why
+    return err
+
+
+def rescale_range_error(err: InputError, field: str, value: Any, scale: float) -> InputError:
+    """``err`` (from :func:`range_error`) at ``field``, in a unit ``scale`` times the SI one.
+
+    Parameters
+    ----------
+    err : InputError
+        An error with ``value``, ``bounds`` and ``why`` attached, in SI units.
+    field : str
+        The user's path of the field (``"faults[2].depth_mm"``).
+    value : Any
+        The value as the user gave it (shown with ``repr``).
+    scale : float
+        Size of the user's unit in SI units (1e-3 for mm).
+
+    Returns
+    -------
+    InputError
+        ``"<value> <why>; allowed: <bounds / scale>"`` at ``field``; or ``err``
+        moved to ``field`` unchanged if it carries no range.
+    """
+    bounds = getattr(err, "bounds", None)
+    if bounds is None:
+        return InputError(field, err.reason)
+    user_bounds = {name: bound / scale for name, bound in bounds.items()}
+    out = InputError(field, f"{value!r} {err.why}; allowed: {describe_bounds(**user_bounds)}")
+    out.value, out.bounds, out.why = value, user_bounds, err.why
+    return out
 
 
 def check_int(field: str, value: Any, *, ge: int | None = None, le: int | None = None) -> int:
@@ -192,7 +265,7 @@ def check_int(field: str, value: Any, *, ge: int | None = None, le: int | None =
         raise InputError(field, f"{describe(value)}, expected an integer; allowed: {allowed}")
     number = int(value)
     if (ge is not None and number < ge) or (le is not None and number > le):
-        raise InputError(field, f"{number} is out of range; allowed: {allowed}")
+        raise range_error(field, number, ge=ge, le=le)
     return number
 
 

@@ -369,9 +369,11 @@ def test_defect_depth_is_bounded_by_the_sagitta():
 
 
 def test_labels():
-    assert RaceDefect("1b1", "outer", **DEFECT).label() == ("outer_race_defect", "1b1:outer", 1e-3, "m")
-    assert RaceDefect("2b2", "inner", **DEFECT).label() == ("inner_race_defect", "2b2:inner", 1e-3, "m")
-    assert BallDefect("1b2", 0.5e-3, 1e-5, ball=4).label() == ("ball_defect", "1b2:ball4", 0.5e-3, "m")
+    # a localized defect is graded by its depth, the severity key of a scenario's bearing faults
+    depth = DEFECT["depth_m"]
+    assert RaceDefect("1b1", "outer", **DEFECT).label() == ("outer_race_defect", "1b1:outer", depth, "m")
+    assert RaceDefect("2b2", "inner", **DEFECT).label() == ("inner_race_defect", "2b2:inner", depth, "m")
+    assert BallDefect("1b2", 0.5e-3, 1e-5, ball=4).label() == ("ball_defect", "1b2:ball4", 1e-5, "m")
     assert Waviness("2b1", "outer", 8, 1e-6).label() == ("outer_race_waviness", "2b1:outer", 1e-6, "m")
     assert ExtraClearance("1b1", 2e-5).label() == ("extra_clearance", "1b1", 2e-5, "m")
 

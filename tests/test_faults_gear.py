@@ -135,8 +135,8 @@ def test_eccentricity_puts_shaft_sidebands_around_gmf(paper):
     "fault, field",
     [
         ({"type": "root_crack", "gear": 1, "tooth": 28, "depth_mm": 1.0}, "faults[0].tooth"),
-        ({"type": "root_crack", "gear": 1, "tooth": 0, "depth_mm": 9.0}, "faults[0].depth_m"),
-        ({"type": "chipped_tip", "gear": 2, "tooth": 0, "height_mm": 9.0}, "faults[0].height_m"),
+        ({"type": "root_crack", "gear": 1, "tooth": 0, "depth_mm": 9.0}, "faults[0].depth_mm"),
+        ({"type": "chipped_tip", "gear": 2, "tooth": 0, "height_mm": 9.0}, "faults[0].height_mm"),
         ({"type": "root_crack", "gear": 3, "tooth": 0, "depth_mm": 1.0}, "faults[0].gear"),
         ({"type": "missing_tooth", "gear": 1}, "faults[0].tooth"),
     ],

@@ -10,6 +10,7 @@ import pickle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from scipy.optimize import brentq
 
 from cmsim.errors import InputError
 from cmsim.transmission import (
@@ -219,7 +220,7 @@ def test_undercut_message_gives_minimum_shift(gear: SpurGear) -> None:
 
 @pytest.mark.parametrize("module", [0.0, -1e-3, 0.1])
 def test_module_out_of_range(gear: SpurGear, module: float) -> None:
-    with raises("module_m", repr(module), "> 0", "< 0.1"):
+    with raises("module_m", repr(module), ">= 0.0001", "< 0.1"):
         dataclasses.replace(gear, module_m=module)
 
 
@@ -283,11 +284,13 @@ def test_tip_inside_base_circle(gear: SpurGear) -> None:
         teeth=12,
         module_m=1e-3,
         bore_radius_m=2e-3,
+        mass_kg=0.01,
+        inertia_kg_m2=1e-7,
         pressure_angle_deg=10.0,
         rack_addendum_coef=0.05,
         rack_tip_radius_coef=0.0,
         rack_dedendum_coef=0.03,
-        tip_rounding_coef=0.0,
+        tip_rounding_coef=1e-4,
         profile_shift_coef=-0.1,
     )
     x_min = (g.base_radius_m - g.pitch_radius_m) / g.module_m - 0.03
@@ -296,7 +299,7 @@ def test_tip_inside_base_circle(gear: SpurGear) -> None:
 
 
 def test_material_constants(gear: SpurGear) -> None:
-    with raises("youngs_modulus_pa", "0.0", "> 0"):
+    with raises("youngs_modulus_pa", "0.0", ">= 4e+10", "<= 7e+11"):
         dataclasses.replace(gear, youngs_modulus_pa=0.0)
     with raises("poisson_ratio", "0.5", ">= 0", "< 0.5"):
         dataclasses.replace(gear, poisson_ratio=0.5)
@@ -333,7 +336,7 @@ def test_bore_must_leave_rim(gear: SpurGear) -> None:
     ],
 )
 def test_float_fields_reject_non_numbers(gear: SpurGear, value: object, fragment: str) -> None:
-    with raises("module_m", fragment, "allowed: > 0 and < 0.1"):
+    with raises("module_m", fragment, "allowed: >= 0.0001 and < 0.1"):
         dataclasses.replace(gear, module_m=value)
 
 
@@ -395,7 +398,7 @@ def test_groove_radius_at_least_ball_radius(bearing: BallBearing, field: str) ->
 
 
 def test_bearing_scalars(bearing: BallBearing) -> None:
-    with raises("contact_stiffness_n_per_m1_5", "0.0", "> 0"):
+    with raises("contact_stiffness_n_per_m1_5", "0.0", ">= 1e+09", "<= 1e+11"):
         dataclasses.replace(bearing, contact_stiffness_n_per_m1_5=0.0)
     with raises("damping_n_s_per_m", "-1.0", ">= 0"):
         dataclasses.replace(bearing, damping_n_s_per_m=-1.0)
@@ -418,21 +421,21 @@ def test_bearing_scalars(bearing: BallBearing) -> None:
 
 
 def test_shaft_segment_validation() -> None:
-    with raises("flexion_stiffness_n_per_m", "0.0", "> 0"):
-        ShaftSegment(0.0, 1.0, 1.0, 0.0)
+    with raises("flexion_stiffness_n_per_m", "0.0", ">= 1e+06"):
+        ShaftSegment(0.0, 1.0, 1e4, 0.0)
     with raises("flexion_damping_n_s_per_m", "-1.0", ">= 0"):
-        ShaftSegment(1.0, -1.0, 1.0, 0.0)
-    with raises("torsion_stiffness_n_m_per_rad", "0.0", "> 0"):
-        ShaftSegment(1.0, 1.0, 0.0, 0.0)
+        ShaftSegment(1e8, -1.0, 1e4, 0.0)
+    with raises("torsion_stiffness_n_m_per_rad", "0.0", ">= 1000"):
+        ShaftSegment(1e8, 1.0, 0.0, 0.0)
     with raises("torsion_damping_n_m_s_per_rad", "True", "boolean"):
-        ShaftSegment(1.0, 1.0, 1.0, True)
+        ShaftSegment(1e8, 1.0, 1e4, True)
 
 
 def test_coupling_validation() -> None:
-    with raises("torsion_stiffness_n_m_per_rad", "-5.0", "> 0"):
+    with raises("torsion_stiffness_n_m_per_rad", "-5.0", ">= 1000"):
         Coupling(-5.0, 0.0)
     with raises("torsion_damping_n_m_s_per_rad", "inf", "finite"):
-        Coupling(1.0, math.inf)
+        Coupling(1e4, math.inf)
 
 
 # --------------------------------------------------------------------------
@@ -477,15 +480,22 @@ def test_missing_and_wrong_components(paper: Transmission) -> None:
 
 
 def test_center_distance_too_large(paper: Transmission) -> None:
-    with raises("center_distance_m", "0.1", "no longer overlap", "< 0.09525"):
+    # the upper bound is the contact ratio of 1 (tests/test_transmission_safety.py), below r_a1 + r_a2
+    with raises("center_distance_m", "0.1", "no longer overlap", "contact ratio 1"):
         dataclasses.replace(paper, center_distance_m=0.1)
-    with raises("center_distance_m", "0.09525", "< 0.09525"):
+    with raises("center_distance_m", "0.09525", "no longer overlap", "contact ratio 1"):
         dataclasses.replace(paper, center_distance_m=0.09525)
 
 
 def test_center_distance_too_small(paper: Transmission) -> None:
-    low = 47.625e-3 + 40.48125e-3
-    with raises("center_distance_m", "0.088", f"> {low:.6g}"):
+    # below r_a + r_f the tips hit the roots; the lower bound is the tight mesh (no backlash, ISO 21771):
+    # inv(alpha_w0) = inv(alpha) - j / (m (z1 + z2)), a_0 = 2 r_b / cos(alpha_w0)
+    assert 0.088 < 47.625e-3 + 40.48125e-3
+    alpha = math.radians(20.0)
+    target = math.tan(alpha) - alpha - 1e-4 / (3.175e-3 * 56)
+    alpha_w0 = brentq(lambda a: math.tan(a) - a - target, 0.1, 1.0, xtol=1e-15)
+    low = 2 * 44.45e-3 * math.cos(alpha) / math.cos(alpha_w0)
+    with raises("center_distance_m", "0.088", "hit the roots", f">= {low:.6g}"):
         dataclasses.replace(paper, center_distance_m=0.088)
     with raises("center_distance_m", "-1.0", "> 0"):
         dataclasses.replace(paper, center_distance_m=-1.0)
@@ -582,7 +592,10 @@ torsion_damping_n_m_s_per_rad = 2.0
     assert t.friction_coefficient == 0.03
     assert t.backlash_m == 5e-5
     assert t.gear1 == paper.gear1
-    assert t.gear2 == dataclasses.replace(paper.gear2, teeth=56, bore_radius_m=0.03)
+    # teeth and bore overridden, mass and inertia not: derived from the new geometry
+    derived = dataclasses.replace(paper.gear2, teeth=56, bore_radius_m=0.03, mass_kg=t.gear2.mass_kg)
+    assert t.gear2 == dataclasses.replace(derived, inertia_kg_m2=t.gear2.inertia_kg_m2)
+    assert t.gear2.mass_kg != paper.gear2.mass_kg
     assert t.gear_ratio == 2.0
     assert t.shafts["2b1_2R1"].flexion_stiffness_n_per_m == 5e8
     assert t.shafts["1b1_1R1"] == paper.shafts["1b1_1R1"]

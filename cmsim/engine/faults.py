@@ -2,9 +2,18 @@
 
 Each table is one fault variant; its severity key may be a list, giving one
 variant per value (ranked into severity classes low / medium / high for
-three values, s1 ... sN otherwise). ``type = "compound"`` combines the
-single faults listed in ``parts``. User keys carry their units (``depth_mm``,
-``depth_um``, ``width_mm``); inside, everything is SI::
+three values, s1 ... sN for two or more than three; a list of one value is
+the scalar). ``type = "compound"`` combines the single faults listed in
+``parts``. User keys carry their units (``depth_mm``, ``depth_um``,
+``width_mm``); inside, everything is SI, and an error names the user's key
+with the value and the allowed range in the user's unit
+(``faults[2].depth_mm: 100.0 is out of range; allowed: > 0 and < 50``;
+``faults[3].parts[1].depth_um`` inside a compound fault). The same physical
+fault twice (in two tables, or a scalar and a list holding its value) is
+refused naming both tables. The label ``fault_severity`` of a variant is the
+value of its type's severity key in SI units (``depth_um = 10`` gives 1e-5;
+the ISO 1328 grade for ``profile_errors``), 1 for a missing tooth, 0 when
+healthy, the first part's for a compound fault::
 
     [[faults]]
     type = "healthy"
@@ -34,9 +43,9 @@ import re
 from ..errors import InputError, did_you_mean
 from ..faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness
 from ..faults.gear import ChippedTip, Eccentricity, MissingTooth, ProfileErrors, RootCrack, ToothSpall
-from ..validation import check_int, check_keys, check_real, describe
+from ..validation import check_int, check_keys, check_real, describe, rescale_range_error
 
-__all__ = ["FAULT_TYPES", "parse_faults", "build_faults", "fault_labels"]
+__all__ = ["FAULT_TYPES", "build_faults", "fault_labels", "parse_faults", "severity_si"]
 
 #: type -> (required keys, optional keys with their defaults, the severity key that may list values)
 FAULT_TYPES = {
@@ -57,6 +66,11 @@ FAULT_TYPES = {
 _SCALE = {"_mm": 1e-3, "_um": 1e-6}
 _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
 _STRINGS = {"bearing", "race"}
+#: user keys checked here, in the user's unit (the others by the fault classes, in SI)
+_BOUNDS = {"position": {"ge": 0.0, "le": 1.0}}
+#: the field of a fault class that a user key becomes, where it is not the key with its unit suffix
+#: replaced by "_m" (spall position -> radius_m is a derived radius, not a unit change)
+_SI_FIELDS = {("clearance", "extra_um"): "clearance_m", ("spall", "position"): "radius_m"}
 
 
 def _value(path: str, key: str, value):
@@ -68,7 +82,25 @@ def _value(path: str, key: str, value):
         return value
     if value is None:
         return None
-    return check_real(path, value)
+    return check_real(path, value, **_BOUNDS.get(key, {}))
+
+
+def _unit_scale(key: str) -> float:
+    """Size of the unit of a user key in SI units: 1e-3 for ``*_mm``, 1e-6 for ``*_um``, else 1."""
+    for suffix, scale in _SCALE.items():
+        if key.endswith(suffix):
+            return scale
+    return 1.0
+
+
+def _si_field(kind: str, key: str) -> str:
+    """The fault class's field that the user key ``key`` of a ``kind`` fault becomes."""
+    if (kind, key) in _SI_FIELDS:
+        return _SI_FIELDS[(kind, key)]
+    for suffix in _SCALE:
+        if key.endswith(suffix):
+            return key[: -len(suffix)] + "_m"
+    return key
 
 
 def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
@@ -119,6 +151,8 @@ def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
         return [base]
     if lists is None:
         return [base]
+    if len(lists) == 1:  # a list of one value is the scalar: the same variant, the same label
+        return [{**base, severity: lists[0]}]
     ranked = sorted(lists)
     names = ("low", "medium", "high") if len(ranked) == 3 else tuple(f"s{i + 1}" for i in range(len(ranked)))
     return [{**base, severity: v, "_class": names[ranked.index(v)]} for v in lists]
@@ -126,17 +160,59 @@ def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
 
 def parse_faults(tables, transmission=None) -> list[dict]:
     """Validate the [[faults]] list (against ``transmission`` when given); returns the variants
-    (user units, JSON-able)."""
+    (user units, JSON-able).
+
+    Raises
+    ------
+    InputError
+        At the user's key (``faults[2].depth_mm``, ``faults[3].parts[1].width_mm``)
+        with the value and the allowed range in the key's unit; at
+        ``faults[j]`` for a variant that repeats one of ``faults[i]``.
+    """
     if not isinstance(tables, list) or not tables:
         raise InputError("faults", f"{describe(tables)}, expected a list of [[faults]] tables")
     variants = []
+    seen: dict = {}
     for i, table in enumerate(tables):
         found = _single(f"faults[{i}]", table, allow_list=True)
-        if transmission is not None:
-            for variant in found:
-                _validate(variant, transmission, f"faults[{i}]")
+        severity = FAULT_TYPES[found[0]["type"]][2]
+        listed = len(found) > 1 and severity is not None
+        for k, variant in enumerate(found):
+            if transmission is not None:
+                # a listed severity is named with its index: faults[1].depth_mm[2]
+                _validate(variant, transmission, f"faults[{i}]", {severity: f"{severity}[{k}]"} if listed else {})
+            identity = _identity(variant)
+            if identity in seen:
+                first = seen[identity]
+                raise InputError(
+                    f"faults[{i}]",
+                    f"repeats the {variant['type']} fault of faults[{first}] ({_describe_variant(variant)}); "
+                    f"allowed: each fault once (list its severities in one table)",
+                )
+            seen[identity] = i
         variants.extend(found)
     return variants
+
+
+def _identity(variant: dict):
+    """A variant as a hashable value in SI units, without its severity class: equal for the same fault."""
+    kind = variant["type"]
+    if kind == "compound":
+        return kind, tuple(sorted((_identity(part) for part in variant["parts"]), key=repr))
+    items = []
+    for key, value in variant.items():
+        if key in ("type", "_class"):
+            continue
+        if isinstance(value, float) and not isinstance(value, bool):
+            value = value * _unit_scale(key)
+        items.append((key, value))
+    return kind, tuple(sorted(items))
+
+
+def _describe_variant(variant: dict) -> str:
+    if variant["type"] == "compound":
+        return " + ".join(part["type"] for part in variant["parts"])
+    return ", ".join(f"{k} = {v!r}" for k, v in variant.items() if k not in ("type", "_class"))
 
 
 def _si(variant: dict, key: str):
@@ -192,8 +268,19 @@ def build_faults(variant: dict, transmission, seed: int = 0) -> tuple[tuple, tup
     return gear, bearing
 
 
+def severity_si(variant: dict) -> float:
+    """``fault_severity`` of a single-fault variant: its severity key's value in SI units (module doc)."""
+    key = FAULT_TYPES[variant["type"]][2]
+    if key is None:
+        return 0.0 if variant["type"] == "healthy" else 1.0
+    return float(variant[key]) * _unit_scale(key)
+
+
 def fault_labels(variant: dict, transmission) -> dict:
-    """fault_type, fault_location, fault_severity (SI), severity_class, is_compound of a variant."""
+    """fault_type, fault_location, fault_severity (SI), severity_class, is_compound of a variant.
+
+    ``fault_severity`` is :func:`severity_si` (of the first part for a compound fault).
+    """
     kind = variant["type"]
     if kind == "healthy":
         return {
@@ -209,29 +296,47 @@ def fault_labels(variant: dict, transmission) -> dict:
         return {
             "fault_type": "+".join(label[0] for label in labels),
             "fault_location": "+".join(label[1] for label in labels),
-            "fault_severity": float(labels[0][2]),
+            "fault_severity": severity_si(variant["parts"][0]),
             "severity_class": "compound",
             "is_compound": True,
         }
-    fault_type, location, severity, _ = labels[0]
+    fault_type, location, _, _ = labels[0]
     return {
         "fault_type": fault_type,
         "fault_location": location,
-        "fault_severity": float(severity),
+        "fault_severity": severity_si(variant),
         "severity_class": variant.get("_class", "single"),
         "is_compound": False,
     }
 
 
-def _validate(variant: dict, transmission, path: str) -> None:
-    """Build a variant's faults once and check them against the transmission."""
+def _validate(variant: dict, transmission, path: str, key_paths: dict | None = None) -> None:
+    """Build a variant's faults (each part of a compound one on its own) and check them against the
+    transmission; an error names the user's key (as ``key_paths`` says, if there), in the user's unit."""
     from ..faults.bearing import validate_bearing_faults
     from ..faults.gear import validate_gear_faults
 
-    try:
-        gear, bearing = build_faults(variant, transmission)
-        validate_gear_faults(gear, transmission)
-        validate_bearing_faults(bearing, transmission)
-    except InputError as exc:
-        field = re.sub(r"^(bearing_faults|gear_faults|faults)\[\d+\]\.?", "", exc.field)
-        raise InputError(f"{path}.{field}" if field else path, exc.reason) from None
+    compound = variant["type"] == "compound"
+    parts = variant["parts"] if compound else [variant]
+    for j, part in enumerate(parts):
+        where = f"{path}.parts[{j}]" if compound else path
+        try:
+            gear, bearing = build_faults(part, transmission)
+            validate_gear_faults(gear, transmission)
+            validate_bearing_faults(bearing, transmission)
+        except InputError as exc:
+            raise _in_user_terms(exc, part, where, key_paths or {}) from None
+
+
+def _in_user_terms(exc: InputError, part: dict, where: str, key_paths: dict) -> InputError:
+    """``exc`` of a fault class (SI field and numbers) at the user's key of ``part``, in its unit."""
+    field = re.sub(r"^(bearing_faults|gear_faults|faults)\[\d+\]\.?", "", exc.field)
+    kind = part["type"]
+    keys = [key for key in part if key not in ("type", "_class") and _si_field(kind, key) == field]
+    if not keys:
+        return InputError(f"{where}.{field}" if field else where, exc.reason)
+    key = keys[0]
+    path = f"{where}.{key_paths.get(key, key)}"
+    if key in _BOUNDS:  # a derived field (the spall's radius from its position): no unit to convert
+        return InputError(path, exc.reason)
+    return rescale_range_error(exc, path, part[key], _unit_scale(key))

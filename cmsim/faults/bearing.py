@@ -58,12 +58,11 @@ Faults
 Labels
 ------
 ``label()`` gives (fault_type, fault_location, severity, severity_unit) for
-dataset labels. The severity of a localized defect is its width [m] (the
-defect size, as in the seeded-fault benchmarks, e.g. the Case Western
-Reserve University bearing data, sized by defect diameter): the depth that a
-ball reaches is bounded by the sagitta of the width, so the width is what
-grades the signal. Waviness is graded by its amplitude [m], wear by the
-extra clearance [m].
+dataset labels. The severity of a localized defect is its depth [m], the
+severity key of a scenario's ``outer_race``, ``inner_race`` and ``ball``
+faults (``depth_um``); the depth a ball reaches is the smaller of it and the
+sagitta of the width (:func:`defect_depth_m`). Waviness is graded by its
+amplitude [m], wear by the extra clearance [m].
 """
 
 from __future__ import annotations
@@ -73,7 +72,7 @@ from dataclasses import dataclass
 
 from ..dynamics.dofs import BEARING_NODES
 from ..errors import InputError, did_you_mean
-from ..validation import check_int, check_real, describe, format_number
+from ..validation import check_int, check_real, describe, range_error
 
 __all__ = [
     "BEARING_FAULT_TYPES",
@@ -162,8 +161,8 @@ class RaceDefect:
             _set(self, "angle_deg", check_real("angle_deg", self.angle_deg))
 
     def label(self) -> tuple[str, str, float, str]:
-        """("outer_race_defect" or "inner_race_defect", "<node>:<race>", width [m], "m")."""
-        return f"{self.race}_race_defect", f"{self.bearing}:{self.race}", self.width_m, "m"
+        """("outer_race_defect" or "inner_race_defect", "<node>:<race>", depth [m], "m")."""
+        return f"{self.race}_race_defect", f"{self.bearing}:{self.race}", self.depth_m, "m"
 
 
 @dataclass(frozen=True)
@@ -195,8 +194,8 @@ class BallDefect:
         _set(self, "ball", check_int("ball", self.ball, ge=0))
 
     def label(self) -> tuple[str, str, float, str]:
-        """("ball_defect", "<node>:ball<j>", width [m], "m")."""
-        return "ball_defect", f"{self.bearing}:ball{self.ball}", self.width_m, "m"
+        """("ball_defect", "<node>:ball<j>", depth [m], "m")."""
+        return "ball_defect", f"{self.bearing}:ball{self.ball}", self.depth_m, "m"
 
 
 @dataclass(frozen=True)
@@ -299,36 +298,42 @@ def validate_bearing_faults(faults, transmission, field: str = "bearing_faults")
             d_race = brg.outer_race_diameter_m if fault.race == "outer" else brg.inner_race_diameter_m
             spacing = math.pi * d_race / z
             if not fault.width_m < spacing:
-                raise InputError(
+                raise range_error(
                     f"{where}.width_m",
-                    f"{fault.width_m!r}: a defect wider than the spacing of the balls on the "
-                    f"{fault.race} race of bearing {fault.bearing} (pi x {format_number(d_race)} m / "
-                    f"{z} = {format_number(spacing)} m); allowed: > 0 and < {format_number(spacing)}",
+                    fault.width_m,
+                    f"is a defect wider than the spacing of the balls on the {fault.race} race of bearing {fault.bearing} "
+                    f"(pi x race diameter / {z} balls)",
+                    gt=0.0,
+                    lt=spacing,
                 )
         if isinstance(fault, BallDefect):
             limit = 0.5 * math.pi * brg.ball_diameter_m
             if not fault.width_m < limit:
-                raise InputError(
+                raise range_error(
                     f"{where}.width_m",
-                    f"{fault.width_m!r}: a defect wider than half the circumference of a ball of "
-                    f"bearing {fault.bearing} ({format_number(limit)} m); allowed: > 0 and < "
-                    f"{format_number(limit)}",
+                    fault.width_m,
+                    f"is a defect wider than half the circumference of a ball of bearing {fault.bearing}",
+                    gt=0.0,
+                    lt=limit,
                 )
             if not fault.ball < z:
-                raise InputError(
-                    f"{where}.ball",
-                    f"{fault.ball} is not a ball of bearing {fault.bearing} ({z} balls); allowed: >= 0 and <= {z - 1}",
+                raise range_error(
+                    f"{where}.ball", fault.ball, f"is not a ball of bearing {fault.bearing} ({z} balls)", ge=0, le=z - 1
                 )
         if isinstance(fault, (RaceDefect, BallDefect)) and not fault.depth_m < radius:
-            raise InputError(
+            raise range_error(
                 f"{where}.depth_m",
-                f"{fault.depth_m!r}: a defect deeper than the ball radius of bearing {fault.bearing} "
-                f"({format_number(radius)} m); allowed: > 0 and < {format_number(radius)}",
+                fault.depth_m,
+                f"is a defect deeper than the ball radius of bearing {fault.bearing}",
+                gt=0.0,
+                lt=radius,
             )
         if isinstance(fault, Waviness) and not fault.amplitude_m < radius:
-            raise InputError(
+            raise range_error(
                 f"{where}.amplitude_m",
-                f"{fault.amplitude_m!r} is not below half the ball diameter of bearing {fault.bearing} "
-                f"({format_number(radius)} m); allowed: >= 0 and < {format_number(radius)}",
+                fault.amplitude_m,
+                f"is not below half the ball diameter of bearing {fault.bearing}",
+                ge=0.0,
+                lt=radius,
             )
     return faults

@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..validation import check_int, check_real
+from ..validation import check_int, check_real, range_error
 
 __all__ = [
     "RootCrack",
@@ -60,7 +60,7 @@ def _gear_tooth(obj, transmission=None):
         if transmission is not None:
             z = getattr(transmission, f"gear{obj.gear}").teeth
             if obj.tooth >= z:
-                raise InputError("tooth", f"{obj.tooth} does not exist on gear {obj.gear}; allowed: 0 to {z - 1}")
+                raise range_error("tooth", obj.tooth, f"does not exist on gear {obj.gear}", ge=0, le=z - 1)
 
 
 @dataclass(frozen=True)
@@ -202,24 +202,32 @@ def validate_gear_faults(faults, transmission) -> None:
             root_half = float(
                 np.interp(tooth.root_radius_m + 0.25 * gear.module_m, tooth.radius_m, tooth.points_m[:, 0])
             )
-            if f.depth_m * math.sin(math.radians(f.angle_deg)) >= 2.0 * root_half:
-                raise InputError(
+            limit = 2.0 * root_half / math.sin(math.radians(f.angle_deg))
+            if not f.depth_m < limit:
+                raise range_error(
                     f"{where}.depth_m",
-                    f"{f.depth_m!r} m at {f.angle_deg} deg goes through the tooth "
-                    f"(thickness {2 * root_half:.4g} m at the root); allowed: less",
+                    f.depth_m,
+                    f"at {f.angle_deg} deg goes through the tooth on gear {f.gear} (its thickness at the root)",
+                    gt=0.0,
+                    lt=limit,
                 )
         elif isinstance(f, ChippedTip):
             limit = tooth.tip_radius_m - tooth.form_radius_m
-            if f.height_m >= limit:
-                raise InputError(
-                    f"{where}.height_m", f"{f.height_m!r} m removes the whole involute; allowed: < {limit:.4g} m"
+            if not f.height_m < limit:
+                raise range_error(
+                    f"{where}.height_m", f.height_m, f"removes the whole involute of gear {f.gear}", gt=0.0, lt=limit
                 )
         elif isinstance(f, ToothSpall):
             if not tooth.form_radius_m <= f.radius_m <= tooth.tip_radius_m:
-                raise InputError(
+                raise range_error(
                     f"{where}.radius_m",
-                    f"{f.radius_m!r} m is off the flank; allowed: "
-                    f"{tooth.form_radius_m:.5g} to {tooth.tip_radius_m:.5g} m",
+                    f.radius_m,
+                    "is off the flank",
+                    ge=tooth.form_radius_m,
+                    le=tooth.tip_radius_m,
                 )
-            if f.width_m >= tooth.tip_radius_m - tooth.form_radius_m:
-                raise InputError(f"{where}.width_m", f"{f.width_m!r} m is wider than the active flank")
+            limit = tooth.tip_radius_m - tooth.form_radius_m
+            if not f.width_m < limit:
+                raise range_error(
+                    f"{where}.width_m", f.width_m, f"is wider than the active flank of gear {f.gear}", gt=0.0, lt=limit
+                )

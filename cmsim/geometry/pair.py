@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .involute import working_pressure_angle
+from .involute import involute_function, working_pressure_angle
 from .tooth import ToothProfile, generate_tooth
 
 __all__ = ["PairGeometry", "pair_geometry", "contact_ratio_iso21771", "gear2_rotation_rad", "gear_outline"]
@@ -64,6 +64,8 @@ class PairGeometry:
     end_of_contact_m: float  # T1 E
     contact_ratio: float
     contact_ratio_sharp_tips: float
+    #: normal backlash [m] that a centre distance other than the zero-backlash one adds to the thinning's
+    centre_distance_play_m: float = 0.0
 
     @property
     def length_of_contact_m(self) -> float:
@@ -132,15 +134,24 @@ def pair_geometry(transmission, *, spacing_m: float | None = None) -> PairGeomet
     t1 = generate_tooth(g1, thinning_m=thinning, spacing_m=spacing_m)
     t2 = generate_tooth(g2, thinning_m=thinning, spacing_m=spacing_m)
     a = transmission.working_center_distance_m
+    alpha_zero = working_pressure_angle(
+        g1.pressure_angle_rad, g1.teeth, g2.teeth, g1.profile_shift_coef, g2.profile_shift_coef
+    )
+    play = 0.0
     if transmission.center_distance_m is None:
-        alpha_w = working_pressure_angle(
-            g1.pressure_angle_rad, g1.teeth, g2.teeth, g1.profile_shift_coef, g2.profile_shift_coef
-        )
+        alpha_w = alpha_zero
     else:
         cos_w = (t1.base_radius_m + t2.base_radius_m) / a
         if cos_w >= 1.0:
             raise InputError("center_distance_m", f"{a} m is smaller than the sum of the base radii; gears cannot mesh")
         alpha_w = math.acos(cos_w)
+        # normal backlash j_n = 2 (r_b1 + r_b2) (inv alpha_w - inv alpha_w0) beyond that of the thinning
+        # (ISO 21771: at alpha_w0 the tooth thicknesses on the working pitch circles fill its pitch)
+        play = (
+            2.0
+            * (t1.base_radius_m + t2.base_radius_m)
+            * float(involute_function(alpha_w) - involute_function(alpha_zero))
+        )
     loa = a * math.sin(alpha_w)
     start = loa - math.sqrt(t2.involute_end_radius_m**2 - t2.base_radius_m**2)
     end = math.sqrt(t1.involute_end_radius_m**2 - t1.base_radius_m**2)
@@ -171,6 +182,7 @@ def pair_geometry(transmission, *, spacing_m: float | None = None) -> PairGeomet
         end_of_contact_m=end,
         contact_ratio=(end - start) / base_pitch,
         contact_ratio_sharp_tips=sharp,
+        centre_distance_play_m=play,
     )
 
 
@@ -182,8 +194,9 @@ def gear2_rotation_rad(pair: PairGeometry, gear1_rotation_rad: float, *, flank_c
     centre is at (0, a). Gear 1 drives counter-clockwise, so its working flank
     is the left flank of its teeth and gear 2 turns clockwise. At gear-1
     rotation 0 gear 2 presents a tooth space centred on gear 1's tooth 0;
-    with ``flank_closed`` gear 2 is turned back by the backlash so that the
-    working flanks touch along the line of action.
+    with ``flank_closed`` gear 2 is turned back by half the normal backlash
+    (that of the thinning plus :attr:`PairGeometry.centre_distance_play_m`)
+    so that the working flanks touch along the line of action.
     """
     z1, z2 = pair.tooth1.teeth, pair.tooth2.teeth
     base = math.pi - math.pi / z2 - (z1 / z2) * gear1_rotation_rad
@@ -194,7 +207,10 @@ def gear2_rotation_rad(pair: PairGeometry, gear1_rotation_rad: float, *, flank_c
     thinning = (math.pi * pair.tooth1.module_m / 2.0 - pair.tooth1.pitch_thickness_m) + (
         math.pi * pair.tooth2.module_m / 2.0 - pair.tooth2.pitch_thickness_m
     )
-    return base + thinning * math.cos(pair.tooth1.pressure_angle_rad) / (2.0 * pair.tooth2.base_radius_m)
+    closed = base + thinning * math.cos(pair.tooth1.pressure_angle_rad) / (2.0 * pair.tooth2.base_radius_m)
+    if pair.centre_distance_play_m:
+        closed += pair.centre_distance_play_m / (2.0 * pair.tooth2.base_radius_m)
+    return closed
 
 
 def gear_outline(profile: ToothProfile, rotation_rad: float = 0.0, center_m=(0.0, 0.0)):

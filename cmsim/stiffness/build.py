@@ -17,7 +17,7 @@ from .table import FAR_GAP_M, FIELDS, MeshTable
 __all__ = ["MODEL_VERSION", "build_mesh_table", "single_pair_stiffness", "table_fields"]
 
 #: bump when a change alters the numbers of a table (invalidates the cache)
-MODEL_VERSION = "ltca-2"
+MODEL_VERSION = "ltca-3"
 
 #: an unloaded pair gets the secant stiffness at this fraction of the full single-pair load
 ONSET_LOAD_FRACTION = 0.01
