@@ -7,7 +7,9 @@ dataclass validates itself in ``__post_init__`` and raises
 :class:`~cmsim.errors.InputError` with a one-line message naming the field, the
 offending value and what is allowed. A :class:`Transmission` prefixes the
 errors of its parts with their path (``gear1.teeth``,
-``bearings.1b1.ball_diameter_m``).
+``bearings.1b1.ball_diameter_m``) and checks itself as a whole
+(:mod:`cmsim.transmission_checks`: a pair that meshes with a contact ratio of
+at least 1, elements the integrator can step).
 
 Gear geometry follows the notation of ISO 21771 (z teeth, m module, alpha
 pressure angle, x profile shift coefficient, r pitch, r_b base, r_a tip and
@@ -73,6 +75,10 @@ SHAFT_KEYS: tuple[str, ...] = ("1b1_1R1", "1R1_1b2", "2b1_2R1", "2R1_2b2")
 
 #: The largest diametral clearance of a bearing, as a fraction of its ball diameter.
 MAX_CLEARANCE_PER_BALL_DIAMETER = 0.01
+#: Bounds of any viscous damper, far above what a structure in range can carry
+#: (:class:`Transmission` checks the real limit, :mod:`cmsim.transmission_checks`).
+MAX_DAMPING_N_S_PER_M = 1e7
+MAX_DAMPING_N_M_S_PER_RAD = 1e5
 
 
 # --------------------------------------------------------------------------
@@ -369,15 +375,13 @@ class BallBearing:
         [N/m^1.5], 1e9 to 1e11 (steel or ceramic balls of 0.5 to 150 mm:
         K grows about as sqrt(D); the 209's 12.7 mm balls give 1.2e10).
     damping_n_s_per_m : float
-        Viscous damping of the bearing [N s/m], >= 0 and at most critical
-        damping of the node on its shaft segment (checked by
-        :class:`Transmission`).
+        Viscous damping of the bearing [N s/m], 0 to 1e7 and no more than
+        the integrator's step can follow (checked by :class:`Transmission`).
     node_mass_kg : float
         Mass of the lumped shaft/bearing node [kg], > 0 and <= 1e6.
     node_inertia_kg_m2 : float
-        Polar moment of inertia of the lumped node [kg m^2], > 0, with a
-        radius of gyration sqrt(J / m) no larger than the outer raceway's
-        radius d_o / 2.
+        Polar moment of inertia of the lumped node [kg m^2], > 0 and <= 1e6
+        (it may hold a coupling hub).
     contact_angle_deg : float
         Nominal contact angle [deg], in [0, 45). Default 0 (radial bearing).
 
@@ -443,19 +447,9 @@ class BallBearing:
         for name in ("outer_groove_radius_m", "inner_groove_radius_m"):
             _real_field(self, name, ge=ball / 2.0, le=ball)
         _real_field(self, "contact_stiffness_n_per_m1_5", ge=1e9, le=1e11)
-        _real_field(self, "damping_n_s_per_m", ge=0.0)
+        _real_field(self, "damping_n_s_per_m", ge=0.0, le=MAX_DAMPING_N_S_PER_M)
         _real_field(self, "node_mass_kg", gt=0.0, le=1e6)
-        _real_field(self, "node_inertia_kg_m2", gt=0.0)
-        gyration_limit = self.node_mass_kg * (d_o / 2.0) ** 2
-        if not self.node_inertia_kg_m2 <= gyration_limit:
-            raise range_error(
-                "node_inertia_kg_m2",
-                self.node_inertia_kg_m2,
-                f"puts the radius of gyration of {self.node_mass_kg!r} kg outside the outer raceway "
-                f"(radius {format_number(d_o / 2.0)} m)",
-                gt=0.0,
-                le=gyration_limit,
-            )
+        _real_field(self, "node_inertia_kg_m2", gt=0.0, le=1e6)
         _real_field(self, "contact_angle_deg", ge=0.0, lt=45.0)
 
     @property
@@ -490,14 +484,14 @@ class ShaftSegment:
         steel shafts from a slender 20 mm x 0.5 m to a stub 100 mm x 0.1 m;
         below, the deflections leave the small-displacement model).
     flexion_damping_n_s_per_m : float
-        Lateral damping [N s/m], >= 0 and at most critical (checked by
-        :class:`Transmission`).
+        Lateral damping [N s/m], 0 to 1e7 and no more than the integrator's
+        step can follow (checked by :class:`Transmission`).
     torsion_stiffness_n_m_per_rad : float
         Torsional stiffness [N m/rad], 1e3 to 1e9 (below, the twist under
         load approaches the model's limit of 0.5 rad).
     torsion_damping_n_m_s_per_rad : float
-        Torsional damping [N m s/rad], >= 0 and at most critical (checked by
-        :class:`Transmission`).
+        Torsional damping [N m s/rad], 0 to 1e5 and no more than the
+        integrator's step can follow (checked by :class:`Transmission`).
     """
 
     flexion_stiffness_n_per_m: float
@@ -507,9 +501,9 @@ class ShaftSegment:
 
     def __post_init__(self) -> None:
         _real_field(self, "flexion_stiffness_n_per_m", ge=1e6, le=1e11)
-        _real_field(self, "flexion_damping_n_s_per_m", ge=0.0)
+        _real_field(self, "flexion_damping_n_s_per_m", ge=0.0, le=MAX_DAMPING_N_S_PER_M)
         _real_field(self, "torsion_stiffness_n_m_per_rad", ge=1e3, le=1e9)
-        _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0)
+        _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0, le=MAX_DAMPING_N_M_S_PER_RAD)
 
 
 @dataclass(frozen=True)
@@ -523,8 +517,8 @@ class Coupling:
         couplings to rigid flanges; below, the twist under load approaches
         the model's limit of 0.5 rad).
     torsion_damping_n_m_s_per_rad : float
-        Torsional damping [N m s/rad], >= 0 and at most critical (checked by
-        :class:`Transmission`).
+        Torsional damping [N m s/rad], 0 to 1e5 and no more than the
+        integrator's step can follow (checked by :class:`Transmission`).
     """
 
     torsion_stiffness_n_m_per_rad: float
@@ -532,7 +526,7 @@ class Coupling:
 
     def __post_init__(self) -> None:
         _real_field(self, "torsion_stiffness_n_m_per_rad", ge=1e3, le=1e9)
-        _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0)
+        _real_field(self, "torsion_damping_n_m_s_per_rad", ge=0.0, le=MAX_DAMPING_N_M_S_PER_RAD)
 
 
 @dataclass(frozen=True)
@@ -558,8 +552,9 @@ class Transmission:
     oil_viscosity_pa_s : float
         Dynamic viscosity of the lubricant [Pa s], >= 0 and <= 1 (gear oils
         at their working temperature), and low enough that the squeeze film
-        damps the mesh at most critically (about 0.11 Pa s for the paper's
-        gears; :mod:`cmsim.transmission_checks`). Default 0.004.
+        does not damp the mesh faster than the integrator's step can follow
+        (0.135 Pa s for the paper's gears; :mod:`cmsim.transmission_checks`).
+        Default 0.004.
     friction_coefficient : float
         Coulomb friction coefficient of the tooth contact, 0 to 0.5. Default 0.
     backlash_m : float
@@ -583,10 +578,11 @@ class Transmission:
     InputError
         For a value out of range, a mesh that cannot carry the teeth (above),
         or a part the dynamic model cannot step: a linear element (shaft
-        segment, coupling, mesh) with a natural frequency above 100 kHz, or a
-        damper (bearing, shaft, coupling, squeeze film) more than critically
-        damped (:func:`cmsim.transmission_checks.check_dynamic_limits`). The
-        field is the path of the part (``bearings.1b1.damping_n_s_per_m``).
+        segment, coupling, mesh) with a natural frequency above 100 kHz, or
+        dampers (bearings, shafts, couplings, squeeze film) that make the
+        linear structure decay faster than 1.5 times its highest natural
+        frequency (:func:`cmsim.transmission_checks.check_dynamic_limits`).
+        The field is the path of the part (``bearings.1b1.damping_n_s_per_m``).
     """
 
     gear1: SpurGear

@@ -29,22 +29,27 @@ Dynamic limits. The compiled RK4 integrator sets its step from the highest
 natural frequency of the linearised system (omega_max h <= 1.5, see
 :class:`cmsim.dynamics.options.RunOptions`). Every linear element (shaft
 segment, coupling, and the mesh with the ISO 6336-1 stiffness estimate
-c_gamma b, c_gamma = 20 N/(mm um) x E / 210 GPa) has a natural frequency
+c_gamma b, c_gamma = 20 N/(mm um) x E / 210 GPa, between the effective
+masses m_e = 1 / (r_b1^2 / J_1 + r_b2^2 / J_2 + 1 / m_1 + 1 / m_2)) has a natural frequency
 f = sqrt(k (1/m_a + 1/m_b)) / (2 pi) (one mass for the input coupling, which
 holds node 1b1 to the imposed rotation) that the system's highest frequency
 is at least (Rayleigh quotient of the element's own mode shape); it must be
 <= :data:`MAX_ELEMENT_FREQUENCY_HZ`, which keeps the step count per sample
-moderate (about 10 at 75 kHz). Every viscous damper must be at most
-critically damped against the spring it acts with (damping ratio
-zeta = c / (2 sqrt(k m_r)) <= 1, m_r = m_a m_b / (m_a + m_b)): a more than
-critically damped element decays at up to 2 zeta omega, faster than the step
-set from the natural frequencies can follow, and RK4 diverges. The bearing
-damper acts between its node and the housing, with the flexion stiffness of
-the shaft segment at that node; the squeeze film of the mesh (seed eq. 2,
-12 pi mu b (R / (2 h_min))^1.5 at the pitch point, R = rho_1 rho_2 /
-(rho_1 + rho_2), rho_i = r_bi tan(alpha_w), h_min the default film threshold
-of 1 um) with the mesh stiffness estimate and the effective mass of the
-mesh, m_e = 1 / (r_b1^2 / J_1 + r_b2^2 / J_2 + 1 / m_1 + 1 / m_2).
+moderate (about 10 at 75 kHz). The dampers are checked on the linear
+structure as a whole: M q'' + C q' + K q = 0 with the shafts, couplings and
+the mesh estimate in K and every viscous damper in C (bearings to the
+housing, shaft segments, couplings, and the squeeze film of the mesh: seed
+eq. 2, 12 pi mu b (R / (2 h_min))^1.5 along the line of action at the pitch
+point, R = rho_1 rho_2 / (rho_1 + rho_2), rho_i = r_bi tan(alpha_w), h_min the
+default film threshold of 1 um, for each of the ceil(eps) pairs in contact).
+Its fastest decay rate, the largest |lambda| of the first-order system, must
+be at most :data:`MAX_DECAY_RATE_PER_FREQUENCY` times its highest undamped
+natural frequency omega_max, a lower bound of the step-setting frequency
+(adding the bearings' stiffness only raises it): lightly damped modes have
+|lambda| = omega, while an overdamped element decays at up to 2 zeta omega,
+and then h |lambda| passes RK4's stability limit of about 2.8 and the
+integration diverges. A refusal names the damper with the largest rate c / m
+on one coordinate and the largest value that passes, bisected.
 
 The bearings' Hertzian stiffness and the mesh stiffness of the contact
 analysis grow with the load; the integrator's step follows them, at the cost
@@ -53,6 +58,7 @@ of more steps.
 
 from __future__ import annotations
 
+import functools
 import math
 
 from cmsim.errors import InputError
@@ -60,7 +66,7 @@ from cmsim.validation import format_number
 
 __all__ = [
     "DEFAULT_FILM_THICKNESS_MIN_M",
-    "MAX_DAMPING_RATIO",
+    "MAX_DECAY_RATE_PER_FREQUENCY",
     "MAX_ELEMENT_FREQUENCY_HZ",
     "MESH_STIFFNESS_PER_FACE_WIDTH_N_PER_M2",
     "center_distance_range_m",
@@ -76,8 +82,8 @@ __all__ = [
 
 #: the highest natural frequency of any linear element [Hz]
 MAX_ELEMENT_FREQUENCY_HZ = 100e3
-#: the largest damping ratio of a viscous element against the spring it acts with
-MAX_DAMPING_RATIO = 1.0
+#: the largest decay rate |lambda| of the damped linear structure, per its highest natural frequency omega_max
+MAX_DECAY_RATE_PER_FREQUENCY = 1.5
 #: ISO 6336-1 mesh stiffness c_gamma of steel spur gears, 20 N/(mm um), per metre of face width [N/m^2]
 MESH_STIFFNESS_PER_FACE_WIDTH_N_PER_M2 = 20e9
 #: the Young's modulus c_gamma refers to [Pa]
@@ -366,114 +372,191 @@ def _check_frequency(stiffness_field: str, k: float, what: str, masses: list[tup
     )
 
 
-def _check_damping(field: str, c: float, k: float, masses: list[float], what: str) -> None:
-    """Refuse a damper more than critically damped against its spring k on the masses."""
-    m_r = 1.0 / sum(1.0 / m for m in masses)
-    critical = 2.0 * math.sqrt(k * m_r)
-    if c <= MAX_DAMPING_RATIO * critical:
-        return
-    raise InputError(
-        field,
-        f"{c!r} damps {what} at a damping ratio of {format_number(c / critical)}: more than critically, faster "
-        f"than the integrator's step can follow; allowed: >= 0 and <= {format_number(MAX_DAMPING_RATIO * critical)}",
-    )
-
-
 def _squeeze_coefficient_per_viscosity(t) -> float:
-    """Squeeze-film damping per unit viscosity at the pitch point and the default film threshold [N s/m / Pa s]."""
+    """Squeeze-film damping per unit viscosity of the mesh [N s/m / Pa s] (module doc).
+
+    At the pitch point and the default film threshold, times the number of pairs that can be in contact
+    at once (the sharp-tip contact ratio rounded up): each contact carries its own film.
+    """
     rb1, rb2 = t.gear1.base_radius_m, t.gear2.base_radius_m
     alpha_w = math.acos(min(1.0, (rb1 + rb2) / t.working_center_distance_m))
     rho1, rho2 = rb1 * math.tan(alpha_w), rb2 * math.tan(alpha_w)
     r_eff = rho1 * rho2 / (rho1 + rho2)
     face = min(t.gear1.face_width_m, t.gear2.face_width_m)
     ratio = r_eff / (2.0 * DEFAULT_FILM_THICKNESS_MIN_M)
-    return 12.0 * math.pi * face * ratio * math.sqrt(ratio)
+    pairs = math.ceil(contact_ratios(t)[0])
+    return pairs * 12.0 * math.pi * face * ratio * math.sqrt(ratio)
 
 
 def check_dynamic_limits(t) -> None:
-    """Refuse element frequencies and damping ratios the integrator cannot step (module doc).
+    """Refuse element frequencies and damping the integrator cannot step (module doc).
 
     Raises
     ------
     InputError
         Naming the lightest mass of an element above
-        :data:`MAX_ELEMENT_FREQUENCY_HZ`, or a damping coefficient (or the oil
-        viscosity) above critical damping, with the allowed range.
+        :data:`MAX_ELEMENT_FREQUENCY_HZ`, or the damping coefficient (or the
+        oil viscosity) that contributes most to a decay rate of the linear
+        structure above :data:`MAX_DECAY_RATE_PER_FREQUENCY` times its highest
+        natural frequency, with the largest value that would pass.
     """
+    _dynamic_limits_hold(t)
+
+
+@functools.lru_cache(maxsize=512)
+def _dynamic_limits_hold(t) -> bool:
+    """:func:`check_dynamic_limits`, once per distinct transmission (an equal one was checked already)."""
     masses = _masses(t)
     for key, (a, b) in _SHAFT_NODES.items():
         s = t.shafts[key]
-        flex, tors = s.flexion_stiffness_n_per_m, s.torsion_stiffness_n_m_per_rad
-        path = f"shafts.{key}"
+        path, what = f"shafts.{key}", f"shaft segment {key}"
         pair_x = [masses[(a, "x")], masses[(b, "x")]]
         pair_t = [masses[(a, "theta")], masses[(b, "theta")]]
-        _check_frequency(f"{path}.flexion_stiffness_n_per_m", flex, f"shaft segment {key}", pair_x, "N/m")
-        _check_frequency(f"{path}.torsion_stiffness_n_m_per_rad", tors, f"shaft segment {key}", pair_t, "N m/rad")
-        what = f"the bending of shaft segment {key}"
-        _check_damping(
-            f"{path}.flexion_damping_n_s_per_m", s.flexion_damping_n_s_per_m, flex, [m for _, m in pair_x], what
-        )
-        what = f"the torsion of shaft segment {key}"
-        _check_damping(
-            f"{path}.torsion_damping_n_m_s_per_rad", s.torsion_damping_n_m_s_per_rad, tors, [m for _, m in pair_t], what
+        _check_frequency(f"{path}.flexion_stiffness_n_per_m", s.flexion_stiffness_n_per_m, what, pair_x, "N/m")
+        _check_frequency(
+            f"{path}.torsion_stiffness_n_m_per_rad", s.torsion_stiffness_n_m_per_rad, what, pair_t, "N m/rad"
         )
     for name, nodes in (
         ("input_coupling", [("1b1", "theta")]),
         ("output_coupling", [("2b2", "theta"), ("out", "theta")]),
     ):
-        c = getattr(t, name)
-        k = c.torsion_stiffness_n_m_per_rad
+        k = getattr(t, name).torsion_stiffness_n_m_per_rad
         pair = [masses[n] for n in nodes]
         _check_frequency(f"{name}.torsion_stiffness_n_m_per_rad", k, f"the {name.replace('_', ' ')}", pair, "N m/rad")
-        _check_damping(
-            f"{name}.torsion_damping_n_m_s_per_rad",
-            c.torsion_damping_n_m_s_per_rad,
-            k,
-            [m for _, m in pair],
-            f"the {name.replace('_', ' ')}",
-        )
-    for node, bearing in t.bearings.items():
-        key = next(key for key, ends in _SHAFT_NODES.items() if node in ends)
-        k = t.shafts[key].flexion_stiffness_n_per_m
-        _check_damping(
-            f"bearings.{node}.damping_n_s_per_m",
-            bearing.damping_n_s_per_m,
-            k,
-            [bearing.node_mass_kg],
-            f"node {node} on shaft segment {key} (flexion stiffness {format_number(k)} N/m)",
-        )
+    _check_mesh_frequency(t)
+    _check_decay_rates(t)
+    return True
+
+
+def _check_mesh_frequency(t) -> None:
     k_mesh = mesh_stiffness_estimate_n_per_m(t)
+    terms = _mesh_mass_terms(t)
+    f_mesh = _frequency_hz(k_mesh, [m for _, m in terms])
+    if f_mesh <= MAX_ELEMENT_FREQUENCY_HZ:
+        return
+    field, lightest = min(terms, key=lambda item: item[1])
+    value = _field_value(t, field)
+    need = (2.0 * math.pi * MAX_ELEMENT_FREQUENCY_HZ) ** 2 / k_mesh - sum(1.0 / m for n, m in terms if n != field)
+    scale = value / lightest  # r_b^2 for an inertia, 1 for a mass
+    allowed = f">= {format_number(scale / need)}" if need > 0.0 else "none (the other gear is too light)"
+    raise InputError(
+        field,
+        f"{value!r} gives the mesh (ISO 6336-1 stiffness estimate {format_number(k_mesh)} N/m) a natural "
+        f"frequency of {format_number(f_mesh)} Hz, above the {format_number(MAX_ELEMENT_FREQUENCY_HZ)} Hz the "
+        f"integrator is set up to step; allowed: {allowed} at this face width and Young's modulus",
+    )
+
+
+def _mesh_mass_terms(t) -> list[tuple[str, float]]:
+    """The masses the mesh moves along its line of action: J / r_b^2 and m of both gears [kg]."""
     g1, g2 = t.gear1, t.gear2
-    terms = [
+    return [
         ("gear1.inertia_kg_m2", g1.inertia_kg_m2 / g1.base_radius_m**2),
         ("gear2.inertia_kg_m2", g2.inertia_kg_m2 / g2.base_radius_m**2),
         ("gear1.mass_kg", g1.mass_kg),
         ("gear2.mass_kg", g2.mass_kg),
     ]
-    f_mesh = _frequency_hz(k_mesh, [m for _, m in terms])
-    if f_mesh > MAX_ELEMENT_FREQUENCY_HZ:
-        field, lightest = min(terms, key=lambda item: item[1])
-        value = _field_value(t, field)
-        need = (2.0 * math.pi * MAX_ELEMENT_FREQUENCY_HZ) ** 2 / k_mesh - sum(1.0 / m for n, m in terms if n != field)
-        scale = value / lightest  # r_b^2 for an inertia, 1 for a mass
-        allowed = f">= {format_number(scale / need)}" if need > 0.0 else "none (the other gear is too light)"
-        raise InputError(
-            field,
-            f"{value!r} gives the mesh (ISO 6336-1 stiffness estimate {format_number(k_mesh)} N/m) a natural "
-            f"frequency of {format_number(f_mesh)} Hz, above the {format_number(MAX_ELEMENT_FREQUENCY_HZ)} Hz the "
-            f"integrator is set up to step; allowed: {allowed} at this face width and Young's modulus",
-        )
-    m_e = 1.0 / sum(1.0 / m for _, m in terms)
-    per_viscosity = _squeeze_coefficient_per_viscosity(t)
-    limit = MAX_DAMPING_RATIO * 2.0 * math.sqrt(k_mesh * m_e) / per_viscosity
-    if t.oil_viscosity_pa_s > limit:
-        raise InputError(
-            "oil_viscosity_pa_s",
-            f"{t.oil_viscosity_pa_s!r} gives a squeeze-film damping of the mesh (seed eq. 2 at the pitch point, "
-            f"1 um film) of {format_number(t.oil_viscosity_pa_s * per_viscosity)} N s/m, a damping ratio of "
-            f"{format_number(t.oil_viscosity_pa_s / limit * MAX_DAMPING_RATIO)}: more than critically, faster than "
-            f"the integrator's step can follow; allowed: >= 0 and <= {format_number(limit)}",
-        )
+
+
+def _linear_structure(t):
+    """M (19,), K (19, 19) with the mesh estimate, and the dampers: (field, value, unit matrix of C)."""
+    import numpy as np
+
+    from cmsim.dynamics.assembly import assemble
+    from cmsim.dynamics.dofs import N_DOF, THETA_OUT, dof
+
+    system = assemble(t)
+    alpha_w = math.acos(min(1.0, (t.gear1.base_radius_m + t.gear2.base_radius_m) / t.working_center_distance_m))
+    g = np.zeros(N_DOF)  # the mesh approach along the line of action, as the kernel has it
+    g[[dof("1R1", "x"), dof("1R1", "y")]] = (-math.cos(alpha_w), math.sin(alpha_w))
+    g[dof("1R1", "theta")] = t.gear1.base_radius_m
+    g[[dof("2R1", "x"), dof("2R1", "y")]] = (math.cos(alpha_w), -math.sin(alpha_w))
+    g[dof("2R1", "theta")] = t.gear2.base_radius_m
+    stiffness = system.stiffness + mesh_stiffness_estimate_n_per_m(t) * np.outer(g, g)
+
+    def between(pairs):
+        unit = np.zeros((N_DOF, N_DOF))
+        for i, j in pairs:
+            if j is None:
+                unit[i, i] += 1.0
+            else:
+                unit[np.ix_([i, j], [i, j])] += np.array([[1.0, -1.0], [-1.0, 1.0]])
+        return unit
+
+    dampers = []
+    for key, (a, b) in _SHAFT_NODES.items():
+        s = t.shafts[key]
+        xy = [(dof(a, c), dof(b, c)) for c in ("x", "y")]
+        dampers.append((f"shafts.{key}.flexion_damping_n_s_per_m", s.flexion_damping_n_s_per_m, between(xy)))
+        rot = [(dof(a, "theta"), dof(b, "theta"))]
+        dampers.append((f"shafts.{key}.torsion_damping_n_m_s_per_rad", s.torsion_damping_n_m_s_per_rad, between(rot)))
+    c_in, c_out = t.input_coupling.torsion_damping_n_m_s_per_rad, t.output_coupling.torsion_damping_n_m_s_per_rad
+    dampers.append(("input_coupling.torsion_damping_n_m_s_per_rad", c_in, between([(dof("1b1", "theta"), None)])))
+    pair = [(dof("2b2", "theta"), THETA_OUT)]
+    dampers.append(("output_coupling.torsion_damping_n_m_s_per_rad", c_out, between(pair)))
+    for node, bearing in t.bearings.items():
+        ground = [(dof(node, "x"), None), (dof(node, "y"), None)]
+        dampers.append((f"bearings.{node}.damping_n_s_per_m", bearing.damping_n_s_per_m, between(ground)))
+    dampers.append(("oil_viscosity_pa_s", t.oil_viscosity_pa_s, _squeeze_coefficient_per_viscosity(t) * np.outer(g, g)))
+    return system.mass, stiffness, dampers
+
+
+def _decay_rate(mass, stiffness, damping) -> float:
+    """The largest |lambda| [1/s] of M q'' + C q' + K q = 0."""
+    import numpy as np
+
+    n = len(mass)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -stiffness / mass[:, None]
+    a[n:, n:] = -damping / mass[:, None]
+    if not np.all(np.isfinite(a)):
+        return math.inf
+    return float(np.max(np.abs(np.linalg.eigvals(a))))
+
+
+def _check_decay_rates(t) -> None:
+    """Refuse dampers that make the linear structure decay faster than the integrator's step can follow."""
+    import numpy as np
+
+    mass, stiffness, dampers = _linear_structure(t)
+    scaled = stiffness / np.sqrt(np.outer(mass, mass))
+    omega_max = math.sqrt(max(float(np.max(np.linalg.eigvalsh(0.5 * (scaled + scaled.T)))), 0.0))
+    limit = MAX_DECAY_RATE_PER_FREQUENCY * omega_max
+
+    def rate(values) -> float:
+        return _decay_rate(mass, stiffness, sum(v * unit for v, (_, _, unit) in zip(values, dampers)))
+
+    values = [value for _, value, _ in dampers]
+    found = rate(values)
+    if found <= limit:
+        return
+    # the damper with the largest rate c / m on one dof (Gershgorin) is named; the largest value that passes
+    # is bisected for it and for the dampers of the same kind that are no smaller (as [bearings.all] sets them)
+    shares = [value * float(np.max(np.abs(unit).sum(axis=1) / mass)) for _, value, unit in dampers]
+    k = int(np.argmax(shares))
+    field, value, _ = dampers[k]
+    kind = (field.split(".")[0], field.split(".")[-1])
+    group = [i for i, (f, v, _) in enumerate(dampers) if (f.split(".")[0], f.split(".")[-1]) == kind and v >= value]
+
+    def capped(cap: float) -> list[float]:
+        return [min(v, cap) if i in group else v for i, v in enumerate(values)]
+
+    if rate(capped(0.0)) > limit:
+        allowed = "none with the other dampers as they are"
+    else:
+        lo, hi = 0.0, value
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if rate(capped(mid)) <= limit else (lo, mid)
+        alike = f" (here and at {', '.join(dampers[i][0] for i in group if i != k)})" if len(group) > 1 else ""
+        allowed = f">= 0 and <= {format_number(lo)}{alike} with the other dampers as they are"
+    raise InputError(
+        field,
+        f"{value!r} makes the linear structure decay at {format_number(found)} 1/s, more than "
+        f"{MAX_DECAY_RATE_PER_FREQUENCY} times its highest natural frequency ({format_number(omega_max)} rad/s), "
+        f"from which the integrator's step is set: overdamped, it would diverge; allowed: {allowed}",
+    )
 
 
 def _field_value(t, path: str) -> float:

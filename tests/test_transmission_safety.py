@@ -131,14 +131,38 @@ def test_cli_refuses_a_huge_face_width_in_one_line(tmp_path, capsys) -> None:
 # --------------------------------------------------------------------------
 
 
-def test_overdamped_coupling_refused_with_the_critical_damping() -> None:
-    # critical damping of the input coupling holding node 1b1: 2 sqrt(k J)
-    critical = 2.0 * math.sqrt(4.0e5 * 9.8e-5)
+def _allowed_upper(err: InputError) -> float:
+    return float(str(err).split("<= ")[1].split(" ")[0])
+
+
+@pytest.mark.parametrize(
+    "mapping",
+    [
+        {"input_coupling": {"torsion_damping_n_m_s_per_rad": 35.761}},  # 10x the paper's: diverged at 0.13 ms
+        {"bearings": {"all": {"damping_n_s_per_m": 334270.0}}},  # 1000x: diverged at once
+        {"oil_viscosity_pa_s": 0.4},  # a gear oil, but its squeeze film diverged at 0.09 ms
+    ],
+)
+def test_overdamping_refused_with_the_largest_damping_that_runs(mapping) -> None:
     with pytest.raises(InputError) as err:
-        transmission_from_mapping({"input_coupling": {"torsion_damping_n_m_s_per_rad": 35.761}})
-    assert err.value.field == "transmission.input_coupling.torsion_damping_n_m_s_per_rad"
-    assert f"<= {critical:.6g}" in str(err.value)
-    transmission_from_mapping({"input_coupling": {"torsion_damping_n_m_s_per_rad": 0.99 * critical}})
+        transmission_from_mapping(mapping)
+    text = str(err.value)
+    assert "decay at" in text and "highest natural frequency" in text and "\n" not in text
+    largest = _allowed_upper(err.value)
+    key, value = next(iter(mapping.items()))
+
+    def at(v):
+        if not isinstance(value, dict):
+            return {key: v}
+        sub, item = next(iter(value.items()))
+        if isinstance(item, dict):
+            name = next(iter(item))
+            return {key: {sub: {name: v}}}
+        return {key: {sub: v}}
+
+    with pytest.raises(InputError):
+        transmission_from_mapping(at(1.01 * largest))
+    _works(transmission_from_mapping(at(0.99 * largest)))
 
 
 def test_light_gear_refused_with_the_natural_frequency() -> None:
