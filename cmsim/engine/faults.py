@@ -216,10 +216,8 @@ def _describe_variant(variant: dict) -> str:
 
 
 def _si(variant: dict, key: str):
-    for suffix, scale in _SCALE.items():
-        if key.endswith(suffix):
-            return variant[key] * scale
-    return variant[key]
+    scale = _unit_scale(key)
+    return variant[key] * scale if scale != 1.0 else variant[key]
 
 
 def _objects(variant: dict, transmission, seed: int):

@@ -64,7 +64,8 @@ class PairGeometry:
     end_of_contact_m: float  # T1 E
     contact_ratio: float
     contact_ratio_sharp_tips: float
-    #: normal backlash [m] that a centre distance other than the zero-backlash one adds to the thinning's
+    #: normal backlash [m] that the centre distance adds to that of the tooth thicknesses on the reference
+    #: circles, cos(alpha) (pi m - s1 - s2): 2 (r_b1 + r_b2) (inv(alpha_w) - inv(alpha)) (ISO 21771)
     centre_distance_play_m: float = 0.0
 
     @property
@@ -134,24 +135,20 @@ def pair_geometry(transmission, *, spacing_m: float | None = None) -> PairGeomet
     t1 = generate_tooth(g1, thinning_m=thinning, spacing_m=spacing_m)
     t2 = generate_tooth(g2, thinning_m=thinning, spacing_m=spacing_m)
     a = transmission.working_center_distance_m
-    alpha_zero = working_pressure_angle(
-        g1.pressure_angle_rad, g1.teeth, g2.teeth, g1.profile_shift_coef, g2.profile_shift_coef
-    )
-    play = 0.0
+    alpha = g1.pressure_angle_rad
     if transmission.center_distance_m is None:
-        alpha_w = alpha_zero
+        alpha_w = working_pressure_angle(alpha, g1.teeth, g2.teeth, g1.profile_shift_coef, g2.profile_shift_coef)
+        # inv(alpha_w) - inv(alpha) of the zero-backlash mesh of the profile shifts: exactly 0 without them
+        inv_increase = 2.0 * math.tan(alpha) * (g1.profile_shift_coef + g2.profile_shift_coef) / (g1.teeth + g2.teeth)
     else:
         cos_w = (t1.base_radius_m + t2.base_radius_m) / a
         if cos_w >= 1.0:
             raise InputError("center_distance_m", f"{a} m is smaller than the sum of the base radii; gears cannot mesh")
         alpha_w = math.acos(cos_w)
-        # normal backlash j_n = 2 (r_b1 + r_b2) (inv alpha_w - inv alpha_w0) beyond that of the thinning
-        # (ISO 21771: at alpha_w0 the tooth thicknesses on the working pitch circles fill its pitch)
-        play = (
-            2.0
-            * (t1.base_radius_m + t2.base_radius_m)
-            * float(involute_function(alpha_w) - involute_function(alpha_zero))
-        )
+        inv_increase = float(involute_function(alpha_w) - involute_function(alpha))
+    # the normal backlash is cos(alpha) (pi m - s1 - s2) + 2 (r_b1 + r_b2) (inv(alpha_w) - inv(alpha)) (ISO 21771:
+    # the tooth thicknesses on the working pitch circles and the backlash fill its pitch)
+    play = 2.0 * (t1.base_radius_m + t2.base_radius_m) * inv_increase
     loa = a * math.sin(alpha_w)
     start = loa - math.sqrt(t2.involute_end_radius_m**2 - t2.base_radius_m**2)
     end = math.sqrt(t1.involute_end_radius_m**2 - t1.base_radius_m**2)
@@ -195,8 +192,9 @@ def gear2_rotation_rad(pair: PairGeometry, gear1_rotation_rad: float, *, flank_c
     is the left flank of its teeth and gear 2 turns clockwise. At gear-1
     rotation 0 gear 2 presents a tooth space centred on gear 1's tooth 0;
     with ``flank_closed`` gear 2 is turned back by half the normal backlash
-    (that of the thinning plus :attr:`PairGeometry.centre_distance_play_m`)
-    so that the working flanks touch along the line of action.
+    (that of the tooth thicknesses plus :attr:`PairGeometry.centre_distance_play_m`
+    of the centre distance) so that the working flanks touch along the line of
+    action.
     """
     z1, z2 = pair.tooth1.teeth, pair.tooth2.teeth
     base = math.pi - math.pi / z2 - (z1 / z2) * gear1_rotation_rad
