@@ -298,3 +298,21 @@ def test_mapping_derives_mass_when_the_geometry_changes() -> None:
     assert given.gear1.mass_kg == 1.5
     assert given.gear1.inertia_kg_m2 == gear_mass_properties(given.gear1)[1]
     assert given.gear2 == PAPER.gear2
+
+
+@pytest.mark.parametrize(
+    "mapping",
+    [
+        {"gears": {"profile_shift_coef": 0.2}},  # zero-backlash centre distance of the shifts
+        {"gear1": {"teeth": 20, "profile_shift_coef": 0.2}},
+        {"center_distance_m": 0.0905},  # 1.6 mm wider than the reference: 1.2 mm more backlash
+    ],
+)
+def test_working_flanks_touch_at_any_centre_distance(mapping) -> None:
+    # unloaded, the working flanks touch (the backlash is all on the reverse side), so the transmission
+    # error at 1 N m is the elastic approach alone, T / (r_b1 k) with k about 1e8 N/m: a fraction of a um,
+    # not the 0.2 to 0.6 mm of a flank gap left open
+    t = transmission_from_mapping(mapping)
+    table = build_mesh_table(t, 1.0, positions=16)
+    elastic = 1.0 / (t.gear1.base_radius_m * 5e7)
+    assert 0.0 < float(np.mean(table.transmission_error_m)) < elastic
