@@ -408,9 +408,16 @@ def simulate(
     default=None,
     help="Records per shard file (default: about 128 MiB each; keep it when resuming).",
 )
-def generate(scenario_file, output, workers, scheduler, force, keep_going, records_per_shard):
+@click.option("--max-records", type=int, default=None, help="Allow more records than 10^6 (the cost check).")
+@click.option("--max-bytes", default=None, help="Allow more bytes on disk than 100 GiB, e.g. 500G (the cost check).")
+def generate(scenario_file, output, workers, scheduler, force, keep_going, records_per_shard, max_records, max_bytes):
     """Records at 75 kHz, cases and features of every case of SCENARIO, written to a dataset directory."""
+    from .engine.cost import parse_bytes
     from .engine.scenario import load_scenario
+
+    if max_records is not None and max_records < 1:
+        raise InputError("--max-records", f"{max_records} is not allowed; allowed: >= 1")
+    max_bytes = None if max_bytes is None else parse_bytes(max_bytes)
 
     if workers is not None and workers < 1:
         raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")
@@ -427,10 +434,16 @@ def generate(scenario_file, output, workers, scheduler, force, keep_going, recor
         force=force,
         keep_going=keep_going,
         records_per_shard=records_per_shard,
+        max_records=max_records,
+        max_bytes=max_bytes,
     )
+    from .engine.case_run import omitted_features
+
+    omitted = omitted_features(scenario)
     click.echo(
         f"{result.records} records in {result.shards} shards written to {result.path}"
         + (f" ({result.skipped_shards} shards already done)" if result.skipped_shards else "")
+        + (f"; left out: {'; '.join(omitted.values())}" if omitted else "")
     )
     for f in result.failures:
         click.echo(f"failed: {f['record_id']} {json.dumps(f['params'], sort_keys=True)}: {f['error']}", err=True)

@@ -289,31 +289,36 @@ def test_every_shipped_scenario_runs_shortened(tmp_path, name):
     assert result.records >= 2 and verify_dataset(tmp_path / name) == []
 
 
-def test_failed_case_reported_and_keep_going(tmp_path):
+def test_failed_case_reported_and_keep_going(tmp_path, monkeypatch, capsys):
+    # every value the integration cannot survive is refused at load, so a run-time failure is staged:
+    # the run of the 80 N m case raises what a diverging integration raises
+    from cmsim.cli import run
+    from cmsim.engine import case_run
+    from cmsim.errors import InputError
+
+    real = case_run.simulate
+
+    def diverging_at_80(transmission, options, **kw):
+        if options.torque_nm == 80.0:
+            raise InputError("integration", f"case {kw.get('case')}: the solution diverged at t = 0.001 s")
+        return real(transmission, options, **kw)
+
+    monkeypatch.setattr(case_run, "simulate", diverging_at_80)
     data = {
         "name": "kg",
         "seed": 1,
         "record": {"duration_s": 0.02, "settle_s": 0.0, "channels": ["housing_accel"]},
-        "sweep": {"torque_nm": [50.0, 100000.0], "speed_rpm": [1000.0]},
+        "sweep": {"torque_nm": [50.0, 80.0], "speed_rpm": [1000.0]},
     }
     path = tmp_path / "kg.toml"
     path.write_text(_to_toml(data))
     out = tmp_path / "ds"
-    first = subprocess.run(
-        [sys.executable, "-m", "cmsim", "generate", str(path), "-o", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert first.returncode == 2 and "100000.0" in first.stderr and "diverged" in first.stderr
+    assert run(["generate", str(path), "-o", str(out), "--workers", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "80.0" in err and "diverged" in err and err.count("\n") == 1
     assert not (out / "manifest.json").exists()
-    second = subprocess.run(
-        [sys.executable, "-m", "cmsim", "generate", str(path), "-o", str(out), "--keep-going"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert second.returncode == 0 and "failed:" in second.stderr
+    assert run(["generate", str(path), "-o", str(out), "--workers", "1", "--keep-going"]) == 0
+    assert "failed:" in capsys.readouterr().err
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["records"] == 1 and len(manifest["failures"]) == 1
     assert verify_dataset(out) == []

@@ -8,10 +8,15 @@ from dataclasses import dataclass
 from ..errors import InputError
 from ..validation import check_int, check_real
 
-__all__ = ["RunOptions", "MESH_MODELS"]
+__all__ = ["MESH_MODELS", "STEPS_PER_MESH_PERIOD", "RunOptions"]
 
 #: the mesh models of the dynamic run
 MESH_MODELS = ("precalculated", "original")
+
+#: fewest RK4 steps per mesh period when the substeps are chosen (:meth:`RunOptions.substeps_per_sample`):
+#: measured on the paper's transmission at 20 000 and 60 000 rpm, the first GMF harmonic of bearing 1b1's
+#: force is 5 % off with 8 steps, 0.35 % with 16, and converged from 32 on (:mod:`cmsim.dynamics.limits`)
+STEPS_PER_MESH_PERIOD = 16
 
 
 @dataclass(frozen=True)
@@ -65,7 +70,9 @@ class RunOptions:
         DOP853 reference to about 5e-4. Localized bearing defects strike the
         structure and ring its highest modes, so with one the limit is
         omega_max h <= 0.75. More substeps buy more accuracy in the highest
-        modes.
+        modes. Given the mesh frequency, the step also keeps at least
+        :data:`STEPS_PER_MESH_PERIOD` steps per mesh period at the run's
+        highest speed.
     max_step_s : float
         Largest integration step when ``substeps`` is None [s].
     method : {"rk4", "dop853"}
@@ -225,8 +232,19 @@ class RunOptions:
         """Number of recorded samples."""
         return int(round(self.duration_s * self.sample_rate_hz))
 
-    def substeps_per_sample(self, highest_frequency_hz: float = 0.0) -> int:
-        """RK4 steps per sample interval (see :attr:`substeps`)."""
+    @property
+    def highest_speed_rpm(self) -> float:
+        """The largest input speed of the run [rpm]: the constant one, or the speed profile's largest."""
+        if self.speed_profile is None:
+            return self.speed_rpm
+        return max(self.speed_rpm, float(self.speed_profile.maximum()))
+
+    def substeps_per_sample(self, highest_frequency_hz: float = 0.0, mesh_frequency_hz: float = 0.0) -> int:
+        """RK4 steps per sample interval (see :attr:`substeps`).
+
+        ``highest_frequency_hz``: the highest natural frequency of the linearised system [Hz];
+        ``mesh_frequency_hz``: the mesh frequency at the run's highest speed [Hz] (0: not limited by it).
+        """
         if self.substeps is not None:
             return self.substeps
         step = self.max_step_s
@@ -235,4 +253,6 @@ class RunOptions:
 
             impulsive = any(isinstance(f, RaceDefect | BallDefect) for f in self.bearing_faults)
             step = min(step, (0.75 if impulsive else 1.5) / (2.0 * math.pi * highest_frequency_hz))
+        if mesh_frequency_hz > 0.0:
+            step = min(step, 1.0 / (STEPS_PER_MESH_PERIOD * mesh_frequency_hz))
         return max(1, math.ceil(1.0 / (self.sample_rate_hz * step) - 1e-9))

@@ -43,25 +43,31 @@ from ..validation import check_real, describe
 from . import _kernels as K
 
 __all__ = [
-    "OperatingProfile",
-    "Constant",
-    "Ramp",
-    "Step",
-    "Sine",
-    "RunUp",
-    "Table",
     "PROFILE_KINDS",
-    "value",
+    "Constant",
+    "OperatingProfile",
+    "Ramp",
+    "RunUp",
+    "Sine",
+    "Step",
+    "Table",
     "integral",
-    "rate",
     "parse_profile",
     "profile_from_mapping",
     "profile_labels",
+    "rate",
+    "value",
 ]
 
 
 def _real(path, x, **bounds):
     return check_real(path, x, **bounds)
+
+
+def _clip(text, limit: int = 40) -> str:
+    """A user's text for a message: its repr cut to ``limit`` characters."""
+    shown = repr(text)
+    return shown if len(shown) <= limit else shown[: limit - 4] + "...'"
 
 
 @dataclass(frozen=True)
@@ -80,6 +86,10 @@ class OperatingProfile:
 
     def maximum(self) -> float:
         """Largest value the profile takes at any time >= 0."""
+        raise NotImplementedError
+
+    def max_rate(self) -> float:
+        """Largest |dv/dt| at any time >= 0 [unit / s]; inf for an instant step (``rate`` is 0 there)."""
         raise NotImplementedError
 
     @property
@@ -122,9 +132,19 @@ class Constant(OperatingProfile):
     def maximum(self):
         return self.value
 
+    def max_rate(self):
+        return 0.0
+
     @property
     def is_constant(self):
         return True
+
+
+def _slope(change: float, span_s: float) -> float:
+    """|change| / span_s, inf for a change over no time, 0 for no change."""
+    if change == 0.0:
+        return 0.0
+    return abs(change) / span_s if span_s > 0.0 else math.inf
 
 
 def _check_interval(start_s, end_s, names=("start_s", "end_s")):
@@ -162,6 +182,9 @@ class Ramp(OperatingProfile):
     def maximum(self):
         return max(self.start, self.end)
 
+    def max_rate(self):
+        return _slope(self.end - self.start, self.end_s - self.start_s)
+
 
 @dataclass(frozen=True)
 class RunUp(Ramp):
@@ -169,6 +192,9 @@ class RunUp(Ramp):
 
     kind = "runup"
     _code = K.PK_RUNUP
+
+    def max_rate(self):
+        return 1.5 * super().max_rate()  # s'(x) = 6 x (1 - x) peaks at 1.5 at x = 1/2
 
 
 @dataclass(frozen=True)
@@ -196,6 +222,9 @@ class Step(OperatingProfile):
 
     def maximum(self):
         return max(self.before, self.after)
+
+    def max_rate(self):
+        return _slope(self.after - self.before, self.rise_s)
 
 
 @dataclass(frozen=True)
@@ -225,6 +254,9 @@ class Sine(OperatingProfile):
     def maximum(self):
         return self.mean + self.amplitude
 
+    def max_rate(self):
+        return 2.0 * math.pi * self.frequency_hz * self.amplitude
+
 
 @dataclass(frozen=True)
 class Table(OperatingProfile):
@@ -239,9 +271,17 @@ class Table(OperatingProfile):
     kind = "table"
 
     def __post_init__(self):
-        t = tuple(float(v) for v in self.times_s) if isinstance(self.times_s, list | tuple | np.ndarray) else None
-        v = tuple(float(x) for x in self.values) if isinstance(self.values, list | tuple | np.ndarray) else None
-        where = f"'{self.source}': " if self.source else ""
+        where = f"{_clip(str(self.source), 240)}: " if self.source else ""
+
+        def numbers(name, column):
+            if not isinstance(column, list | tuple | np.ndarray):
+                return None
+            for i, x in enumerate(column):
+                if isinstance(x, bool) or not isinstance(x, int | float | np.integer | np.floating):
+                    raise InputError(name, f"{where}point {i + 1}: {describe(x)}, expected a number")
+            return tuple(float(x) for x in column)
+
+        t, v = numbers("times_s", self.times_s), numbers("values", self.values)
         if t is None or v is None or len(t) != len(v):
             raise InputError("", f"{where}expected two columns of equal length: time_s and value")
         if len(t) < 2:
@@ -270,6 +310,10 @@ class Table(OperatingProfile):
 
     def maximum(self):
         return max(self.values)
+
+    def max_rate(self):
+        t, v = self.times_s, self.values
+        return max(_slope(v[k + 1] - v[k], t[k + 1] - t[k]) for k in range(len(t) - 1))
 
     def parameters(self):
         return {"kind": self.kind, "times_s": list(self.times_s), "values": list(self.values), "source": self.source}
@@ -313,54 +357,58 @@ def _build(path: str, kind: str, kwargs: dict) -> OperatingProfile:
         raise err.at(path) from None
 
 
-def parse_profile(text: str, path: str = "profile") -> OperatingProfile:
-    """A profile from its compact text form (module doc); errors name ``path``."""
+def parse_profile(text: str, path: str = "profile", folder=None) -> OperatingProfile:
+    """A profile from its compact text form (module doc); errors name ``path``.
+
+    ``folder``: where a relative ``table:FILE.csv`` path is found (None: the working directory).
+    """
     if not isinstance(text, str) or ":" not in text:
         raise InputError(
-            path, f"{text!r} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}"
+            path, f"{_clip(text)} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}"
         )
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
     if kind not in PROFILE_KINDS:
         raise InputError(
             path,
-            f"'{kind}' is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}",
+            f"{_clip(kind)} is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}",
         )
     if kind == "table":
         from ..io.profile_csv import read_profile_csv
 
-        times, values = read_profile_csv(rest.strip(), path)
+        times, values = read_profile_csv(rest.strip(), path, folder=folder)
         return _build(path, kind, {"times_s": times, "values": values, "source": rest.strip()})
     parts = [p.strip() for p in rest.split(",")]
     names = _ARGS[kind]
     if not (_REQUIRED[kind] <= len(parts) <= len(names)):
         need = ",".join(n.upper() for n in names)
-        raise InputError(path, f"'{text}' has {len(parts)} number(s); allowed: {kind}:{need}")
+        raise InputError(path, f"{_clip(text)} has {len(parts)} number(s); allowed: {kind}:{need}")
     kwargs = {}
     for name, part in zip(names, parts):
         try:
             kwargs[name] = float(part)
         except ValueError:
-            raise InputError(f"{path}.{name}", f"'{part}' is not a number") from None
+            raise InputError(f"{path}.{name}", f"{_clip(part)} is not a number") from None
     return _build(path, kind, kwargs)
 
 
-def profile_from_mapping(data, path: str = "profile") -> OperatingProfile:
+def profile_from_mapping(data, path: str = "profile", folder=None) -> OperatingProfile:
     """A profile from a scenario entry: its compact string, or a table ``{kind = ..., <fields>}``.
 
-    A table profile takes ``file`` (a CSV of time_s, value) or ``times_s`` and ``values`` lists.
+    A table profile takes ``file`` (a CSV of time_s, value) or ``times_s`` and ``values`` lists;
+    a relative CSV path is found in ``folder`` (the scenario file's; None: the working directory).
     """
     if isinstance(data, str):
-        return parse_profile(data, path)
+        return parse_profile(data, path, folder)
     if not isinstance(data, dict):
         raise InputError(path, f"{describe(data)}, expected a profile string or a table with 'kind'")
     if "kind" not in data:
         raise InputError(f"{path}.kind", f"is missing; allowed: {', '.join(PROFILE_KINDS)}")
     kind = data["kind"]
-    if kind not in PROFILE_KINDS:
+    if not isinstance(kind, str) or kind not in PROFILE_KINDS:
         raise InputError(
             f"{path}.kind",
-            f"{kind!r} is not a profile kind{did_you_mean(str(kind), PROFILE_KINDS)}; "
+            f"{_clip(kind)} is not a profile kind{did_you_mean(str(kind), PROFILE_KINDS)}; "
             f"allowed: {', '.join(PROFILE_KINDS)}",
         )
     from ..validation import check_keys
@@ -370,14 +418,15 @@ def profile_from_mapping(data, path: str = "profile") -> OperatingProfile:
         if "file" in data:
             from ..io.profile_csv import read_profile_csv
 
-            times, values = read_profile_csv(data["file"], f"{path}.file")
+            times, values = read_profile_csv(data["file"], f"{path}.file", folder=folder)
             return _build(path, kind, {"times_s": times, "values": values, "source": str(data["file"])})
         for key in ("times_s", "values"):
             if not isinstance(data.get(key), list):
                 raise InputError(f"{path}.{key}", "is missing; a table profile needs 'file' or 'times_s' and 'values'")
-        return _build(
-            path, kind, {"times_s": data["times_s"], "values": data["values"], "source": data.get("source", path)}
-        )
+        source = data.get("source", path)
+        if not isinstance(source, str):
+            raise InputError(f"{path}.source", f"{describe(source)}, expected a string")
+        return _build(path, kind, {"times_s": data["times_s"], "values": data["values"], "source": source})
     names = _ARGS[kind]
     check_keys(data, ("kind", *names), path)
     for name in names[: _REQUIRED[kind]]:

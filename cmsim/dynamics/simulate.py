@@ -226,7 +226,7 @@ def simulate(
     wall = time.perf_counter()
     packed, y, highest_hz = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)
     fs = options.sample_rate_hz
-    sub = options.substeps_per_sample(highest_hz)
+    sub = options.substeps_per_sample(highest_hz, transmission.gear1.teeth * options.highest_speed_rpm / 60.0)
     settle_samples = int(round(options.settle_s * fs)) + 1
     t0 = (settle_samples - 1) / fs
     channels: dict[str, np.ndarray] = {}

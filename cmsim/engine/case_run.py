@@ -26,10 +26,15 @@ __all__ = [
     "expand_channels",
     "feature_channels",
     "feature_options",
+    "omitted_features",
     "reference_frequencies",
     "run_case",
     "tsa_enabled",
+    "tsa_revolutions",
 ]
+
+#: revolutions of the slowest shaft a record needs for the TSA gear metrics
+TSA_MIN_REVOLUTIONS = 2.0
 
 _GROUPS = {
     "bearing_forces": [f"bearing_{n}_force_{c}_n" for n in BEARING_NODES for c in ("x", "y", "loa", "oloa")],
@@ -150,26 +155,71 @@ def feature_options(scenario: Scenario) -> FeatureOptions:
         sidebands=f["sidebands"],
         envelope_band_hz=tuple(f["envelope_band_hz"]),
         tsa_points_per_rev=f["tsa_points_per_rev"],
+        omitted=tuple(sorted(omitted_features(scenario).items())),
     )
 
 
-def tsa_enabled(scenario: Scenario) -> bool:
-    """TSA gear metrics need at least two whole revolutions of the slowest shaft in every record, at a
-    constant speed (the averaging resamples at the nominal shaft period)."""
+def tsa_revolutions(scenario: Scenario) -> tuple[float | None, int]:
+    """(revolutions of the slowest shaft in the shortest-turning record, that shaft: 1 or 2); None
+    revolutions under a speed profile that is not constant."""
     speed = scenario.axis("speed_rpm")
     if speed is None:  # a speed profile
         profile = scenario.profiles["speed_rpm"]
         if profile.kind != "constant":
-            return False
+            return None, 1
         slowest = profile.minimum()
     else:
         slowest = speed.low if speed.is_range else min(speed.values)
-    ratio = min(1.0, scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth)
-    return scenario.duration_s * slowest * ratio / 60.0 >= 2.0
+    z1, z2 = scenario.transmission.gear1.teeth, scenario.transmission.gear2.teeth
+    shaft = 2 if z1 < z2 else 1
+    return scenario.duration_s * slowest * min(1.0, z1 / z2) / 60.0, shaft
+
+
+def _missing_tachos(scenario: Scenario) -> list[str]:
+    """The tacho channels the TSA of the feature channels needs and the record does not keep."""
+    from .scenario import kept_channels
+
+    kept = kept_channels(scenario.channels)
+    needed = {f"tacho{_shaft_of_channel(c)}" for c in kept_channels(scenario.features["channels"])}
+    return sorted(needed - set(kept))
+
+
+def tsa_enabled(scenario: Scenario) -> bool:
+    """TSA gear metrics need at least two whole revolutions of the slowest shaft in every record, at a
+    constant speed (the averaging resamples at the nominal shaft period), and the tacho of each shaft
+    whose bearings the features measure among the kept channels."""
+    revolutions, _ = tsa_revolutions(scenario)
+    return revolutions is not None and revolutions >= TSA_MIN_REVOLUTIONS and not _missing_tachos(scenario)
+
+
+def omitted_features(scenario: Scenario) -> dict[str, str]:
+    """Feature groups left out of every record of the scenario and why (the documented rule).
+
+    ``"features"``: features.channels is empty (every feature); ``"tsa"``: the TSA gear metrics FM0,
+    FM4, M6A, M8A, NA4, ER, when a record holds fewer than two revolutions of the slowest shaft, the
+    speed profile is not constant, or the record does not keep the tacho they need. A dataset records them in ``feature_definitions`` as
+    ``"omitted:<group>"``; ``cmsim generate`` names them in its last line.
+    """
+    if not scenario.features["channels"]:
+        return {"features": "features.channels is empty (the record keeps no housing acceleration)"}
+    if tsa_enabled(scenario):
+        return {}
+    revolutions, shaft = tsa_revolutions(scenario)
+    metrics = "TSA gear metrics (FM0, FM4, M6A, M8A, NA4, ER)"
+    if revolutions is None:
+        return {"tsa": f"{metrics}: the speed profile is not constant"}
+    missing = _missing_tachos(scenario)
+    if missing and revolutions >= TSA_MIN_REVOLUTIONS:
+        return {"tsa": f"{metrics}: record.channels does not keep {' and '.join(missing)} (add 'tacho')"}
+    return {
+        "tsa": f"{metrics}: a record holds {revolutions:.3g} revolutions of shaft {shaft} "
+        f"(record.duration_s x the slowest speed); they need >= {TSA_MIN_REVOLUTIONS:g}"
+    }
 
 
 def feature_channels(scenario: Scenario, available) -> list[str]:
-    """The channels whose features are computed: channels measured at a bearing."""
+    """The channels whose features are computed: channels measured at a bearing, kept by the record
+    (checked at load: :func:`cmsim.engine.scenario.scenario_from_mapping`)."""
     channels = expand_channels(scenario.features["channels"], available)
     for name in channels:
         if _node_of_channel(name) is None:
@@ -188,6 +238,7 @@ def case_features(record: Record, scenario: Scenario, transmission, params: dict
     freqs = reference_frequencies(transmission, {**params, "speed_rpm": recorded_speed_rpm(scenario, params)})
     channels = feature_channels(scenario, record.channels)
     out: dict[str, float] = {}
+    tsa = tsa_enabled(scenario)
     for shaft, teeth in ((1, transmission.gear1.teeth), (2, transmission.gear2.teeth)):
         chans = [c for c in channels if _shaft_of_channel(c) == shaft]
         if not chans:
@@ -213,9 +264,7 @@ def case_features(record: Record, scenario: Scenario, transmission, params: dict
                 else {}
             )
         signals = {c: np.asarray(record.channels[c], dtype=np.float64)[None, :] for c in chans}
-        tacho = (
-            np.asarray(record.channels[f"tacho{shaft}"], dtype=np.float64)[None, :] if tsa_enabled(scenario) else None
-        )
+        tacho = np.asarray(record.channels[f"tacho{shaft}"], dtype=np.float64)[None, :] if tsa else None
         values = extract_features(
             signals,
             record.sample_rate_hz,

@@ -199,12 +199,26 @@ def generate(
     progress: bool = True,
     records_per_shard: int | None = None,
     on_shard: Callable[[dict], None] | None = None,
+    max_records: int | None = None,
+    max_bytes: int | None = None,
 ) -> GenerateResult:
     """Generate (or resume) the dataset of ``scenario`` in directory ``out``.
 
     The shard size is part of the dataset's layout: a resume must use the same
-    ``records_per_shard`` (None: sized to about 128 MiB per shard).
+    ``records_per_shard`` (None: sized to about 128 MiB per shard). ``max_records``
+    and ``max_bytes`` raise the limits of the cost check (:mod:`cmsim.engine.cost`).
     """
+    from .cost import check_cost
+
+    check_cost(
+        scenario,
+        out,
+        workers=workers,
+        scheduler=scheduler,
+        records_per_shard=records_per_shard,
+        max_records=max_records,
+        max_bytes=max_bytes,
+    )
     from ..features.extract import feature_definitions
 
     root = Path(out)

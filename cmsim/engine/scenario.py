@@ -44,7 +44,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
+import unicodedata
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
@@ -52,7 +55,7 @@ from ..io.toml_files import read_toml
 from ..transmission import Transmission, transmission_from_mapping, transmission_to_mapping
 from ..validation import check_int, check_keys, check_real, check_table, describe
 
-__all__ = ["Scenario", "SweepAxis", "load_scenario", "scenario_from_mapping", "AXES", "CHANNEL_GROUPS"]
+__all__ = ["AXES", "CHANNEL_GROUPS", "Scenario", "SweepAxis", "load_scenario", "scenario_from_mapping"]
 
 #: sweep axes: name -> (lower, upper, inclusive upper?) bounds of their values
 AXES = {
@@ -104,6 +107,17 @@ CHANNELS = (
     *(f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")),
 )
 _BEARING_CHANNEL_GROUPS = ("bearing_forces", "housing_accel")
+_PAIR_CHANNEL = re.compile(r"mesh_force_pair(0|[1-9][0-9]*)_n")
+#: the longest dataset name [characters]
+NAME_MAX_CHARS = 100
+
+
+def pair_slot_count() -> int:
+    """Tooth-pair slots of every mesh table (the channels mesh_force_pair0_n ...): the gear-1 teeth
+    around the mesh that the candidate contacts examine (:func:`cmsim.contact.candidates.pair_slots`)."""
+    from ..contact.candidates import pair_slots
+
+    return len(set(pair_slots()[0].tolist()))
 
 
 def _channel(path: str, name, bearing_only: bool = False) -> str:
@@ -113,8 +127,19 @@ def _channel(path: str, name, bearing_only: bool = False) -> str:
     value = _string(path, name)
     groups = _BEARING_CHANNEL_GROUPS if bearing_only else CHANNEL_GROUPS
     names = [c for c in CHANNELS if not bearing_only or c.startswith(("bearing_", "accel_"))]
-    if value in groups or value in names or (not bearing_only and value.startswith("mesh_force_pair")):
+    if value in groups or value in names:
         return value
+    pair = None if bearing_only else _PAIR_CHANNEL.fullmatch(value)
+    if pair is not None:
+        slots = pair_slot_count()
+        if int(pair.group(1)) < slots:
+            return value
+        raise InputError(
+            path,
+            f"'{_short(value)}' is not a channel: the mesh tables have {slots} tooth-pair slots; "
+            f"allowed: mesh_force_pair0_n ... mesh_force_pair{slots - 1}_n",
+        )
+    value = _short(value)
     allowed = f"groups {', '.join(groups)} or a channel name"
     raise InputError(
         path,
@@ -207,6 +232,36 @@ class Scenario:
         return next((a for a in self.axes if a.name == name), None)
 
 
+def _short(text: str, limit: int = 40) -> str:
+    """A user's string for a message: at most ``limit`` characters, control characters escaped."""
+    text = text if len(text) <= limit else text[: limit - 3] + "..."
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def check_name(value: Any) -> str:
+    """The dataset name, if it is a safe file name: 1 to NAME_MAX_CHARS characters, printable, none of
+    / \\ : * ? " < > |, not starting with '.' or a space, not ending with '.' or a space, no '..'."""
+    name = _string("name", value)
+    allowed = (
+        f'allowed: 1 to {NAME_MAX_CHARS} printable characters without / \\ : * ? " < > |, '
+        "not starting with '.' or a space, not ending with '.' or a space"
+    )
+    problem = None
+    if not name.strip():
+        problem = "is empty"
+    elif len(name) > NAME_MAX_CHARS:
+        problem = f"has {len(name)} characters"
+    elif any(unicodedata.category(c).startswith(("C", "Z")) and c != " " for c in name):
+        problem = "holds a control, format or separator character"
+    elif any(c in '/\\:*?"<>|' for c in name):
+        problem = "holds a character that is not allowed in a file name"
+    elif name.startswith((".", " ")) or name.endswith((".", " ")) or ".." in name:
+        problem = "starts or ends with '.' or a space, or holds '..'"
+    if problem:
+        raise InputError("name", f"'{_short(name)}' {problem}; {allowed}")
+    return name
+
+
 def _has_root_crack(variant: dict) -> bool:
     return variant.get("type") == "root_crack" or any(_has_root_crack(p) for p in variant.get("parts", ()))
 
@@ -217,7 +272,9 @@ def _string(path: str, value: Any, allowed: tuple[str, ...] | None = None) -> st
     if allowed is not None and value not in allowed:
         from ..errors import did_you_mean
 
-        raise InputError(path, f"'{value}' is not allowed{did_you_mean(value, allowed)}; allowed: {', '.join(allowed)}")
+        raise InputError(
+            path, f"'{_short(value)}' is not allowed{did_you_mean(value, allowed)}; allowed: {', '.join(allowed)}"
+        )
     return value
 
 
@@ -250,16 +307,18 @@ def _axis(name: str, value: Any, mode: str) -> SweepAxis:
     return SweepAxis(name, values=values)
 
 
-def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
-    """Validate a parsed scenario (see the module doc)."""
+def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) -> Scenario:
+    """Validate a parsed scenario (see the module doc).
+
+    ``folder``: where a relative profile CSV path (``table:FILE.csv``, ``file = ...``) is found; the
+    scenario file's folder (:func:`load_scenario`), or None for the working directory.
+    """
     if not isinstance(data, dict):
         raise InputError(source, "expected a TOML table at the top level")
     check_keys(data, _TOP, "")
     if "name" not in data:
         raise InputError("name", "is missing; every scenario has a name")
-    name = _string("name", data["name"])
-    if not name.strip() or any(c in name for c in "/\\\n"):
-        raise InputError("name", f"'{name}' is not allowed; allowed: a non-empty name without slashes")
+    name = check_name(data["name"])
     seed = check_int("seed", data.get("seed", 0), ge=0, le=2**63 - 1)
     description = _string("description", data.get("description", ""))
     trans_table = data.get("transmission", {"preset": "paper"})
@@ -285,7 +344,7 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
         raise InputError("sweep.samples", "is only for sweep.mode 'random' or 'lhs'")
     repeats = check_int("sweep.repeats", sweep.get("repeats", 1), ge=1, le=10**5)
     profile_t = check_table(data, "profile", "", _PROFILE)
-    profiles = _profiles(profile_t)
+    profiles = _profiles(profile_t, folder)
     for required in ("torque_nm", "speed_rpm"):
         if required in profiles and required in sweep:
             raise InputError(f"profile.{required}", f"and sweep.{required} are both given; allowed: one of them")
@@ -309,8 +368,9 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
             raise InputError("split.values", f"{describe(vals)}, expected a non-empty list of values of the axis")
         split_values = tuple(check_real(f"split.values[{i}]", v) for i, v in enumerate(vals))
         grid_values = next(a for a in axes if a.name == split_axis).values
+        grid_set = set(grid_values)
         for i, v in enumerate(split_values):
-            if grid_values and v not in grid_values:
+            if grid_values and v not in grid_set:
                 raise InputError(
                     f"split.values[{i}]",
                     f"{v!r} is not a value of sweep.{split_axis}; allowed: {', '.join(map(repr, grid_values))}",
@@ -337,11 +397,8 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
     band = [check_real(f"features.envelope_band_hz[{i}]", b, gt=0.0, lt=fs / 2) for i, b in enumerate(band)]
     if band[1] <= band[0]:
         raise InputError("features.envelope_band_hz[1]", f"{band[1]!r} is not above the low edge {band[0]!r}")
-    feat_channels = feat_t.get("channels", ["housing_accel"])
-    if not isinstance(feat_channels, list) or not feat_channels:
-        raise InputError("features.channels", f"{describe(feat_channels)}, expected a non-empty list")
     features = {
-        "channels": [_channel(f"features.channels[{i}]", c, bearing_only=True) for i, c in enumerate(feat_channels)],
+        "channels": _feature_channels(feat_t, channels),
         "gmf_harmonics": check_int("features.gmf_harmonics", feat_t.get("gmf_harmonics", 5), ge=1, le=50),
         "sidebands": check_int("features.sidebands", feat_t.get("sidebands", 2), ge=0, le=20),
         "envelope_band_hz": band,
@@ -421,7 +478,7 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
             **{k: v.parameters() for k, v in profiles.items() if k != "tables"},
             "tables": profiles.get("tables", 5),
         }
-    return Scenario(
+    scenario = Scenario(
         name=name,
         seed=seed,
         transmission=transmission,
@@ -445,16 +502,67 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario") -> Scenario:
         resolved=_json_safe(resolved),
         profiles=profiles,
     )
+    from .limits import check_limits
+
+    check_limits(scenario)
+    return scenario
 
 
-def _profiles(table: dict) -> dict:
+def kept_channels(names) -> list[str]:
+    """The channel names that [record].channels ``names`` (groups and names, checked) expand to."""
+    from .case_run import expand_channels
+
+    pairs = [f"mesh_force_pair{j}_n" for j in range(pair_slot_count())]
+    return expand_channels(names, [*CHANNELS, *pairs])
+
+
+def _feature_channels(table: dict, record_channels) -> list[str]:
+    """[features].channels: bearing channels (or their groups) that the record keeps.
+
+    Features are computed from the kept channels (so that ``cmsim features`` recomputes them from the
+    records). Not given: the housing accelerations the record keeps (``["housing_accel"]`` when it
+    keeps all four), none if it keeps none. An empty list computes no features.
+    """
+    kept = kept_channels(record_channels)
+    if "channels" not in table:
+        accel = [c for c in kept if c.startswith("accel_")]
+        return ["housing_accel"] if len(accel) == len(kept_channels(["housing_accel"])) else accel
+    names = table["channels"]
+    if not isinstance(names, list):
+        raise InputError("features.channels", f"{describe(names)}, expected a list of bearing channels")
+    out = []
+    for i, c in enumerate(names):
+        path = f"features.channels[{i}]"
+        name = _channel(path, c, bearing_only=True)
+        lacking = [k for k in kept_channels([name]) if k not in kept]
+        if lacking:
+            offer = [k for k in kept if k.startswith(("accel_", "bearing_"))]
+            raise InputError(
+                path,
+                f"'{name}' needs {', '.join(lacking)}, which record.channels does not keep; allowed: "
+                + (", ".join(offer) if offer else "none until record.channels keeps housing_accel or bearing_forces")
+                + " (features are computed from the kept channels)",
+            )
+        if name not in out:
+            out.append(name)
+    return out
+
+
+def _profiles(table: dict, folder=None) -> dict:
     """The [profile] table: torque [N m] (> 0) and speed [rpm] (>= 0) profiles, and the table count."""
     from ..dynamics.profiles import Table, profile_from_mapping
 
     out: dict = {}
     for key, allow_zero in (("torque_nm", False), ("speed_rpm", True)):
         if key in table:
-            prof = profile_from_mapping(table[key], f"profile.{key}").check(f"profile.{key}", allow_zero=allow_zero)
+            path = f"profile.{key}"
+            prof = profile_from_mapping(table[key], path, folder=folder).check(path, allow_zero=allow_zero)
+            high = AXES[key][1]
+            if not prof.maximum() <= high:
+                raise InputError(
+                    path,
+                    f"the {prof.kind} profile reaches {prof.maximum():.6g}; allowed: values <= {high:g} at all times",
+                )
             if isinstance(prof, Table):  # a file is read once: the resolved scenario keeps its numbers
                 prof = Table(prof.times_s, prof.values, source=prof.source)
             if key == "speed_rpm" and not prof.maximum() > 0.0:
@@ -478,6 +586,7 @@ def _json_safe(obj):
 
 
 def load_scenario(file) -> Scenario:
-    """Read and validate a scenario TOML file."""
+    """Read and validate a scenario TOML file; a relative profile CSV path is taken from its folder."""
     data, name = read_toml(file)
-    return scenario_from_mapping(data, source=name)
+    folder = None if hasattr(file, "read") else Path(name).parent
+    return scenario_from_mapping(data, source=name, folder=folder)

@@ -52,15 +52,30 @@ def _check_band(band_hz, fs: float) -> tuple[float, float]:
     return lo, hi
 
 
-def _envelope_from_rfft(spec, n: int, fs: float, band_hz):
-    """Envelope (R, M) at rate fs_env from the rfft (R, n//2+1) of the records; returns (fs_env, env)."""
+def band_bins(n: int, fs: float, band_hz) -> tuple[int, int]:
+    """First and last rfft bin (k_lo, k_hi) of an n-sample record at fs [Hz] inside the band [Hz];
+    k_hi < k_lo when the band holds no bin (DC excluded)."""
     lo, hi = band_hz
     k_lo = max(int(np.ceil(lo * n / fs - 1e-9)), 1)
     k_hi = min(int(np.floor(hi * n / fs + 1e-9)), n // 2)
+    return k_lo, k_hi
+
+
+def envelope_length(n: int, fs: float, band_hz) -> int:
+    """Samples M of the envelope of an n-sample record (step 3 of the module doc): at least 4 x the kept
+    bins (and 16), a fast FFT length, at most n; its rate is M fs / n, its spectrum M // 2 + 1 bins of fs / n."""
+    k_lo, k_hi = band_bins(n, fs, band_hz)
+    return min(sp_fft.next_fast_len(max(4 * (k_hi - k_lo + 1), 16)), n)
+
+
+def _envelope_from_rfft(spec, n: int, fs: float, band_hz):
+    """Envelope (R, M) at rate fs_env from the rfft (R, n//2+1) of the records; returns (fs_env, env)."""
+    lo, hi = band_hz
+    k_lo, k_hi = band_bins(n, fs, band_hz)
     if k_hi < k_lo:
         raise ValueError(f"band ({lo}, {hi}) Hz holds no frequency bin of a {n}-sample record")
     nb = k_hi - k_lo + 1
-    m = min(sp_fft.next_fast_len(max(4 * nb, 16)), n)
+    m = envelope_length(n, fs, band_hz)
     z = np.zeros((spec.shape[0], m), dtype=np.complex128)
     z[:, :nb] = spec[:, k_lo : k_hi + 1]
     z[:, :nb] *= 2.0 * m / n

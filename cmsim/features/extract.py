@@ -71,6 +71,10 @@ class FeatureOptions:
     tsa_points_per_rev : int
         Points P >= 8 of the time-synchronous average; P / 2 must reach the GMF
         order (``teeth``, checked at extraction).
+    omitted : tuple of (str, str)
+        Feature groups left out of a whole dataset and why, as (group, reason)
+        pairs (e.g. ``("tsa", "...")``): not used by the extraction, recorded
+        by :func:`feature_definitions` as entries ``"omitted:<group>"``.
 
     Raises
     ------
@@ -82,6 +86,7 @@ class FeatureOptions:
     sidebands: int = 2
     envelope_band_hz: tuple[float, float] = (2000.0, 8000.0)
     tsa_points_per_rev: int = 1024
+    omitted: tuple = ()
 
     def __post_init__(self):
         _check_int("gmf_harmonics", self.gmf_harmonics, 1)
@@ -101,6 +106,12 @@ class FeatureOptions:
         if lo >= hi:
             raise InputError("envelope_band_hz", f"low edge must be below the high edge, got ({lo}, {hi}) Hz")
         object.__setattr__(self, "envelope_band_hz", (lo, hi))
+        omitted = self.omitted
+        if not isinstance(omitted, tuple | list) or not all(
+            isinstance(p, tuple | list) and len(p) == 2 and all(isinstance(x, str) for x in p) for p in omitted
+        ):
+            raise InputError("omitted", f"must be (group, reason) pairs of strings, got {omitted!r}")
+        object.__setattr__(self, "omitted", tuple(tuple(p) for p in omitted))
 
 
 def _env_names() -> list[tuple[str, str, float]]:
@@ -144,7 +155,8 @@ def feature_definitions(
     dict of str to str
         Feature name (``f"{channel}__{Metric}"``, in the order of
         :func:`extract_features`) to its definition, ending with its unit in
-        square brackets.
+        square brackets; then, for each group of ``options.omitted``, the key
+        ``"omitted:<group>"`` (not a feature) to the reason it is left out.
     """
     units = dict(units or {})
     lo, hi = options.envelope_band_hz
@@ -197,6 +209,8 @@ def feature_definitions(
             )
         for metric in _metric_names(options, tsa):
             out[f"{ch}__{metric}"] = d[metric]
+    for group, reason in options.omitted:
+        out[f"omitted:{group}"] = reason
     return out
 
 

@@ -1,8 +1,9 @@
 """Reading a TOML file into a mapping, every failure as one :class:`~cmsim.errors.InputError`.
 
 The error names the file as the user gave it (not an absolute path): a missing
-file, a directory, an unreadable file, text that is not UTF-8, or invalid TOML
-(with line and column), each in one line.
+file, a directory, an unreadable file, text that is not UTF-8, invalid TOML
+(with line and column), or nesting deeper than :data:`MAX_DEPTH` levels,
+each in one line.
 """
 
 from __future__ import annotations
@@ -15,7 +16,10 @@ from typing import Any, BinaryIO
 from cmsim.errors import InputError
 from cmsim.validation import describe
 
-__all__ = ["read_toml"]
+__all__ = ["MAX_DEPTH", "nesting_depth", "read_toml"]
+
+#: deepest nesting of tables and arrays a file may have (a compound fault with a severity list needs 6)
+MAX_DEPTH = 16
 
 
 def _read_text(file: Any, opener: Callable[[str, str], BinaryIO]) -> tuple[str, str]:
@@ -75,12 +79,34 @@ def read_toml(file: Any, *, opener: Callable[[str, str], BinaryIO] = open) -> tu
     ------
     InputError
         At the file name, for a missing file, a directory, an unreadable file,
-        text that is not UTF-8 or invalid TOML (with line and column, in one
-        line); at ``file`` if ``file`` is neither a path nor a stream.
+        text that is not UTF-8, invalid TOML (with line and column, in one
+        line) or too deep a nesting; at ``file`` if ``file`` is neither a path
+        nor a stream.
     """
     name, text = _read_text(file, opener)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise InputError(name, f"invalid TOML: {' '.join(str(err).split())}") from None
+    except RecursionError:
+        raise InputError(
+            name, f"nested too deeply to parse; allowed: at most {MAX_DEPTH} levels of tables and arrays"
+        ) from None
+    depth = nesting_depth(data)
+    if depth > MAX_DEPTH:
+        raise InputError(name, f"nested {depth} levels deep; allowed: at most {MAX_DEPTH} levels of tables and arrays")
     return data, name
+
+
+def nesting_depth(value: Any) -> int:
+    """Levels of tables and arrays in a parsed TOML value (a scalar: 0), without recursion."""
+    deepest = 0
+    stack = [(value, 0)]
+    while stack:
+        item, level = stack.pop()
+        children = item.values() if isinstance(item, dict) else item if isinstance(item, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, level + 1)
+        stack.extend((child, level + 1) for child in children)
+    return deepest
