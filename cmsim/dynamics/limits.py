@@ -55,8 +55,9 @@ __all__ = [
 
 #: share of the divergence limits the static deviations may take
 STATIC_FRACTION = 0.5
-#: most RK4 steps per sample interval a run may need
-MAX_SUBSTEPS = 1000
+#: most RK4 steps per sample interval a run may need: a highest natural frequency of 1.8 MHz at 75 kHz
+#: (omega h = 1.5), some 16 s of computing per simulated second; the paper's machine needs 1 (16 kHz)
+MAX_SUBSTEPS = 100
 #: omega h at which classical RK4 becomes unstable on an undamped oscillator (2 sqrt 2)
 RK4_STABILITY = 2.0 * math.sqrt(2.0)
 #: positions per mesh period of the coarse table of the static check (the deflection is a mean)

@@ -474,10 +474,9 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
         "faults": faults_t,
     }
     if profiles:
-        resolved["profile"] = {
-            **{k: v.parameters() for k, v in profiles.items() if k != "tables"},
-            "tables": profiles.get("tables", 5),
-        }
+        resolved["profile"] = {k: v.parameters() for k, v in profiles.items() if k != "tables"}
+        if "torque_nm" in profiles:  # the tables across a varying torque
+            resolved["profile"]["tables"] = profiles.get("tables", 5)
     scenario = Scenario(
         name=name,
         seed=seed,
