@@ -24,8 +24,8 @@ import copy
 import json
 import math
 import random
-import tomllib
 import time
+import tomllib
 import traceback
 import warnings
 from pathlib import Path
