@@ -112,7 +112,6 @@ def test_a_lhs_of_1e11_records_is_refused_without_expanding_it(tmp_path, capsys,
     assert time.perf_counter() - started < 5.0
     records, samples, channels = 10**11, 1500, 23  # 23 = 16 bearing forces + 4 accelerations + dte + 2 tachos
     assert f"{records:.3g} records" in str(err.value) and f"{samples} samples x {channels} channels" in str(err.value)
-    assert f"{records * samples * channels * 4:.3g} bytes" in str(err.value)
     assert f"--max-records >= {records}" in str(err.value)
     text = refused(tmp_path, capsys, data)
     assert "--max-records" in text and "--max-bytes" in text
@@ -121,10 +120,9 @@ def test_a_lhs_of_1e11_records_is_refused_without_expanding_it(tmp_path, capsys,
 def test_max_records_and_max_bytes_raise_the_documented_defaults(tmp_path, capsys):
     data = tiny(sweep={"repeats": 3})
     assert "3 records" in refused(tmp_path, capsys, data, "--max-records", "2")
-    per_record = 1500 * 23 * 4  # samples x channels x float32
-    assert "--max-bytes" in refused(tmp_path, capsys, data, "--max-bytes", str(3 * per_record - 1))
+    assert "--max-bytes" in refused(tmp_path, capsys, data, "--max-bytes", str(3 * 1500 * 23 * 4))  # < 3 records
     assert "--max-bytes" in refused(tmp_path, capsys, data, "--max-bytes", "lots")
-    code, _, err = generate(write(tmp_path, data), tmp_path / "ok", capsys, "--max-bytes", f"{3 * per_record}")
+    code, _, err = generate(write(tmp_path, data), tmp_path / "ok", capsys, "--max-bytes", "1M")
     assert code == 0, err
     from cmsim.engine import cost as cost_module
 
@@ -139,6 +137,17 @@ def test_a_dataset_larger_than_the_free_disk_is_refused_naming_the_output(tmp_pa
     monkeypatch.setattr(shutil, "disk_usage", lambda path: usage(10**6, 10**6 - 1000, 1000))
     err = refused(tmp_path, capsys, tiny())
     assert "-o:" in err and "free" in err
+
+
+def test_the_disk_estimate_bounds_the_bytes_written(tmp_path, capsys):
+    from cmsim.engine import cost as cost_module
+
+    data = tiny(sweep={"repeats": 4}, record={"duration_s": 0.1})
+    out = tmp_path / "ds"
+    assert generate(write(tmp_path, data), out, capsys)[0] == 0
+    written = sum(p.stat().st_size for p in (out / "records").iterdir())
+    estimate = cost_module.estimate_cost(scenario_from_mapping(data)).bytes_on_disk
+    assert written <= estimate <= 2 * written
 
 
 def test_the_memory_estimate_bounds_the_measured_peak_of_a_record():

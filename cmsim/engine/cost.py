@@ -16,9 +16,12 @@ scenario over what the machine can hold or over the documented defaults that
   (``MemAvailable`` of /proc/meminfo, a cgroup's ``memory.max``, or
   ``os.sysconf``).
 
-Bytes on disk: records x samples x kept channels x 4 (float32; zstd gains
-little on noisy float data), the cases and features tables being small beside
-them. Memory of one worker: the process (:data:`PROCESS_BYTES`), the kernel's
+Bytes on disk: records x samples x kept channels x
+:data:`STORED_BYTES_PER_VALUE`, the cases and features tables being small
+beside them: a float32 value took 5.06 bytes in the quickstart's records
+shards (26 185 773 bytes for 12 x 18 750 x 23 values: Parquet's dictionary
+encoding, tried on the float columns, costs more than zstd gains on noisy
+data). Memory of one worker: the process (:data:`PROCESS_BYTES`), the kernel's
 block (:data:`RECORD_FIXED_BYTES`), every internal channel and every feature
 channel at every sample (:data:`BYTES_PER_CHANNEL_SAMPLE` each, plus the
 float64 time), and twice the records shard it holds until it writes it.
@@ -48,6 +51,7 @@ __all__ = [
     "DEFAULT_MAX_BYTES",
     "DEFAULT_MAX_RECORDS",
     "MAX_SAMPLES_PER_RECORD",
+    "STORED_BYTES_PER_VALUE",
     "CostEstimate",
     "available_memory_bytes",
     "check_cost",
@@ -61,6 +65,8 @@ DEFAULT_MAX_RECORDS = 10**6
 DEFAULT_MAX_BYTES = 100 * 2**30
 #: samples per record: one channel of a records shard is an Arrow list column with int32 offsets
 MAX_SAMPLES_PER_RECORD = 2**31 - 1
+#: bytes a kept float32 value takes in a records shard (measured 5.06 on the quickstart, see the module doc)
+STORED_BYTES_PER_VALUE = 5.25
 #: memory per channel and sample while a record is simulated and its features computed [bytes] (calibrated)
 BYTES_PER_CHANNEL_SAMPLE = 5.5
 #: memory of a record independent of its length: the kernel's block of 16384 samples and its channels [bytes]
@@ -90,8 +96,8 @@ class CostEstimate:
 
     @property
     def record_bytes(self) -> int:
-        """Bytes on disk of one record's kept channels (float32)."""
-        return self.samples * self.channels * 4
+        """Bytes on disk of one record's kept channels."""
+        return math.ceil(self.samples * self.channels * STORED_BYTES_PER_VALUE)
 
     @property
     def bytes_on_disk(self) -> int:
@@ -100,7 +106,8 @@ class CostEstimate:
     def describe(self) -> str:
         return (
             f"{_n(self.records)} records ({_n(self.points)} points x {self.variants} fault variants x "
-            f"{self.repeats} repeats) x {_n(self.samples)} samples x {self.channels} channels x 4 bytes = "
+            f"{self.repeats} repeats) x {_n(self.samples)} samples x {self.channels} channels x "
+            f"{STORED_BYTES_PER_VALUE:g} bytes = "
             f"{_n(self.bytes_on_disk)} bytes"
         )
 
@@ -121,7 +128,7 @@ def estimate_cost(scenario: Scenario, *, records_per_shard: int | None = None) -
     kept = len(kept_channels(scenario.channels))
     features = len(kept_channels(scenario.features["channels"]))
     internal = len(CHANNELS) + pair_slot_count()
-    record_bytes = samples * kept * 4
+    record_bytes = samples * kept * 4  # float32 in memory
     shard = records_per_shard * record_bytes if records_per_shard else max(SHARD_TARGET_BYTES, record_bytes)
     memory = (
         PROCESS_BYTES
