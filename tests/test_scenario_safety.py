@@ -331,3 +331,21 @@ def test_a_name_that_is_not_a_safe_file_name_is_refused(name):
 
 def test_non_ascii_names_are_kept():
     assert scenario_from_mapping(tiny(name="Überprüfung ✓ 日本")).name == "Überprüfung ✓ 日本"
+
+
+def test_a_transmission_whose_highest_mode_needs_too_many_steps_is_refused_at_load():
+    # shafts 1e15 N/m on 0.245 kg bearing nodes: sqrt(k / m) / 2 pi ~ 10 MHz, far beyond 1e7 steps per second
+    with pytest.raises(InputError) as err:
+        scenario_from_mapping(tiny(transmission={"shafts": {"all": {"flexion_stiffness_n_per_m": 1e15}}}))
+    assert err.value.field == "transmission" and "per simulated second" in str(err.value)
+    with pytest.raises(InputError) as err:
+        scenario_from_mapping(tiny(model={"substeps": 10000}))
+    assert err.value.field == "model.substeps"
+
+
+def test_explicit_substeps_beyond_rk4_stability_are_refused_at_load():
+    # shafts 1e11 N/m: a mode near 100 kHz, omega h = 2 pi 1e5 / 75000 = 8.4 > 2 sqrt 2 with one step per sample
+    data = tiny(transmission={"shafts": {"all": {"flexion_stiffness_n_per_m": 1e11}}}, model={"substeps": 1})
+    with pytest.raises(InputError) as err:
+        scenario_from_mapping(data)
+    assert err.value.field == "model.substeps" and "stability" in str(err.value)

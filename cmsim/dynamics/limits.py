@@ -29,9 +29,10 @@ The limits:
 - **Static deflection.** The static equilibrium at the largest torque must
   exist and keep every deviation below :data:`STATIC_FRACTION` of the
   divergence limits, leaving the other half to the vibration about it.
-- **Step count.** RK4 steps per sample from the highest natural frequency and
-  the mesh frequency at most :data:`MAX_SUBSTEPS`; an explicit ``substeps``
-  must keep omega_max h below RK4's stability limit :data:`RK4_STABILITY`.
+- **Step rate.** RK4 steps per simulated second (the sample rate times the
+  steps per sample that the highest natural frequency and the mesh frequency
+  need) at most :data:`MAX_STEP_RATE_HZ`; an explicit ``substeps`` must keep
+  omega_max h below RK4's stability limit :data:`RK4_STABILITY`.
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ import numpy as np
 from .dofs import DOF_NAMES, N_DOF, THETA_OUT
 
 __all__ = [
-    "MAX_SUBSTEPS",
+    "MAX_STEP_RATE_HZ",
     "RK4_STABILITY",
     "STATIC_FRACTION",
     "StaticState",
@@ -55,9 +56,10 @@ __all__ = [
 
 #: share of the divergence limits the static deviations may take
 STATIC_FRACTION = 0.5
-#: most RK4 steps per sample interval a run may need: a highest natural frequency of 1.8 MHz at 75 kHz
-#: (omega h = 1.5), some 16 s of computing per simulated second; the paper's machine needs 1 (16 kHz)
-MAX_SUBSTEPS = 100
+#: most RK4 steps per simulated second a run may need: about 20 s of computing per simulated second
+#: (0.16 s per 75 000 steps of the paper's model), a highest natural frequency up to 2.4 MHz (omega h = 1.5);
+#: the paper's machine needs 75 000 (one step per sample at 75 kHz, highest mode 16 kHz)
+MAX_STEP_RATE_HZ = 1.0e7
 #: omega h at which classical RK4 becomes unstable on an undamped oscillator (2 sqrt 2)
 RK4_STABILITY = 2.0 * math.sqrt(2.0)
 #: positions per mesh period of the coarse table of the static check (the deflection is a mean)

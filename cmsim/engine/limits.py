@@ -21,7 +21,7 @@ dataset's stored scenario validates anywhere.
 4. **Static equilibrium and steps**: at the largest torque, speed and
    friction, the healthy machine's equilibrium exists, its deviations stay
    within half the integration's divergence limits, and the RK4 steps per
-   sample stay within :data:`~cmsim.dynamics.limits.MAX_SUBSTEPS` (an explicit
+   simulated second stay within :data:`~cmsim.dynamics.limits.MAX_STEP_RATE_HZ` (an explicit
    ``model.substeps`` within RK4's stability).
 """
 
@@ -224,10 +224,11 @@ def _has_type(variant: dict, types) -> bool:
 
 
 def _check_static(scenario: Scenario, torque_nm: float) -> None:
-    from ..dynamics.limits import MAX_SUBSTEPS, RK4_STABILITY, STATIC_FRACTION, static_state
-    from ..dynamics.options import STEPS_PER_MESH_PERIOD
+    from ..dynamics.limits import MAX_STEP_RATE_HZ, RK4_STABILITY, STATIC_FRACTION, static_state
+    from ..dynamics.options import STEPS_PER_MESH_PERIOD, RunOptions
     from ..dynamics.simulate import DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD
 
+    max_step = RunOptions.max_step_s  # the default largest step (a dataclass field default)
     t = scenario.transmission
     key = _largest(scenario, "torque_nm")[0]
     if "speed_rpm" in scenario.profiles and inertial_torque_nm(scenario) > 0.5 * torque_nm:
@@ -254,23 +255,22 @@ def _check_static(scenario: Scenario, torque_nm: float) -> None:
     fs = scenario.sample_rate_hz
     omega = 2.0 * math.pi * state.highest_frequency_hz
     explicit = scenario.model.get("substeps")
-    if explicit is not None:
-        if omega / (fs * explicit) > RK4_STABILITY:
-            need = math.ceil(omega / (fs * RK4_STABILITY))
-            raise InputError(
-                "model.substeps",
-                f"{explicit} makes omega h = {omega / (fs * explicit):.3g} for the highest natural frequency "
-                f"{state.highest_frequency_hz:.6g} Hz, beyond RK4's stability limit {RK4_STABILITY:.3g}; "
-                f"allowed: >= {need}",
-            )
-        return
+    if explicit is not None and omega / (fs * explicit) > RK4_STABILITY:
+        raise InputError(
+            "model.substeps",
+            f"{explicit} makes omega h = {omega / (fs * explicit):.3g} for the highest natural frequency "
+            f"{state.highest_frequency_hz:.6g} Hz, beyond RK4's stability limit {RK4_STABILITY:.3g}; "
+            f"allowed: >= {math.ceil(omega / (fs * RK4_STABILITY))}",
+        )
     impulsive = any(_has_type(v, _IMPULSIVE) for v in scenario.faults)
     mode_step = (0.75 if impulsive else 1.5) / omega if omega > 0 else math.inf
     run_speed = _largest(scenario, "speed_rpm")
     mesh_step = 60.0 / (STEPS_PER_MESH_PERIOD * t.gear1.teeth * run_speed[1])
-    needed = math.ceil(1.0 / (fs * min(mode_step, mesh_step)) - 1e-9)
-    if needed > MAX_SUBSTEPS:
-        if mode_step <= mesh_step:
+    needed = explicit or math.ceil(1.0 / (fs * min(mode_step, mesh_step, max_step)) - 1e-9)
+    if needed * fs > MAX_STEP_RATE_HZ:
+        if explicit is not None:
+            why, where = f"{explicit} substeps", "model.substeps"
+        elif mode_step <= mesh_step:
             why = f"the highest natural frequency {state.highest_frequency_hz:.6g} Hz of the transmission"
             where = "transmission"
         else:
@@ -278,7 +278,8 @@ def _check_static(scenario: Scenario, torque_nm: float) -> None:
             where = run_speed[0]
         raise InputError(
             where,
-            f"{why} needs {needed} RK4 steps per sample at record.sample_rate_hz {fs:g}; allowed: <= {MAX_SUBSTEPS}",
+            f"{why} need {needed} RK4 steps per sample at record.sample_rate_hz {fs:g}, {needed * fs:.3g} per "
+            f"simulated second; allowed: <= {MAX_STEP_RATE_HZ:.3g} (some 20 s of computing per simulated second)",
         )
 
 
