@@ -349,3 +349,9 @@ def test_explicit_substeps_beyond_rk4_stability_are_refused_at_load():
     with pytest.raises(InputError) as err:
         scenario_from_mapping(data)
     assert err.value.field == "model.substeps" and "stability" in str(err.value)
+
+
+def test_a_run_of_no_sample_is_refused_by_its_options(capsys):
+    code = run(["simulate", "--torque-nm", "50", "--speed-rpm", "1000", "--duration-s", "1e-9"])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "duration_s" in err and f"{1 / 75000:.6g}" in err

@@ -156,6 +156,12 @@ class RunOptions:
             ("max_step_s", {"gt": 0.0, "le": 1e-3}),
         ):
             object.__setattr__(self, name, check_real(name, getattr(self, name), **bounds))
+        if self.samples < 1:
+            raise InputError(
+                "duration_s",
+                f"{self.duration_s!r} s is no sample at {self.sample_rate_hz:g} Hz; "
+                f"allowed: >= {1.0 / self.sample_rate_hz:.6g} s",
+            )
         if self.mesh_torque_nm is not None:
             object.__setattr__(
                 self, "mesh_torque_nm", check_real("mesh_torque_nm", self.mesh_torque_nm, gt=0.0, le=1e6)
