@@ -74,7 +74,7 @@ def refused(tmp_path, capsys, data, *extra) -> str:
     return err
 
 
-# ---- item 6: values that crashed, hung or wrote NaN ------------------------------------------------------------------
+# ---- item 6: values that crashed, hung or wrote NaN ----------------------------------------------------------------
 
 
 def test_a_nanosecond_record_is_refused_at_load_with_the_shortest_allowed(tmp_path, capsys):
@@ -262,7 +262,7 @@ def test_feature_channels_the_record_does_not_keep_are_refused_naming_features_c
     assert err.value.field == "features.channels[0]" and "accel_1b2_m_s2" in str(err.value)
 
 
-# ---- item 9: profile CSVs ----------------------------------------------------------------------------------------------
+# ---- item 9: profile CSVs ------------------------------------------------------------------------------------------
 
 
 def test_a_relative_profile_csv_is_found_beside_the_scenario(tmp_path, monkeypatch):
@@ -289,7 +289,7 @@ def test_a_bad_profile_csv_names_file_and_line_without_its_content(tmp_path):
     assert "confidential-confidential" not in message and len(message) < 200
 
 
-# ---- item 10: features that cannot be computed at an operating point ----------------------------------------------
+# ---- item 10: features that cannot be computed at an operating point -----------------------------------------------
 
 
 def test_tsa_metrics_left_out_are_recorded_in_the_manifest_and_the_last_line(tmp_path, capsys):
@@ -319,7 +319,7 @@ def test_tsa_metrics_present_when_the_record_holds_two_revolutions(tmp_path, cap
     assert np.isfinite(features["accel_1b1_m_s2__FM4"]).all()
 
 
-# ---- the name: a safe file name ---------------------------------------------------------------------------------------
+# ---- the name: a safe file name ------------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("name", ["nul\x00x", "tab\tx", "..", "../x", ".hidden", "x" * 101, "a\\b", "end.", "\u2028"])

@@ -371,7 +371,8 @@ def parse_profile(text: str, path: str = "profile", folder=None) -> OperatingPro
     if kind not in PROFILE_KINDS:
         raise InputError(
             path,
-            f"{_clip(kind)} is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; allowed: {', '.join(PROFILE_KINDS)}",
+            f"{_clip(kind)} is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; "
+            f"allowed: {', '.join(PROFILE_KINDS)}",
         )
     if kind == "table":
         from ..io.profile_csv import read_profile_csv

@@ -197,11 +197,12 @@ def omitted_features(scenario: Scenario) -> dict[str, str]:
 
     ``"features"``: features.channels is empty (every feature); ``"tsa"``: the TSA gear metrics FM0,
     FM4, M6A, M8A, NA4, ER, when a record holds fewer than two revolutions of the slowest shaft, the
-    speed profile is not constant, or the record does not keep the tacho they need. A dataset records them in ``feature_definitions`` as
-    ``"omitted:<group>"``; ``cmsim generate`` names them in its last line.
+    speed profile is not constant, or the record does not keep the tacho they need. A dataset records
+    them in ``feature_definitions`` as ``"omitted:<group>"``; ``cmsim generate`` names them in its last
+    line.
     """
     if not scenario.features["channels"]:
-        return {"features": "features.channels is empty (the record keeps no housing acceleration)"}
+        return {"features": "every feature: features.channels is empty (given so, or no housing acceleration kept)"}
     if tsa_enabled(scenario):
         return {}
     revolutions, shaft = tsa_revolutions(scenario)

@@ -154,7 +154,10 @@ def _check_mesh_lines(scenario: Scenario, shafts: set[int], key: str, rpm: float
         if top < nyquist * (1.0 - 1e-12):
             continue
         fit = math.floor((nyquist * (1.0 - 1e-12) / shaft_hz - sidebands) / teeth)
-        what = f"{harmonics} GMF harmonics with {sidebands} sidebands of gear {shaft} reach {top:.6g} Hz at {_user(rpm)} rpm"
+        what = (
+            f"{harmonics} GMF harmonics with {sidebands} sidebands of gear {shaft} reach {top:.6g} Hz "
+            f"at {_user(rpm)} rpm"
+        )
         above = f"above the Nyquist frequency {nyquist:g} Hz of record.sample_rate_hz {fs:g}"
         faster = f"speed_rpm < {rpm * nyquist / top:.6g}, or sample_rate_hz > {2.0 * top:.6g}"
         if fit >= 1:
