@@ -355,3 +355,11 @@ def test_a_run_of_no_sample_is_refused_by_its_options(capsys):
     code = run(["simulate", "--torque-nm", "50", "--speed-rpm", "1000", "--duration-s", "1e-9"])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "duration_s" in err and f"{1 / 75000:.6g}" in err
+
+
+def test_a_speed_whose_mesh_lines_fall_below_the_first_bin_is_refused(tmp_path, capsys):
+    # a 0.02 s record resolves 50 Hz; the lowest mesh line (28 - 2) x shaft frequency needs >= 50 Hz
+    slowest = 50.0 / (GMF_ORDER - 2) * 60.0
+    err = refused(tmp_path, capsys, tiny(sweep={"speed_rpm": [1e-6]}))
+    assert "sweep.speed_rpm[0]" in err and f"speed_rpm >= {slowest:.6g}" in err
+    assert scenario_from_mapping(tiny(sweep={"speed_rpm": [slowest * 1.01]}))

@@ -15,13 +15,16 @@ dataset's stored scenario validates anywhere.
    a speed profile's acceleration) and the largest mesh-table torque within the
    tooth contact law's range.
 3. **Features at the operating point**: every GMF harmonic and sideband below
-   the Nyquist frequency and above 0 Hz, every envelope line within the
-   envelope spectrum, the TSA points resolving the GMF order, a turning shaft
-   in the recorded window of a speed profile.
+   the Nyquist frequency and at least one frequency bin (1 / duration) above
+   0 Hz (below it a line reads the record's mean: at 1e-6 rpm the statistics
+   were NaN), every envelope line within the envelope spectrum, the TSA points
+   resolving the GMF order, a turning shaft in the recorded window of a speed
+   profile.
 4. **Static equilibrium and steps**: at the largest torque, speed and
    friction, the healthy machine's equilibrium exists, its deviations stay
    within half the integration's divergence limits, and the RK4 steps per
-   simulated second stay within :data:`~cmsim.dynamics.limits.MAX_STEP_RATE_HZ` (an explicit
+   simulated second stay within
+   :data:`~cmsim.dynamics.limits.MAX_STEP_RATE_HZ` (an explicit
    ``model.substeps`` within RK4's stability).
 """
 
@@ -150,6 +153,16 @@ def _check_mesh_lines(scenario: Scenario, shafts: set[int], key: str, rpm: float
                 f"{sidebands} sidebands reach 0 Hz below GMF1 of gear {shaft} ({teeth} teeth); allowed: <= {teeth - 1}",
             )
         shaft_hz = rpm / 60.0 * (1.0 if shaft == 1 else t.gear1.teeth / t.gear2.teeth)
+        lowest = (teeth - sidebands) * shaft_hz
+        resolution = fs / round(scenario.duration_s * fs)
+        if lowest < resolution * (1.0 - 1e-12):
+            raise InputError(
+                key,
+                f"at {_user(rpm)} rpm the lowest mesh line of gear {shaft} (GMF1 - {sidebands} sidebands) is at "
+                f"{lowest:.6g} Hz, below the {resolution:.6g} Hz resolution of a {scenario.duration_s:g} s record "
+                f"(it would read the record's mean); allowed: speed_rpm >= {rpm * resolution / lowest:.6g}, or "
+                f"record.duration_s >= {scenario.duration_s * resolution / lowest:.6g}",
+            )
         top = (teeth * harmonics + sidebands) * shaft_hz
         if top < nyquist * (1.0 - 1e-12):
             continue
