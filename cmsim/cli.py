@@ -359,6 +359,15 @@ def simulate(
         method=method,
     )
     transmission = _load_transmission(transmission_file)
+    from .dynamics.limits import contact_torque_limit_nm
+
+    limit_nm = contact_torque_limit_nm(transmission) * transmission.gear2.teeth / transmission.gear1.teeth
+    if torque_nm > limit_nm:
+        raise InputError(
+            "--torque-profile" if "--torque-nm" in profiles else "--torque-nm",
+            f"{torque_nm!r} N m is above the limit {limit_nm:.6g} N m of this transmission; the tooth contact law "
+            "(Weber-Banaschek) stiffens only up to that single-pair load",
+        )
     from .dynamics.simulate import simulate as run_simulation
     from .dynamics.summary import record_summary
     from .io.mesh_tables import table_getters

@@ -302,13 +302,15 @@ def check_keys(table: Mapping, allowed: Collection[str], path: str) -> None:
     Raises
     ------
     InputError
-        At the path of the first unknown key, with a did-you-mean hint for a
-        misspelt string key and the list of allowed keys.
+        At the path of the first unknown key (cut to 40 characters), with a
+        did-you-mean hint for a misspelt string key and the list of allowed keys.
     """
     for key in table:
         if key not in allowed:
             hint = did_you_mean(key, allowed) if isinstance(key, str) else ""
-            raise InputError(join_path(path, key), f"unknown key{hint}; allowed: {', '.join(allowed)}")
+            shown = repr(key)[1:-1] if isinstance(key, str) else str(key)
+            shown = shown if len(shown) <= 40 else shown[:37] + "..."
+            raise InputError(join_path(path, shown), f"unknown key{hint}; allowed: {', '.join(allowed)}")
 
 
 def check_table(parent: Mapping, key: str, path: str, allowed: Collection[str]) -> Mapping:

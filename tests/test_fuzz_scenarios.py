@@ -46,9 +46,6 @@ SEED = 20261216
 MAX_RECORDS = "24"
 #: (seconds, exit code, label) of every run, when a caller sets it to a list (to see where the time goes)
 TIMES = None
-#: transmission overrides whose crash lies in the transmission model's validation, not in the scenario's
-#: (``face_width_m = 1e308``: LinAlgError in the load sharing); skipped here, reported to that part
-CRASHES_OWNED_ELSEWHERE = ({"gears": {"face_width_m": 1e308}},)
 
 
 # ---- TOML out --------------------------------------------------------------------------------------------------------
@@ -381,7 +378,7 @@ def mutate(base: dict, rng: random.Random) -> tuple[str, str, bool]:
         data["faults"] = [*faults, copy.deepcopy(rng.choice(faults))]
         label = "duplicate [[faults]]"
     elif op == "transmission":
-        override = copy.deepcopy(rng.choice([t for t in TRANSMISSIONS if t not in CRASHES_OWNED_ELSEWHERE]))
+        override = copy.deepcopy(rng.choice(TRANSMISSIONS))
         data["transmission"] = {"preset": "paper", **override}
         transmission = True
         label = f"transmission {override}"

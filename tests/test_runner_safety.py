@@ -294,20 +294,37 @@ def test_a_bad_or_unreachable_scheduler_is_one_line_exit_2_and_no_directory(scen
     assert not (tmp_path / "new").exists()
 
 
+@pytest.fixture
+def diverging_at_80(monkeypatch):
+    """Every value the integration cannot survive is refused at load, so a failing case is staged: the
+    80 N m cases raise what a diverging integration raises (the runs are in-process, one worker)."""
+    from cmsim.engine import case_run
+    from cmsim.errors import InputError
+
+    real = case_run.simulate
+
+    def simulate(transmission, options, **kw):
+        if options.torque_nm == 80.0:
+            raise InputError("integration", f"case {kw.get('case')}: the solution diverged at t = 0.001 s")
+        return real(transmission, options, **kw)
+
+    monkeypatch.setattr(case_run, "simulate", simulate)
+
+
 def _diverging(tmp_path) -> Path:
     path = tmp_path / "diverges.toml"
-    path.write_text(TINY.replace("torque_nm = [20.0, 80.0]", "torque_nm = [20.0, 100000.0]"))
+    path.write_text(TINY)
     return path
 
 
-def test_a_failing_case_leaves_no_directory_when_the_run_made_it(tmp_path, capsys):
+def test_a_failing_case_leaves_no_directory_when_the_run_made_it(tmp_path, capsys, diverging_at_80):
     out = tmp_path / "a" / "b" / "ds"
     code, err = gen(_diverging(tmp_path), out, capsys=capsys)
-    assert code == 2 and "100000.0" in one_line(err)
+    assert code == 2 and "80.0" in one_line(err) and "diverged" in err
     assert not (tmp_path / "a").exists()
 
 
-def test_a_failing_case_in_an_empty_folder_leaves_it_empty(tmp_path, capsys):
+def test_a_failing_case_in_an_empty_folder_leaves_it_empty(tmp_path, capsys, diverging_at_80):
     out = tmp_path / "ds"
     out.mkdir()
     code, _ = gen(_diverging(tmp_path), out, capsys=capsys)
@@ -315,7 +332,7 @@ def test_a_failing_case_in_an_empty_folder_leaves_it_empty(tmp_path, capsys):
     assert out.is_dir() and list(out.iterdir()) == []
 
 
-def test_a_failing_case_keeps_the_finished_shards_of_an_earlier_run(tmp_path, capsys):
+def test_a_failing_case_keeps_the_finished_shards_of_an_earlier_run(tmp_path, capsys, diverging_at_80):
     path = _diverging(tmp_path)
     out = tmp_path / "ds"
     assert gen(path, out, "--keep-going", capsys=capsys)[0] == 0
@@ -325,7 +342,7 @@ def test_a_failing_case_keeps_the_finished_shards_of_an_earlier_run(tmp_path, ca
             entry.unlink()  # the failing case runs again, and this time without --keep-going
     before = tree(out, skip_work=False)
     code, err = gen(path, out, capsys=capsys)
-    assert code == 2 and "100000.0" in one_line(err)
+    assert code == 2 and "80.0" in one_line(err) and "diverged" in err
     after = tree(out, skip_work=False)
     assert {k: v for k, v in after.items() if k in before} == before
 

@@ -191,6 +191,24 @@ def test_a_torque_the_model_cannot_carry_is_refused_at_load_with_the_limit(tmp_p
     assert "sweep.torque_nm[0]" in err and repr(torque_nm) in err and "N m" in err
 
 
+def test_simulate_refuses_a_torque_beyond_the_contact_law_before_integrating(capsys):
+    from cmsim.dynamics.limits import contact_torque_limit_nm
+    from cmsim.transmission import paper_transmission
+
+    limit = contact_torque_limit_nm(paper_transmission())  # 28:28, so the load torque is gear 1's
+    code = run(["simulate", "--torque-nm", repr(1.01 * limit), "--speed-rpm", "1000", "--duration-s", "0.01"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "--torque-nm" in err and f"{limit:.6g}" in err
+
+
+def test_a_non_string_fault_type_and_a_very_long_unknown_key_are_one_short_line(tmp_path, capsys):
+    for bad in ([], {"a": 1.0}, 3):
+        with pytest.raises(InputError, match=r"faults\[0\]\.type: .* expected a fault type"):
+            scenario_from_mapping(tiny(faults=[{"type": bad}]))
+    err = refused(tmp_path, capsys, tiny(record={"duration_s": 0.02, "x" * 5000: 1.0}))
+    assert "unknown key" in err and len(err) < 400
+
+
 def test_a_torque_within_the_limits_runs():
     assert scenario_from_mapping(tiny(sweep={"torque_nm": [9000.0]}))
 

@@ -108,10 +108,12 @@ def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
     if not isinstance(table, dict):
         raise InputError(path, f"{describe(table)}, expected a table")
     kind = table.get("type", "healthy")
+    if not isinstance(kind, str):
+        raise InputError(f"{path}.type", f"{describe(kind)}, expected a fault type; allowed: {', '.join(FAULT_TYPES)}")
     if kind not in FAULT_TYPES:
         raise InputError(
             f"{path}.type",
-            f"'{kind}' is not a fault type{did_you_mean(str(kind), FAULT_TYPES)}; allowed: {', '.join(FAULT_TYPES)}",
+            f"'{kind}' is not a fault type{did_you_mean(kind, FAULT_TYPES)}; allowed: {', '.join(FAULT_TYPES)}",
         )
     required, optional, severity = FAULT_TYPES[kind]
     check_keys(table, ("type", *required, *optional), path)
