@@ -352,18 +352,19 @@ def test_non_ascii_names_are_kept():
 
 
 def test_a_transmission_whose_highest_mode_needs_too_many_steps_is_refused_at_load():
-    # shafts 1e15 N/m on 0.245 kg bearing nodes: sqrt(k / m) / 2 pi ~ 10 MHz, far beyond 1e7 steps per second
+    # shafts 1e15 N/m on 0.245 kg bearing nodes: sqrt(k / m) / 2 pi ~ 10 MHz, far beyond 1e7 steps per second;
+    # the transmission's own range of shaft stiffness refuses it first
     with pytest.raises(InputError) as err:
         scenario_from_mapping(tiny(transmission={"shafts": {"all": {"flexion_stiffness_n_per_m": 1e15}}}))
-    assert err.value.field == "transmission" and "per simulated second" in str(err.value)
+    assert err.value.field == "transmission.shafts.all.flexion_stiffness_n_per_m" and "1e+11" in str(err.value)
     with pytest.raises(InputError) as err:
         scenario_from_mapping(tiny(model={"substeps": 10000}))
     assert err.value.field == "model.substeps"
 
 
 def test_explicit_substeps_beyond_rk4_stability_are_refused_at_load():
-    # shafts 1e11 N/m: a mode near 100 kHz, omega h = 2 pi 1e5 / 75000 = 8.4 > 2 sqrt 2 with one step per sample
-    data = tiny(transmission={"shafts": {"all": {"flexion_stiffness_n_per_m": 1e11}}}, model={"substeps": 1})
+    # shafts 5e10 N/m: a mode near 87 kHz, omega h = 2 pi 87e3 / 75000 = 7.3 > 2 sqrt 2 with one step per sample
+    data = tiny(transmission={"shafts": {"all": {"flexion_stiffness_n_per_m": 5e10}}}, model={"substeps": 1})
     with pytest.raises(InputError) as err:
         scenario_from_mapping(data)
     assert err.value.field == "model.substeps" and "stability" in str(err.value)
