@@ -37,14 +37,15 @@ def _load_transmission(path: str | None):
     return paper_transmission() if path is None else load_transmission(path)
 
 
-def _check_plot_path(path: str | None) -> Path | None:
+def _check_plot_path(path: str | None, option: str = "--plot") -> Path | None:
+    """The PNG path given with ``option``, checked: a .png file in a folder that exists."""
     if path is None:
         return None
     out = Path(path)
     if out.suffix.lower() != ".png":
-        raise InputError("--plot", f"'{path}' must be a .png file")
+        raise InputError(option, f"'{path}' must be a .png file")
     if out.parent != Path("") and not out.parent.is_dir():
-        raise InputError("--plot", f"folder '{out.parent}' does not exist")
+        raise InputError(option, f"folder '{out.parent}' does not exist")
     return out
 
 
@@ -541,7 +542,7 @@ def plot(dataset, kind, output, channel):
     from .io.dataset import load_dataset
     from .plots.dataset import plot_dataset
 
-    out = _check_plot_path(output)
+    out = _check_plot_path(output, "-o")
     _outside_dataset("-o", output, dataset)
     ds = load_dataset(dataset)
     if channel not in ds.channels:

@@ -73,3 +73,11 @@ def test_bad_transmission_value_names_the_field(tmp_path):
     out = cmsim("geometry", "--transmission", str(cfg), cwd=tmp_path)
     assert out.returncode == 2
     assert "gear1.teeth" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_plot_path_errors_name_the_option_given(tmp_path, capsys):
+    assert run(["geometry", "--plot", str(tmp_path / "missing" / "g.png")]) == 2
+    assert capsys.readouterr().err.startswith("cmsim: error: --plot:")
+    (tmp_path / "ds").mkdir()
+    assert run(["plot", str(tmp_path / "ds"), "--kind", "spectrum", "-o", str(tmp_path / "missing" / "s.png")]) == 2
+    assert capsys.readouterr().err.startswith("cmsim: error: -o:")
