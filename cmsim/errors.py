@@ -18,7 +18,19 @@ from collections.abc import Iterable
 __all__ = ["DamagedDataset", "EnvironmentFailure", "InputError", "did_you_mean"]
 
 
-class InputError(ValueError):
+class _FieldMessage(Exception):
+    """An error of one line, ``"<field>: <message>"``, rebuilt from its two parts when unpickled."""
+
+    def __init__(self, field: str, message: str):
+        self.field = field
+        self.reason = message
+        super().__init__(f"{field}: {message}" if field else message)
+
+    def __reduce__(self):
+        return (type(self), (self.field, self.reason))
+
+
+class InputError(_FieldMessage, ValueError):
     """Bad input, with a one-line message naming the field and what is allowed.
 
     Parameters
@@ -30,14 +42,6 @@ class InputError(ValueError):
         What is wrong and what is allowed, without the field name.
     """
 
-    def __init__(self, field: str, message: str):
-        self.field = field
-        self.reason = message
-        super().__init__(f"{field}: {message}" if field else message)
-
-    def __reduce__(self):
-        return (type(self), (self.field, self.reason))
-
     def at(self, prefix: str) -> InputError:
         """The same error with ``prefix`` put in front of its field path."""
         if not prefix:
@@ -48,7 +52,7 @@ class InputError(ValueError):
         return InputError(field, self.reason)
 
 
-class EnvironmentFailure(RuntimeError):
+class EnvironmentFailure(_FieldMessage, RuntimeError):
     """The machine, not the input, stopped the work: a full disk, a permission refused, a killed worker.
 
     Parameters
@@ -59,14 +63,6 @@ class EnvironmentFailure(RuntimeError):
     message : str
         What happened, in one line.
     """
-
-    def __init__(self, field: str, message: str):
-        self.field = field
-        self.reason = message
-        super().__init__(f"{field}: {message}" if field else message)
-
-    def __reduce__(self):
-        return (type(self), (self.field, self.reason))
 
 
 class DamagedDataset(RuntimeError):

@@ -295,21 +295,9 @@ def test_every_shipped_scenario_runs_shortened(tmp_path, name):
     assert result.records >= 2 and verify_dataset(tmp_path / name) == []
 
 
-def test_failed_case_reported_and_keep_going(tmp_path, monkeypatch, capsys):
-    # every value the integration cannot survive is refused at load, so a run-time failure is staged:
-    # the run of the 80 N m case raises what a diverging integration raises
+def test_failed_case_reported_and_keep_going(tmp_path, capsys, diverging_at_80):
     from cmsim.cli import run
-    from cmsim.engine import case_run
-    from cmsim.errors import InputError
 
-    real = case_run.simulate
-
-    def diverging_at_80(transmission, options, **kw):
-        if options.torque_nm == 80.0:
-            raise InputError("integration", f"case {kw.get('case')}: the solution diverged at t = 0.001 s")
-        return real(transmission, options, **kw)
-
-    monkeypatch.setattr(case_run, "simulate", diverging_at_80)
     data = {
         "name": "kg",
         "seed": 1,

@@ -294,23 +294,6 @@ def test_a_bad_or_unreachable_scheduler_is_one_line_exit_2_and_no_directory(scen
     assert not (tmp_path / "new").exists()
 
 
-@pytest.fixture
-def diverging_at_80(monkeypatch):
-    """Every value the integration cannot survive is refused at load, so a failing case is staged: the
-    80 N m cases raise what a diverging integration raises (the runs are in-process, one worker)."""
-    from cmsim.engine import case_run
-    from cmsim.errors import InputError
-
-    real = case_run.simulate
-
-    def simulate(transmission, options, **kw):
-        if options.torque_nm == 80.0:
-            raise InputError("integration", f"case {kw.get('case')}: the solution diverged at t = 0.001 s")
-        return real(transmission, options, **kw)
-
-    monkeypatch.setattr(case_run, "simulate", simulate)
-
-
 def _diverging(tmp_path) -> Path:
     path = tmp_path / "diverges.toml"
     path.write_text(TINY)
