@@ -38,7 +38,8 @@ from cmsim.errors import InputError
 from cmsim.io.dataset import verify_dataset
 
 SCENARIOS = sorted(Path("scenarios").glob("*.toml"))
-#: mutations per shipped scenario (seven scenarios: 504 in all)
+#: mutations per shipped scenario run through the CLI entry point (seven scenarios: 504 in all), besides
+#: the transmission-changing ones beyond TRANSMISSION_RUNS that are only loaded
 MUTATIONS = 72
 #: transmission-changing mutations per scenario that are run, not only loaded
 TRANSMISSION_RUNS = 4
@@ -482,7 +483,9 @@ def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, t
     rng = random.Random(f"{SEED}:{scenario.stem}")
     raw = tomllib.loads(scenario.read_text())
     failures, outcomes, runs_left = [], {"refused": 0, "accepted": 0, "loaded": 0}, TRANSMISSION_RUNS
-    for i in range(MUTATIONS):
+    i = ran = 0
+    while ran < MUTATIONS:
+        i += 1
         base = shortened(raw, rng)
         label, text, changes_transmission = mutate(base, rng)
         if changes_transmission and "compliance" in base.get("model", {}):
@@ -501,6 +504,7 @@ def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, t
             except Exception as exc:  # noqa: BLE001 - anything but a refusal is what the fuzz looks for
                 failures.append(f"{label}: load raised {type(exc).__name__}: {str(exc)[:200]}")
             continue
+        ran += 1
         started = time.perf_counter()
         code, err, warned = _generate(path, out, capsys)
         if TIMES is not None:
@@ -521,5 +525,5 @@ def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, t
                 failures.append(f"{label}: accepted, but {problem}")
         else:
             failures.append(f"{label}: exit {code}: {str(err)[:400]}")
-    assert not failures, f"{len(failures)} of {MUTATIONS} mutations ({outcomes}):\n" + "\n".join(failures[:25])
+    assert not failures, f"{len(failures)} of {i} mutations ({outcomes}):\n" + "\n".join(failures[:25])
     assert outcomes["accepted"] >= 5 and outcomes["refused"] >= 20, outcomes
