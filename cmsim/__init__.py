@@ -18,7 +18,7 @@ _LAZY = {
     "Coupling": "cmsim.transmission",
     "Transmission": "cmsim.transmission",
     "paper_transmission": "cmsim.transmission",
-    "load_transmission": "cmsim.transmission",
+    "load_transmission": "cmsim.io.transmission_file",
     "generate_tooth": "cmsim.geometry",
     "pair_geometry": "cmsim.geometry",
     "bearing_orders": "cmsim.geometry",

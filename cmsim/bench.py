@@ -47,6 +47,8 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from .nodes import BEARING_NODES
+
 __all__ = ["run_benchmarks"]
 
 
@@ -234,7 +236,7 @@ def bench_datasets(folder: Path) -> dict:
     t = np.arange(int(fs)) / fs
     signals = {
         f"accel_{b}_m_s2": rng.standard_normal((n, t.size)) + np.sin(2 * np.pi * 466.67 * t)
-        for b in ("1b1", "1b2", "2b1", "2b2")
+        for b in BEARING_NODES
     }
     tacho = (np.mod(t * 1000 / 60, 1.0) < 0.02).astype(float)[None, :].repeat(n, axis=0)
     bearing = {

@@ -32,7 +32,8 @@ def _emit_json(obj) -> None:
 
 
 def _load_transmission(path: str | None):
-    from .transmission import load_transmission, paper_transmission
+    from .io.transmission_file import load_transmission
+    from .transmission import paper_transmission
 
     return paper_transmission() if path is None else load_transmission(path)
 
@@ -370,7 +371,7 @@ def simulate(
             "(Weber-Banaschek) stiffens only up to that single-pair load",
         )
     from .dynamics.simulate import simulate as run_simulation
-    from .dynamics.summary import record_summary
+    from .features.record_summary import record_summary
     from .io.mesh_tables import table_getters
 
     get_table, get_compliance = table_getters(
@@ -700,7 +701,7 @@ def paper(output, torques, duration_s, settle_s, workers):
     import os
     import time
 
-    from .io.paper_report import check_report_folder, write_paper_report
+    from .studies.paper_report import check_report_folder, write_paper_report
     from .studies.paper import PaperOptions, paper_study
 
     if workers is not None and workers < 1:

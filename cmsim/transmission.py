@@ -17,12 +17,11 @@ r_f root radius). The numbers of the reference system (:func:`paper_transmission
 are those of Tables 1-3 of the seed paper.
 
 A transmission is also described in TOML: a preset plus overrides.
-:func:`load_transmission` reads such a file (through
-:func:`cmsim.io.toml_files.read_toml`); the mapping it holds is converted by
-:func:`transmission_from_mapping`, and :func:`transmission_to_mapping` writes a
-transmission back to plain nested dicts. These two, and the TOML syntax, live
-in :mod:`cmsim.transmission_config`; they are re-exported here and imported on
-first use, because that module builds on this one.
+:func:`cmsim.transmission_config.transmission_from_mapping` converts such a
+mapping (the TOML syntax is documented there) and
+:func:`cmsim.transmission_config.transmission_to_mapping` writes a transmission
+back to plain nested dicts; :func:`cmsim.io.transmission_file.load_transmission`
+reads the mapping from a TOML file. Both modules build on this one.
 
 The generic checks (:func:`~cmsim.validation.check_real`, ...) and
 :class:`~cmsim.validation.FrozenMap` come from :mod:`cmsim.validation`;
@@ -34,10 +33,10 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from cmsim.errors import InputError
-from cmsim.io.toml_files import read_toml
+from cmsim.nodes import BEARING_NODES, SHAFT_SEGMENTS
 from cmsim.transmission_checks import (
     check_dynamic_limits,
     check_mesh_geometry,
@@ -46,9 +45,6 @@ from cmsim.transmission_checks import (
     zero_backlash_center_distance_m,
 )
 from cmsim.validation import FrozenMap, check_frozen_map, check_int, check_real, describe, format_number, range_error
-
-if TYPE_CHECKING:
-    from cmsim.transmission_config import transmission_from_mapping, transmission_to_mapping
 
 __all__ = [
     "BEARING_KEYS",
@@ -60,18 +56,15 @@ __all__ = [
     "ShaftSegment",
     "SpurGear",
     "Transmission",
-    "load_transmission",
     "paper_transmission",
-    "transmission_from_mapping",
-    "transmission_to_mapping",
 ]
 
 #: Bearing positions: ``"<shaft><b><side>"``; shaft 1 carries gear 1 (input),
 #: shaft 2 carries gear 2 (output); side 1 is the coupling side.
-BEARING_KEYS: tuple[str, ...] = ("1b1", "1b2", "2b1", "2b2")
+BEARING_KEYS: tuple[str, ...] = BEARING_NODES
 
 #: Shaft segments between a bearing node and the gear node ``"<shaft>R1"``.
-SHAFT_KEYS: tuple[str, ...] = ("1b1_1R1", "1R1_1b2", "2b1_2R1", "2R1_2b2")
+SHAFT_KEYS: tuple[str, ...] = tuple(SHAFT_SEGMENTS)
 
 #: The largest diametral clearance of a bearing, as a fraction of its ball diameter.
 MAX_CLEARANCE_PER_BALL_DIAMETER = 0.01
@@ -726,55 +719,3 @@ def paper_transmission() -> Transmission:
 #: Named transmissions usable as ``preset = "<name>"`` in TOML.
 PRESETS: dict[str, Callable[[], Transmission]] = {"paper": paper_transmission}
 
-
-# --------------------------------------------------------------------------
-# TOML file
-# --------------------------------------------------------------------------
-
-
-def load_transmission(file: Any) -> Transmission:
-    """A :class:`Transmission` from a TOML file.
-
-    Parameters
-    ----------
-    file : str, os.PathLike or file object
-        The TOML file. Its top level is either the transmission table itself
-        or holds it as ``[transmission]`` (other top-level tables are then
-        ignored). See :func:`transmission_from_mapping` for the syntax.
-
-    Raises
-    ------
-    InputError
-        Naming the file (as given) for a missing file, a directory, an
-        unreadable file or invalid TOML (with line and column); naming the
-        dotted path (``transmission.gear1.teeth``) for bad content.
-    """
-    from cmsim.transmission_config import transmission_from_mapping
-
-    # ``open`` is resolved in this module's namespace, so a replacement
-    # ``cmsim.transmission.open`` (as in the tests) is used to open the file.
-    data, _ = read_toml(file, opener=open)
-    if "transmission" in data:
-        table = data["transmission"]
-        if not isinstance(table, Mapping):
-            raise InputError("transmission", f"{describe(table)}, expected a table")
-    else:
-        table = data
-    return transmission_from_mapping(table, "transmission")
-
-
-# cmsim.transmission_config imports this module, so its functions are
-# re-exported lazily: importing them here at load time would be a cycle.
-_CONFIG_NAMES = ("transmission_from_mapping", "transmission_to_mapping")
-
-
-def __getattr__(name: str) -> Any:
-    if name in _CONFIG_NAMES:
-        from cmsim import transmission_config
-
-        return getattr(transmission_config, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *_CONFIG_NAMES})

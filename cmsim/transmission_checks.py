@@ -62,6 +62,7 @@ import functools
 import math
 
 from cmsim.errors import InputError
+from cmsim.nodes import SHAFT_SEGMENTS
 from cmsim.validation import format_number
 
 __all__ = [
@@ -91,12 +92,6 @@ _STEEL_MODULUS_PA = 210e9
 #: the default film thickness threshold of the squeeze-film damping, RunOptions.film_thickness_min_m [m]
 DEFAULT_FILM_THICKNESS_MIN_M = 1e-6
 
-_SHAFT_NODES = {
-    "1b1_1R1": ("1b1", "1R1"),
-    "1R1_1b2": ("1R1", "1b2"),
-    "2b1_2R1": ("2b1", "2R1"),
-    "2R1_2b2": ("2R1", "2b2"),
-}
 _GEAR_NODES = {"1R1": "gear1", "2R1": "gear2"}
 
 
@@ -407,7 +402,7 @@ def check_dynamic_limits(t) -> None:
 def _dynamic_limits_hold(t) -> bool:
     """:func:`check_dynamic_limits`, once per distinct transmission (an equal one was checked already)."""
     masses = _masses(t)
-    for key, (a, b) in _SHAFT_NODES.items():
+    for key, (a, b) in SHAFT_SEGMENTS.items():
         s = t.shafts[key]
         path, what = f"shafts.{key}", f"shaft segment {key}"
         pair_x = [masses[(a, "x")], masses[(b, "x")]]
@@ -484,7 +479,7 @@ def _linear_structure(t):
         return unit
 
     dampers = []
-    for key, (a, b) in _SHAFT_NODES.items():
+    for key, (a, b) in SHAFT_SEGMENTS.items():
         s = t.shafts[key]
         xy = [(dof(a, c), dof(b, c)) for c in ("x", "y")]
         dampers.append((f"shafts.{key}.flexion_damping_n_s_per_m", s.flexion_damping_n_s_per_m, between(xy)))

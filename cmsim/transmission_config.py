@@ -2,9 +2,9 @@
 
 :func:`transmission_from_mapping` builds a :class:`~cmsim.transmission.Transmission`
 from a preset of :data:`~cmsim.transmission.PRESETS` and tables of overrides;
-:func:`transmission_to_mapping` is its inverse. Both are re-exported by
-:mod:`cmsim.transmission`, whose :func:`~cmsim.transmission.load_transmission`
-reads the mapping from a TOML file::
+:func:`transmission_to_mapping` is its inverse;
+:func:`cmsim.io.transmission_file.load_transmission` reads the mapping from a
+TOML file::
 
     preset = "paper"
     friction_coefficient = 0.03

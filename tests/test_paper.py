@@ -179,8 +179,8 @@ def test_figure_3_has_the_original_model_and_both_tables(numbers):
 
 
 def test_a_failed_write_leaves_nothing_behind(tmp_path, study, monkeypatch):
-    import cmsim.plots.paper as plots
-    from cmsim.io.paper_report import write_paper_report
+    import cmsim.studies.paper_figures as plots
+    from cmsim.studies.paper_report import write_paper_report
 
     def broken(study, folder):
         plots._figure3(study, folder / plots.FIGURES[3])
@@ -219,7 +219,7 @@ def test_bad_output_paths_and_options_exit_2_with_one_line(tmp_path):
 def test_report_with_an_original_model_draws_three_curves(tmp_path, monkeypatch):
     """The three-curve path of figure 3, with the pre-calculated model standing in for the original."""
     import cmsim.studies.paper as paper
-    from cmsim.io.paper_report import write_paper_report
+    from cmsim.studies.paper_report import write_paper_report
 
     real = paper._run_options
     monkeypatch.setattr(paper, "original_model_available", lambda: True)

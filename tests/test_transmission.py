@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from scipy.optimize import brentq
 
 from cmsim.errors import InputError
+from cmsim.io.transmission_file import load_transmission
 from cmsim.transmission import (
     BEARING_KEYS,
     PRESETS,
@@ -23,11 +24,9 @@ from cmsim.transmission import (
     ShaftSegment,
     SpurGear,
     Transmission,
-    load_transmission,
     paper_transmission,
-    transmission_from_mapping,
-    transmission_to_mapping,
 )
+from cmsim.transmission_config import transmission_from_mapping, transmission_to_mapping
 
 
 @pytest.fixture
@@ -750,16 +749,23 @@ def test_unreadable_file(tmp_path, monkeypatch) -> None:
 
 
 def test_unreadable_file_reported(tmp_path, monkeypatch) -> None:
-    import cmsim.transmission as module
+    """A real file that opening refuses (as for any user; a mode of 0 does not stop root)."""
+    import builtins
 
-    def deny(*args, **kwargs):
-        raise PermissionError(13, "Permission denied")
+    real_open = builtins.open
+    locked = write(tmp_path, "backlash_m = 0.0\n", "locked.toml")
+
+    def deny(file, *args, **kwargs):
+        if os.fspath(file) == "locked.toml":
+            raise PermissionError(13, "Permission denied", file)
+        return real_open(file, *args, **kwargs)
 
     monkeypatch.chdir(tmp_path)
-    write(tmp_path, "backlash_m = 0.0\n", "locked.toml")
-    monkeypatch.setattr(module, "open", deny, raising=False)
-    with raises("locked.toml", "permission denied"):
-        load_transmission("locked.toml")
+    assert locked.read_text() == "backlash_m = 0.0\n"
+    with monkeypatch.context() as patch:
+        patch.setattr(builtins, "open", deny)
+        with raises("locked.toml", "permission denied"):
+            load_transmission("locked.toml")
 
 
 def test_invalid_toml(tmp_path, monkeypatch) -> None:

@@ -26,8 +26,8 @@ from cmsim.transmission import (
     ShaftSegment,
     SpurGear,
     paper_transmission,
-    transmission_from_mapping,
 )
+from cmsim.transmission_config import transmission_from_mapping
 
 PAPER = paper_transmission()
 

@@ -15,16 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..nodes import SHAFT_SEGMENTS
 from .dofs import BEARING_NODES, N_DOF, THETA_OUT, dof
 
 __all__ = ["LinearSystem", "assemble", "spring_element"]
-
-_SHAFT_NODES = {
-    "1b1_1R1": ("1b1", "1R1"),
-    "1R1_1b2": ("1R1", "1b2"),
-    "2b1_2R1": ("2b1", "2R1"),
-    "2R1_2b2": ("2R1", "2b2"),
-}
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +55,7 @@ def assemble(transmission) -> LinearSystem:
         mass[[dof(node, "x"), dof(node, "y")]] = gear.mass_kg
         mass[dof(node, "theta")] = gear.inertia_kg_m2
     mass[THETA_OUT] = transmission.output_inertia_kg_m2
-    for key, (a, b) in _SHAFT_NODES.items():
+    for key, (a, b) in SHAFT_SEGMENTS.items():
         s = transmission.shafts[key]
         for comp in ("x", "y"):
             pair = (dof(a, comp), dof(b, comp))

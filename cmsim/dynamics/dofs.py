@@ -11,9 +11,8 @@ from __future__ import annotations
 
 __all__ = ["NODES", "BEARING_NODES", "GEAR_NODES", "N_DOF", "THETA_OUT", "dof", "DOF_NAMES", "shaft_of"]
 
-NODES = ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2")
-BEARING_NODES = ("1b1", "1b2", "2b1", "2b2")
-GEAR_NODES = ("1R1", "2R1")
+from ..nodes import BEARING_NODES, GEAR_NODES, NODES
+
 N_DOF = 19
 THETA_OUT = 18
 

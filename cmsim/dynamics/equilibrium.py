@@ -16,6 +16,7 @@ from scipy.optimize import root
 
 from ..errors import InputError
 from . import _kernels as K
+from ..nodes import SHAFT_NODES
 from .dofs import BEARING_NODES, N_DOF, dof
 from .pack import Packed
 
@@ -66,7 +67,7 @@ def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: floa
         travel = b_real[b, 1] + (q_max / b_real[b, 0]) ** (2.0 / 3.0)
         shift[node] = disp / norm * travel - disp
     before = g @ q
-    for shaft, nodes in (("1", ("1b1", "1R1", "1b2")), ("2", ("2b1", "2R1", "2b2"))):
+    for shaft, nodes in SHAFT_NODES.items():
         mean = 0.5 * (shift[f"{shaft}b1"] + shift[f"{shaft}b2"])
         for node in nodes:
             ix = dof(node, "x")

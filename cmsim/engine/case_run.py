@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dynamics.dofs import BEARING_NODES
+from ..dynamics.dofs import BEARING_NODES, NODES
 from ..dynamics.options import RunOptions
 from ..dynamics.record import Record
 from ..dynamics.simulate import simulate
@@ -41,7 +41,7 @@ _GROUPS = {
     "housing_accel": [f"accel_{n}_m_s2" for n in BEARING_NODES],
     "dte": ["dte_m"],
     "tacho": ["tacho1", "tacho2"],
-    "orbits": [f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")],
+    "orbits": [f"{n}_{c}_m" for n in NODES for c in ("x", "y")],
     "speeds": ["gear1_angle_rad", "gear1_speed_rad_s", "gear2_angle_rad", "gear2_speed_rad_s"],
     "power": ["input_torque_nm", "power_input_w", "power_output_w", "power_dissipated_w"],
     "operating": ["torque_nm", "speed_rpm"],

@@ -52,7 +52,9 @@ from typing import Any
 
 from ..errors import InputError
 from ..io.toml_files import read_toml
-from ..transmission import Transmission, transmission_from_mapping, transmission_to_mapping
+from ..nodes import BEARING_NODES, NODES
+from ..transmission import Transmission
+from ..transmission_config import transmission_from_mapping, transmission_to_mapping
 from ..validation import check_int, check_keys, check_real, check_table, describe
 
 __all__ = ["AXES", "CHANNEL_GROUPS", "Scenario", "SweepAxis", "load_scenario", "scenario_from_mapping"]
@@ -80,7 +82,7 @@ CHANNEL_GROUPS = (
     "power",
     "operating",
 )
-_BEARINGS = ("1b1", "1b2", "2b1", "2b2")
+_BEARINGS = BEARING_NODES
 #: every channel a record can keep (mesh_force_pair<k>_n: one per pair slot)
 CHANNELS = (
     "time_s",
@@ -104,7 +106,7 @@ CHANNELS = (
     "tacho2",
     *(f"bearing_{b}_force_{c}_n" for b in _BEARINGS for c in ("x", "y", "loa", "oloa")),
     *(f"accel_{b}_m_s2" for b in _BEARINGS),
-    *(f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")),
+    *(f"{n}_{c}_m" for n in NODES for c in ("x", "y")),
 )
 _BEARING_CHANNEL_GROUPS = ("bearing_forces", "housing_accel")
 _PAIR_CHANNEL = re.compile(r"mesh_force_pair(0|[1-9][0-9]*)_n")

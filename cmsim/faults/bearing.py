@@ -70,8 +70,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..dynamics.dofs import BEARING_NODES
 from ..errors import InputError, did_you_mean
+from ..nodes import BEARING_NODES
 from ..validation import check_int, check_real, describe, range_error
 
 __all__ = [

@@ -6,7 +6,7 @@ import dataclasses
 
 from ..contact.fe_compliance import FE_MODEL_VERSION, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
-from ..transmission import transmission_to_mapping
+from ..transmission_config import transmission_to_mapping
 from .table_cache import cached_table
 
 __all__ = ["compliance_table", "compliance_table_inputs", "mesh_table", "mesh_table_inputs", "table_getters"]

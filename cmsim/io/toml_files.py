@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import os
 import tomllib
-from collections.abc import Callable
-from typing import Any, BinaryIO
+from typing import Any
 
 from cmsim.errors import InputError
 from cmsim.validation import describe
@@ -22,7 +21,7 @@ __all__ = ["MAX_DEPTH", "nesting_depth", "read_toml"]
 MAX_DEPTH = 16
 
 
-def _read_text(file: Any, opener: Callable[[str, str], BinaryIO]) -> tuple[str, str]:
+def _read_text(file: Any) -> tuple[str, str]:
     """The name (as given) and the text of a TOML file or binary/text stream."""
     if hasattr(file, "read"):
         name = str(getattr(file, "name", "<stream>"))
@@ -36,7 +35,7 @@ def _read_text(file: Any, opener: Callable[[str, str], BinaryIO]) -> tuple[str, 
         except TypeError:
             raise InputError("file", f"{describe(file)}, expected a path") from None
         try:
-            with opener(name, "rb") as stream:
+            with open(name, "rb") as stream:
                 content = stream.read()
         except FileNotFoundError:
             raise InputError(name, "no such file") from None
@@ -54,7 +53,7 @@ def _read_text(file: Any, opener: Callable[[str, str], BinaryIO]) -> tuple[str, 
     return name, content
 
 
-def read_toml(file: Any, *, opener: Callable[[str, str], BinaryIO] = open) -> tuple[dict[str, Any], str]:
+def read_toml(file: Any) -> tuple[dict[str, Any], str]:
     """The content of a TOML file and the name to show for it.
 
     Parameters
@@ -63,9 +62,6 @@ def read_toml(file: Any, *, opener: Callable[[str, str], BinaryIO] = open) -> tu
         A path, or an open binary or text stream (its ``name`` attribute, if
         any, is used in messages; ``"<stream>"`` otherwise). A UTF-8 byte
         order mark is skipped.
-    opener : callable, optional
-        Called as ``opener(path, "rb")`` to open a path; the built-in
-        :func:`open` by default. Not used for a stream.
 
     Returns
     -------
@@ -83,7 +79,7 @@ def read_toml(file: Any, *, opener: Callable[[str, str], BinaryIO] = open) -> tu
         line) or too deep a nesting; at ``file`` if ``file`` is neither a path
         nor a stream.
     """
-    name, text = _read_text(file, opener)
+    name, text = _read_text(file)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:

@@ -8,7 +8,7 @@ table of 10 N m, and with the original model when the dynamic model offers it).
 ``workers`` > 1; every run is deterministic, so the result does not depend on
 the number of workers) and reduces each record to the curves and figures of
 the report (:class:`PaperStudy`). Nothing here touches disk but the mesh-table
-cache; :func:`cmsim.io.paper_report.write_paper_report` writes the report.
+cache; :func:`cmsim.studies.paper_report.write_paper_report` writes the report.
 
 Record length: the settle time (0.1 s, 47 mesh periods, from the static
 equilibrium) is discarded, then 0.48 s are recorded: 8 whole revolutions of

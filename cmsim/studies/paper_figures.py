@@ -6,8 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..studies.paper import PAIR_CYCLES
-from ._common import new_figure, save_figure
+from ..nodes import BEARING_NODES
+from ..plots._common import new_figure, save_figure
+from .paper import PAIR_CYCLES
 
 __all__ = ["FIGURES", "plot_paper_figures"]
 
@@ -77,7 +78,7 @@ def _figure4(study, path: Path) -> Path:
     o = study.options
     fig, axes = new_figure(2, 2, figsize=(9.5, 9.5))
     colours = _torque_colours(o.torques_nm)
-    for ax, node in zip(axes.ravel(), ("1b1", "1b2", "2b1", "2b2")):
+    for ax, node in zip(axes.ravel(), BEARING_NODES):
         _clearance(ax, study.radial_play_m[node])
         for t, colour in zip(o.torques_nm, colours):
             xy = study[f"sweep:{t:g}"].orbit_xy_m[node] * 1e6

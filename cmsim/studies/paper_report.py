@@ -17,8 +17,8 @@ import time
 from pathlib import Path
 
 from ..errors import InputError
-from .atomic import DIRECTORY_MODE, FILE_MODE
-from .report_folder import check_report_targets, record_report_files
+from ..io.atomic import DIRECTORY_MODE, FILE_MODE
+from ..io.report_folder import check_report_targets, record_report_files
 
 __all__ = ["REPORT_FILES", "check_report_folder", "write_paper_report"]
 
@@ -52,16 +52,16 @@ def check_report_folder(folder, field: str = "-o") -> Path:
 
 
 def _report_names() -> list[str]:
-    from ..plots.paper import FIGURES
+    from .paper_figures import FIGURES
 
     return [*FIGURES.values(), *REPORT_FILES]
 
 
 def write_paper_report(study, folder, field: str = "-o") -> list[Path]:
     """Write the figures, report.md and report.json of ``study`` into ``folder``; returns the paths."""
-    from ..plots.paper import FIGURES, plot_paper_figures
-    from ..studies.paper import study_numbers
-    from ..studies.paper_markdown import report_markdown
+    from .paper import study_numbers
+    from .paper_figures import FIGURES, plot_paper_figures
+    from .paper_markdown import report_markdown
 
     folder = check_report_folder(folder, field)
     exists = folder.is_dir()

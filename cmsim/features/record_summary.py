@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..features.spectrum import harmonic_amplitudes
-from .dofs import BEARING_NODES
-from .record import Record
+from ..dynamics.record import Record
+from ..nodes import BEARING_NODES
+from .spectrum import harmonic_amplitudes
 
 __all__ = ["record_summary"]
 
