@@ -27,7 +27,7 @@ _LAZY = {
     "MeshTable": "cmsim.stiffness",
     "build_compliance_table": "cmsim.stiffness.compliance_table",
     "RunOptions": "cmsim.dynamics.options",
-    "parse_profile": "cmsim.dynamics.profiles",
+    "parse_profile": "cmsim.engine.profiles",
     "simulate": "cmsim.dynamics.simulate",
     "Record": "cmsim.dynamics.record",
     "load_scenario": "cmsim.engine.scenario",

@@ -326,7 +326,7 @@ def simulate(
             raise InputError("-o", f"folder '{out_path.parent}' does not exist")
     if plot_dir is not None and not Path(plot_dir).is_dir():
         raise InputError("--plot", f"folder '{plot_dir}' does not exist")
-    from .dynamics.profiles import parse_profile
+    from .engine.profiles import parse_profile
 
     profiles = {}
     for option, value, text, allow_zero in (

@@ -25,6 +25,7 @@ __all__ = [
     "check_keys",
     "check_real",
     "check_table",
+    "clip_text",
     "describe",
     "describe_bounds",
     "format_number",
@@ -49,6 +50,12 @@ def format_number(x: float) -> str:
         ``x`` formatted with ``"{:.6g}"``.
     """
     return f"{x:.6g}"
+
+
+def clip_text(text: Any, limit: int = 40) -> str:
+    """A user's text for a message: its repr cut to ``limit`` characters."""
+    shown = repr(text)
+    return shown if len(shown) <= limit else shown[: limit - 4] + "...'"
 
 
 def describe(value: Any) -> str:

@@ -14,6 +14,7 @@ from scipy.integrate import quad
 
 from cli_helpers import cmsim
 from cmsim.dynamics import profiles as P
+from cmsim.engine.profiles import parse_profile, profile_from_mapping
 from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.errors import InputError
 
@@ -56,13 +57,13 @@ def test_analytic_values():
 
 
 def test_compact_syntax_round_trip(tmp_path):
-    assert P.parse_profile("step:50,100,0.2") == P.Step(50.0, 100.0, 0.2)
-    assert P.parse_profile("runup:0,1000,0,0.5") == P.RunUp(0.0, 1000.0, 0.0, 0.5)
+    assert parse_profile("step:50,100,0.2") == P.Step(50.0, 100.0, 0.2)
+    assert parse_profile("runup:0,1000,0,0.5") == P.RunUp(0.0, 1000.0, 0.0, 0.5)
     csv = tmp_path / "t.csv"
     csv.write_text("time_s,torque_nm\n0,10\n0.1,20\n")
-    table = P.parse_profile(f"table:{csv}")
+    table = parse_profile(f"table:{csv}")
     assert table.times_s == (0.0, 0.1) and table.values == (10.0, 20.0)
-    assert P.profile_from_mapping({"kind": "sine", "mean": 10, "amplitude": 1, "frequency_hz": 5}) == P.Sine(
+    assert profile_from_mapping({"kind": "sine", "mean": 10, "amplitude": 1, "frequency_hz": 5}) == P.Sine(
         10.0, 1.0, 5.0
     )
 

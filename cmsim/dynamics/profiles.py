@@ -21,14 +21,9 @@ the very functions the compiled kernel calls (:mod:`cmsim.dynamics._kernels`),
 on the array :meth:`OperatingProfile.packed`. The kernel imposes the input
 rotation angle as the integral of the speed profile.
 
-Compact text form (CLI and scenario files), numbers separated by commas::
-
-    constant:VALUE
-    ramp:START,END,START_S,END_S
-    step:BEFORE,AFTER,TIME_S[,RISE_S]
-    sine:MEAN,AMPLITUDE,FREQUENCY_HZ[,PHASE_DEG]
-    runup:START,END,START_S,END_S
-    table:FILE.csv            (two columns: time_s, value; a header line is allowed)
+Profiles are data: the compact text form of the command line and the tables
+of scenario files are parsed (and a table's CSV read) by
+:mod:`cmsim.engine.profiles`; a :class:`Table` receives its points as numbers.
 """
 
 from __future__ import annotations
@@ -38,8 +33,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..errors import InputError, did_you_mean
-from ..validation import check_real, describe
+from ..errors import InputError
+from ..validation import check_real, clip_text, describe
 from . import _kernels as K
 
 __all__ = [
@@ -52,8 +47,6 @@ __all__ = [
     "Step",
     "Table",
     "integral",
-    "parse_profile",
-    "profile_from_mapping",
     "profile_labels",
     "rate",
     "value",
@@ -62,12 +55,6 @@ __all__ = [
 
 def _real(path, x, **bounds):
     return check_real(path, x, **bounds)
-
-
-def _clip(text, limit: int = 40) -> str:
-    """A user's text for a message: its repr cut to ``limit`` characters."""
-    shown = repr(text)
-    return shown if len(shown) <= limit else shown[: limit - 4] + "...'"
 
 
 @dataclass(frozen=True)
@@ -271,7 +258,7 @@ class Table(OperatingProfile):
     kind = "table"
 
     def __post_init__(self):
-        where = f"{_clip(str(self.source), 240)}: " if self.source else ""
+        where = f"{clip_text(str(self.source), 240)}: " if self.source else ""
 
         def numbers(name, column):
             if not isinstance(column, list | tuple | np.ndarray):
@@ -338,104 +325,6 @@ def rate(profile: OperatingProfile, t_s) -> np.ndarray:
     """dv/dt at times t [s] (array) [unit / s]; 0 at the instant of a step."""
     t = np.ascontiguousarray(np.atleast_1d(np.asarray(t_s, dtype=float)))
     return K.profile_values(profile.packed(), t, 2)
-
-
-_ARGS = {
-    "constant": ("value",),
-    "ramp": ("start", "end", "start_s", "end_s"),
-    "step": ("before", "after", "time_s", "rise_s"),
-    "sine": ("mean", "amplitude", "frequency_hz", "phase_deg"),
-    "runup": ("start", "end", "start_s", "end_s"),
-}
-_REQUIRED = {"constant": 1, "ramp": 4, "step": 3, "sine": 3, "runup": 4}
-
-
-def _build(path: str, kind: str, kwargs: dict) -> OperatingProfile:
-    try:
-        return PROFILE_KINDS[kind](**kwargs)
-    except InputError as err:
-        raise err.at(path) from None
-
-
-def parse_profile(text: str, path: str = "profile", folder=None) -> OperatingProfile:
-    """A profile from its compact text form (module doc); errors name ``path``.
-
-    ``folder``: where a relative ``table:FILE.csv`` path is found (None: the working directory).
-    """
-    if not isinstance(text, str) or ":" not in text:
-        raise InputError(
-            path, f"{_clip(text)} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}"
-        )
-    kind, _, rest = text.partition(":")
-    kind = kind.strip().lower()
-    if kind not in PROFILE_KINDS:
-        raise InputError(
-            path,
-            f"{_clip(kind)} is not a profile kind{did_you_mean(kind, PROFILE_KINDS)}; "
-            f"allowed: {', '.join(PROFILE_KINDS)}",
-        )
-    if kind == "table":
-        from ..io.profile_csv import read_profile_csv
-
-        times, values = read_profile_csv(rest.strip(), path, folder=folder)
-        return _build(path, kind, {"times_s": times, "values": values, "source": rest.strip()})
-    parts = [p.strip() for p in rest.split(",")]
-    names = _ARGS[kind]
-    if not (_REQUIRED[kind] <= len(parts) <= len(names)):
-        need = ",".join(n.upper() for n in names)
-        raise InputError(path, f"{_clip(text)} has {len(parts)} number(s); allowed: {kind}:{need}")
-    kwargs = {}
-    for name, part in zip(names, parts):
-        try:
-            kwargs[name] = float(part)
-        except ValueError:
-            raise InputError(f"{path}.{name}", f"{_clip(part)} is not a number") from None
-    return _build(path, kind, kwargs)
-
-
-def profile_from_mapping(data, path: str = "profile", folder=None) -> OperatingProfile:
-    """A profile from a scenario entry: its compact string, or a table ``{kind = ..., <fields>}``.
-
-    A table profile takes ``file`` (a CSV of time_s, value) or ``times_s`` and ``values`` lists;
-    a relative CSV path is found in ``folder`` (the scenario file's; None: the working directory).
-    """
-    if isinstance(data, str):
-        return parse_profile(data, path, folder)
-    if not isinstance(data, dict):
-        raise InputError(path, f"{describe(data)}, expected a profile string or a table with 'kind'")
-    if "kind" not in data:
-        raise InputError(f"{path}.kind", f"is missing; allowed: {', '.join(PROFILE_KINDS)}")
-    kind = data["kind"]
-    if not isinstance(kind, str) or kind not in PROFILE_KINDS:
-        raise InputError(
-            f"{path}.kind",
-            f"{_clip(kind)} is not a profile kind{did_you_mean(str(kind), PROFILE_KINDS)}; "
-            f"allowed: {', '.join(PROFILE_KINDS)}",
-        )
-    from ..validation import check_keys
-
-    if kind == "table":
-        check_keys(data, ("kind", "file", "times_s", "values", "source"), path)
-        if "file" in data:
-            from ..io.profile_csv import read_profile_csv
-
-            times, values = read_profile_csv(data["file"], f"{path}.file", folder=folder)
-            return _build(path, kind, {"times_s": times, "values": values, "source": str(data["file"])})
-        for key in ("times_s", "values"):
-            if not isinstance(data.get(key), list):
-                raise InputError(f"{path}.{key}", "is missing; a table profile needs 'file' or 'times_s' and 'values'")
-        source = data.get("source", path)
-        if not isinstance(source, str):
-            raise InputError(f"{path}.source", f"{describe(source)}, expected a string")
-        return _build(path, kind, {"times_s": data["times_s"], "values": data["values"], "source": source})
-    names = _ARGS[kind]
-    check_keys(data, ("kind", *names), path)
-    for name in names[: _REQUIRED[kind]]:
-        if name not in data:
-            raise InputError(
-                f"{path}.{name}", f"is missing; a {kind} profile needs {', '.join(names[: _REQUIRED[kind]])}"
-            )
-    return _build(path, kind, {n: data[n] for n in names if n in data})
 
 
 def profile_labels(profile: OperatingProfile | None, prefix: str) -> dict:
