@@ -74,9 +74,10 @@ def bench_mesh_table(folder: Path) -> dict:
 
 
 def bench_fe(folder: Path) -> dict:
-    from .contact.fe_compliance import FESettings, cached_fe_influence
+    from .contact.fe_compliance import FESettings
     from .geometry.pair import pair_geometry
-    from .io.mesh_tables import mesh_table
+    from .io.fe_cache import cached_fe_influence, pair_influences
+    from .stiffness import build_mesh_table
     from .transmission import paper_transmission
 
     transmission = paper_transmission()
@@ -84,15 +85,12 @@ def bench_fe(folder: Path) -> dict:
     t0 = time.perf_counter()
     influence, _ = cached_fe_influence(tooth, gear, "plane_strain", FESettings(), folder=folder)
     cold = time.perf_counter() - t0
-    previous = os.environ.get("CMSIM_CACHE_DIR")
-    os.environ["CMSIM_CACHE_DIR"] = str(folder)  # the contact model finds the tensors there
-    try:
-        table_s = _median_time(lambda: mesh_table(transmission, 100.0, method="fe", cache=False), 3)
-    finally:
-        if previous is None:
-            del os.environ["CMSIM_CACHE_DIR"]
-        else:
-            os.environ["CMSIM_CACHE_DIR"] = previous
+
+    def fe_table():  # the tensors read back from the cache, the table built
+        tensors = pair_influences(transmission, "plane_strain", FESettings(), folder=folder)
+        return build_mesh_table(transmission, 100.0, method="fe", influence=tensors)
+
+    table_s = _median_time(fe_table, 3)
     return {"fe_influence_s": cold, "fe_dofs": influence.meta["dofs"], "fe_mesh_table_s": table_s}
 
 
@@ -235,8 +233,7 @@ def bench_datasets(folder: Path) -> dict:
     n, fs = 16, 75000.0
     t = np.arange(int(fs)) / fs
     signals = {
-        f"accel_{b}_m_s2": rng.standard_normal((n, t.size)) + np.sin(2 * np.pi * 466.67 * t)
-        for b in BEARING_NODES
+        f"accel_{b}_m_s2": rng.standard_normal((n, t.size)) + np.sin(2 * np.pi * 466.67 * t) for b in BEARING_NODES
     }
     tacho = (np.mod(t * 1000 / 60, 1.0) < 0.02).astype(float)[None, :].repeat(n, axis=0)
     bearing = {

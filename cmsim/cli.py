@@ -138,7 +138,7 @@ def _print_geometry(summary: dict) -> None:
 @click.option(
     "--no-cache",
     is_flag=True,
-    help="Recompute the tables instead of using the cache (FE influence tensors stay cached).",
+    help="Recompute the tables and FE influence tensors instead of using the cache.",
 )
 @click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
 @click.option("--plot", "plot_path", type=str, default=None, help="Draw STE, pair forces and stiffness to this PNG.")
@@ -179,9 +179,14 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
             check_fe_density(tooth, gear.bore_radius_m, fe.density, "--fe-density")
     tables, summaries = [], {}
     for m in methods:
-        if m == "fe" and sys.stderr.isatty():
-            click.echo("fe: influence matrices of both gears, from the cache or computed once per design", err=True)
-        model = ContactModel(transmission, method=m, plane=plane, fe=fe if m == "fe" else None)
+        influence = None
+        if m == "fe":
+            from .io.fe_cache import pair_influences
+
+            if sys.stderr.isatty():
+                click.echo("fe: influence matrices of both gears, from the cache or computed once per design", err=True)
+            influence = pair_influences(transmission, plane, fe, cache=not no_cache)
+        model = ContactModel(transmission, method=m, plane=plane, fe=fe if m == "fe" else None, influence=influence)
         summaries[m] = []
         for torque in torques:
             table, _ = mesh_table(
@@ -192,6 +197,7 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
                 plane=plane,
                 fe=fe if m == "fe" else None,
                 cache=not no_cache,
+                influence=influence,
             )
             tables.append(table)
             summaries[m].append(table_summary(table, single_pair_stiffness(model, torque)))
@@ -701,8 +707,8 @@ def paper(output, torques, duration_s, settle_s, workers):
     import os
     import time
 
-    from .studies.paper_report import check_report_folder, write_paper_report
     from .studies.paper import PaperOptions, paper_study
+    from .studies.paper_report import check_report_folder, write_paper_report
 
     if workers is not None and workers < 1:
         raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")

@@ -6,7 +6,7 @@ nodes ``1b1``, ``1R1``, ``1b2``, shaft 2 ``2b1``, ``2R1``, ``2b2``. A bearing's 
 
 from __future__ import annotations
 
-__all__ = ["NODES", "BEARING_NODES", "GEAR_NODES", "SHAFT_NODES", "SHAFT_SEGMENTS"]
+__all__ = ["BEARING_NODES", "GEAR_NODES", "NODES", "SHAFT_NODES", "SHAFT_SEGMENTS"]
 
 #: every node, in the order of the degrees of freedom
 NODES: tuple[str, ...] = ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2")

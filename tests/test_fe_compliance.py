@@ -16,11 +16,12 @@ from skfem import FacetBasis, LinearForm, MeshQuad, asm
 from test_contact_literature import iso6336_stiffness
 
 from cmsim.contact import ContactModel
-from cmsim.contact.fe_compliance import FECompliance, FESettings, cached_fe_influence
+from cmsim.contact.fe_compliance import FECompliance, FESettings
 from cmsim.errors import InputError
 from cmsim.fe.elasticity import PlaneElasticBody
 from cmsim.fe.gear_mesh import gear_mesh
 from cmsim.geometry import pair_geometry
+from cmsim.io.fe_cache import cached_fe_influence, pair_influences
 from cmsim.io.mesh_tables import mesh_table
 from cmsim.stiffness import single_pair_stiffness
 from cmsim.transmission import paper_transmission
@@ -53,7 +54,12 @@ def test_cantilever_strip_matches_timoshenko_beam_with_shear():
 
 @pytest.fixture(scope="module")
 def fe_model(paper):
-    return ContactModel(paper, method="fe")
+    return _fe_model(paper)
+
+
+def _fe_model(transmission, fe=None):
+    """The FE contact model with the influence tensors of the test run's cache (computed once)."""
+    return ContactModel(transmission, method="fe", fe=fe, influence=pair_influences(transmission, "plane_strain", fe))
 
 
 @pytest.fixture(scope="module")
@@ -116,8 +122,8 @@ class _Uncoupled:
 def test_coupling_is_why_fe_single_pair_is_stiffer_but_mesh_stiffness_agrees(paper):
     from cmsim.stiffness.build import build_mesh_table
 
-    coupled = ContactModel(paper, method="fe")
-    uncoupled = ContactModel(paper, method="fe")
+    coupled = _fe_model(paper)
+    uncoupled = _fe_model(paper)
     uncoupled.compliance1 = _Uncoupled(coupled.compliance1)
     uncoupled.compliance2 = _Uncoupled(coupled.compliance2)
     analytic = build_mesh_table(paper, 100.0).mesh_stiffness_mean_n_per_m

@@ -9,6 +9,7 @@ under a torque step the mean mesh force follows T(t) / r_b (Newton's laws
 once the transient has died out); energy is conserved through a run-up.
 """
 
+import functools
 import math
 
 import numpy as np
@@ -22,10 +23,17 @@ from cmsim.dynamics.profiles import Ramp, RunUp, Step
 from cmsim.dynamics.simulate import simulate
 from cmsim.errors import InputError
 from cmsim.features.spectrum import harmonic_amplitudes
+from cmsim.transmission import paper_transmission
 
 RB = 28 * 3.175e-3 / 2 * math.cos(math.radians(20))  # base radius [m]
 SHAFT_HZ = 1000.0 / 60.0
 GMF = 28 * SHAFT_HZ
+
+
+@functools.cache
+def _contact_model(method: str) -> ContactModel:
+    """One contact model of the paper's transmission per compliance method (the FE tensors computed once)."""
+    return ContactModel(paper_transmission(), method=method)
 
 
 @pytest.mark.parametrize("method", ["analytic", "fe"])
@@ -33,7 +41,7 @@ GMF = 28 * SHAFT_HZ
 def test_contact_solve_reproduces_the_quasi_static_load_sharing(paper, position, method):
     """Impose the LTCA's rigid rotation at 60 N m: the kernel's solve returns the LTCA's forces
     (with the FE compliance, whose loaded teeth also deflect each other)."""
-    model = ContactModel(paper, method=method)
+    model = _contact_model(method)
     pair = model.pair
     start = pair.gear1_rotation_for_contact_rad(pair.start_of_contact_m)
     theta = start + position * 2 * math.pi / 28

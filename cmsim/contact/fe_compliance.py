@@ -22,7 +22,8 @@ in each tooth's own body frame [m/N]. Between nodes it is interpolated
 bilinearly in the radii of the response and load points; for loads f_i, f_j
 the influence coefficient is C_ij = f_i . G f_j. Teeth farther apart than
 ``neighbours`` do not interact. The tensor depends on geometry, material,
-plane model and mesh only, not on the torque, and is cached on disk.
+plane model and mesh only, not on the torque; :mod:`cmsim.io.fe_cache` keeps it
+on disk.
 
 References: A. Andersson & L. Vedmar, "A dynamic model to determine
 vibrations in involute helical gears", J. Sound Vib. 260 (2003) 195-212;
@@ -33,8 +34,6 @@ R. W. Cornell, J. Mech. Des. 103 (1981) 447-459.
 
 from __future__ import annotations
 
-import dataclasses
-import hashlib
 import math
 from dataclasses import dataclass
 
@@ -44,7 +43,16 @@ from ..errors import InputError
 from ..fe.gear_mesh import LEFT, RIGHT, gear_mesh
 from ..geometry.tooth import ToothProfile
 
-__all__ = ["FE_MODEL_VERSION", "FECompliance", "FEInfluence", "FESettings", "fe_influence", "reference_points"]
+__all__ = [
+    "FE_MODEL_VERSION",
+    "FECompliance",
+    "FEInfluence",
+    "FESettings",
+    "fe_influence",
+    "gear_fe_influence",
+    "reference_points",
+    "same_gear_body",
+]
 
 #: bump when a change alters the influence numbers (invalidates the cache)
 FE_MODEL_VERSION = "fe-1"
@@ -198,53 +206,16 @@ def fe_influence(
     return FEInfluence(radius, tensor, z, meta)
 
 
-def influence_inputs(tooth: ToothProfile, gear, plane: str, settings: FESettings) -> dict:
-    """Everything an influence tensor depends on, JSON-able (the cache key's source)."""
-    from importlib.metadata import version
-
-    from ..fe.gear_mesh import ELEMENTS_PER_DENSITY, FILLET_SPLIT_DEG, MAX_FILLET_TURN_DEG, RIM_GROWTH
-
-    shape = hashlib.sha256(np.ascontiguousarray(tooth.points_m).tobytes()).hexdigest()
-    return {
-        "mesh": {
-            "fillet_split_deg": FILLET_SPLIT_DEG,
-            "rim_growth": RIM_GROWTH,
-            "max_fillet_turn_deg": MAX_FILLET_TURN_DEG,
-            "counts_per_density": list(ELEMENTS_PER_DENSITY),
-        },
-        "scikit_fem": version("scikit-fem"),
-        "gear": dataclasses.asdict(gear),
-        "tooth_points_sha256": shape,
-        "plane": plane,
-        "settings": dataclasses.asdict(settings),
-        "model_version": FE_MODEL_VERSION,
-    }
-
-
-def cached_fe_influence(
-    tooth: ToothProfile, gear, plane: str, settings: FESettings, *, cache: bool = True, folder=None
-):
-    """:func:`fe_influence` of a :class:`~cmsim.transmission.SpurGear`, through the disk cache.
-
-    Returns (influence, hit).
-    """
-    from ..io.table_cache import cached_table
-
-    def compute():
-        return fe_influence(
-            tooth, gear.youngs_modulus_pa, gear.poisson_ratio, gear.face_width_m, gear.bore_radius_m, plane, settings
-        )
-
-    if not cache:
-        return compute(), False
-    return cached_table(
-        influence_inputs(tooth, gear, plane, settings),
-        compute,
-        FEInfluence.to_arrays,
-        FEInfluence.from_arrays,
-        folder=folder,
-        kind="influence",
+def gear_fe_influence(tooth: ToothProfile, gear, plane: str, settings: FESettings | None = None) -> FEInfluence:
+    """:func:`fe_influence` of a :class:`~cmsim.transmission.SpurGear` (its material, face width and bore)."""
+    return fe_influence(
+        tooth, gear.youngs_modulus_pa, gear.poisson_ratio, gear.face_width_m, gear.bore_radius_m, plane, settings
     )
+
+
+def same_gear_body(tooth1: ToothProfile, gear1, tooth2: ToothProfile, gear2) -> bool:
+    """Whether two gears have one influence tensor: equal parameters and the same generated tooth."""
+    return gear1 == gear2 and np.array_equal(tooth1.points_m, tooth2.points_m)
 
 
 class FECompliance:

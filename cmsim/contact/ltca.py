@@ -17,7 +17,7 @@ from ..geometry.pair import PairGeometry, pair_geometry
 from .candidates import ContactGeometry, candidate_contacts
 from ..faults.gear import RootCrack
 from .compliance import PLANE_STRAIN, PLANE_STRESS, compliance_for_gear
-from .fe_compliance import FECompliance, FESettings, cached_fe_influence
+from .fe_compliance import FECompliance, FEInfluence, FESettings, gear_fe_influence, same_gear_body
 from .hertz import LocalContactLaw
 from .load_sharing import solve_load_sharing
 from .tooth_faults import ToothFaults
@@ -59,8 +59,7 @@ class ContactModel:
     method : {"analytic", "fe"}
         Global compliance model: the analytic beam and fillet-foundation model
         (:mod:`cmsim.contact.compliance`) or the plane finite-element model
-        (:mod:`cmsim.contact.fe_compliance`), whose influence tensors come
-        from the disk cache when present.
+        (:mod:`cmsim.contact.fe_compliance`).
     plane : {"plane_strain", "plane_stress"}
     spacing_m : float, optional
         Point spacing of the generated profiles (sets the beam integrals' resolution).
@@ -68,6 +67,10 @@ class ContactModel:
         Gear faults (:mod:`cmsim.faults.gear`).
     fe : FESettings, optional
         Mesh settings of the finite-element compliance (method "fe").
+    influence : (FEInfluence, FEInfluence), optional
+        The influence tensors of gear 1 and gear 2 (method "fe"), computed with ``fe`` for the teeth
+        of this model (:func:`cmsim.io.fe_cache.pair_influences` keeps them on disk); None: computed
+        here.
     """
 
     def __init__(
@@ -79,6 +82,7 @@ class ContactModel:
         spacing_m: float | None = None,
         faults: tuple = (),
         fe: FESettings | None = None,
+        influence: tuple[FEInfluence, FEInfluence] | None = None,
     ):
         if method not in METHODS:
             raise InputError("method", f"{method!r} is not allowed; allowed: 'analytic', 'fe'")
@@ -92,9 +96,20 @@ class ContactModel:
         if method == "fe":
             if any(isinstance(f, RootCrack) for f in faults):
                 raise InputError("method", "'fe' does not model a root crack; allowed with a root crack: 'analytic'")
-            self.compliance1 = FECompliance(cached_fe_influence(self.pair.tooth1, g1, plane, self.fe_settings)[0])
-            self.compliance2 = FECompliance(cached_fe_influence(self.pair.tooth2, g2, plane, self.fe_settings)[0])
+            if influence is None:
+                first = gear_fe_influence(self.pair.tooth1, g1, plane, self.fe_settings)
+                same = same_gear_body(self.pair.tooth1, g1, self.pair.tooth2, g2)
+                influence = (first, first if same else gear_fe_influence(self.pair.tooth2, g2, plane, self.fe_settings))
+            for gear, given, tooth in ((1, influence[0], self.pair.tooth1), (2, influence[1], self.pair.tooth2)):
+                if given.teeth != tooth.teeth:
+                    raise InputError(
+                        "influence", f"gear {gear}'s tensor has {given.teeth} teeth, the gear {tooth.teeth}"
+                    )
+            self.compliance1 = FECompliance(influence[0])
+            self.compliance2 = FECompliance(influence[1])
         else:
+            if influence is not None:
+                raise InputError("influence", "is given with method 'analytic'; allowed: only with method 'fe'")
             self.compliance1 = compliance_for_gear(self.pair.tooth1, g1, plane)
             self.compliance2 = compliance_for_gear(self.pair.tooth2, g2, plane)
         self.face_width_m = min(g1.face_width_m, g2.face_width_m)

@@ -15,8 +15,8 @@ import numpy as np
 from scipy.optimize import root
 
 from ..errors import InputError
-from . import _kernels as K
 from ..nodes import SHAFT_NODES
+from . import _kernels as K
 from .dofs import BEARING_NODES, N_DOF, dof
 from .pack import Packed
 

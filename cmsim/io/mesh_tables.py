@@ -1,4 +1,8 @@
-"""Mesh tables through the disk cache: the one way the pipeline obtains a table."""
+"""Mesh tables through the disk cache: the one way the pipeline obtains a table.
+
+With the FE compliance the influence tensors of the gears come through the same cache
+(:mod:`cmsim.io.fe_cache`), only when a table is computed; ``cache=False`` bypasses both.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +11,7 @@ import dataclasses
 from ..contact.fe_compliance import FE_MODEL_VERSION, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission_config import transmission_to_mapping
+from .fe_cache import pair_influences
 from .table_cache import cached_table
 
 __all__ = ["compliance_table", "compliance_table_inputs", "mesh_table", "mesh_table_inputs", "table_getters"]
@@ -39,6 +44,13 @@ def mesh_table_inputs(
     }
 
 
+def _influences(transmission, method: str, plane: str, spacing_m, fe, cache: bool, folder):
+    """The FE influence tensors of both gears through the cache (method "fe"), else None."""
+    if method != "fe":
+        return None
+    return pair_influences(transmission, plane, fe, spacing_m=spacing_m, cache=cache, folder=folder)
+
+
 def _to_arrays(table: MeshTable):
     return table.to_arrays(), table.meta
 
@@ -59,11 +71,13 @@ def mesh_table(
     fe: FESettings | None = None,
     cache: bool = True,
     folder=None,
+    influence=None,
 ) -> tuple[MeshTable, bool]:
     """The mesh table at ``torque_nm``, from the cache when a valid entry exists.
 
     Returns the table and whether it was a cache hit. See
-    :func:`cmsim.stiffness.build_mesh_table` for the arguments.
+    :func:`cmsim.stiffness.build_mesh_table` for the arguments; ``influence``: the FE tensors of
+    both gears when the caller holds them (else read through the cache, method "fe").
     """
 
     def compute():
@@ -76,6 +90,7 @@ def mesh_table(
             spacing_m=spacing_m,
             faults=tuple(faults),
             fe=fe,
+            influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
         )
 
     if not cache:
@@ -114,6 +129,7 @@ def compliance_table(
     fe: FESettings | None = None,
     cache: bool = True,
     folder=None,
+    influence=None,
 ):
     """The compliance table of the original mesh model, from the cache when a valid entry exists.
 
@@ -130,6 +146,7 @@ def compliance_table(
             spacing_m=spacing_m,
             faults=tuple(faults),
             fe=fe,
+            influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
         )
 
     if not cache:

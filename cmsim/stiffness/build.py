@@ -86,6 +86,7 @@ def build_mesh_table(
     spacing_m: float | None = None,
     faults: tuple = (),
     fe: FESettings | None = None,
+    influence=None,
     model: ContactModel | None = None,
 ) -> MeshTable:
     """LTCA at ``torque_nm`` on gear 1, as a :class:`MeshTable`.
@@ -108,6 +109,9 @@ def build_mesh_table(
         Gear faults.
     fe : FESettings, optional
         Mesh settings of the finite-element compliance (method "fe").
+    influence : (FEInfluence, FEInfluence), optional
+        The FE influence tensors of both gears (method "fe"; see
+        :class:`~cmsim.contact.ltca.ContactModel`).
     model : ContactModel, optional
         A contact model to reuse (its method, plane and faults then apply).
     """
@@ -116,7 +120,7 @@ def build_mesh_table(
     if not isinstance(torque_nm, int | float | np.floating) or not math.isfinite(torque_nm) or torque_nm <= 0:
         raise InputError("torque_nm", f"{torque_nm!r} is not allowed; allowed: a finite torque > 0")
     model = model or ContactModel(
-        transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults, fe=fe
+        transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults, fe=fe, influence=influence
     )
     pair = model.pair
     z1, z2 = pair.tooth1.teeth, pair.tooth2.teeth

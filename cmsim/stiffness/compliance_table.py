@@ -95,12 +95,15 @@ def build_compliance_table(
     spacing_m: float | None = None,
     faults: tuple = (),
     fe=None,
+    influence=None,
     model: ContactModel | None = None,
 ) -> ComplianceTable:
     """The :class:`ComplianceTable` of a transmission (healthy: one period; gear faults: lcm(z1, z2) pitches)."""
     if isinstance(positions, bool) or not isinstance(positions, int | np.integer) or positions < 8:
         raise InputError("positions", f"{positions!r} is not allowed; allowed: an integer >= 8")
-    model = model or ContactModel(transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults, fe=fe)
+    model = model or ContactModel(
+        transmission, method=method, plane=plane, spacing_m=spacing_m, faults=faults, fe=fe, influence=influence
+    )
     pair = model.pair
     z1, z2 = pair.tooth1.teeth, pair.tooth2.teeth
     pitch = 2.0 * math.pi / z1

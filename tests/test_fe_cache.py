@@ -1,0 +1,77 @@
+"""FE influence tensors: data for the contact model, kept on disk only by cmsim.io.fe_cache.
+
+The contact model (physics) takes the tensors or computes them, and touches no disk; the cache
+and ``--no-cache`` reach the tensors through the io layer, as they reach the mesh tables.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cmsim.contact import ContactModel
+from cmsim.contact.fe_compliance import FESettings
+from cmsim.errors import InputError
+from cmsim.io.fe_cache import pair_influences
+from cmsim.io.mesh_tables import mesh_table
+from cmsim.transmission import paper_transmission
+
+#: a coarse sector model: the tensors in about a second
+SMALL = FESettings(density=2, sector_teeth=7)
+
+
+def _files(folder) -> list[str]:
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+@pytest.fixture
+def cache_env(tmp_path, monkeypatch):
+    """The default cache folder of this test, empty."""
+    folder = tmp_path / "cache"
+    folder.mkdir()
+    monkeypatch.setenv("CMSIM_CACHE_DIR", str(folder))
+    return folder
+
+
+def test_the_contact_model_computes_its_fe_tensors_without_touching_disk(cache_env):
+    model = ContactModel(paper_transmission(), method="fe", fe=SMALL)
+    assert model.compliance1.influence is model.compliance2.influence  # equal gears: one tensor
+    assert _files(cache_env) == []
+
+
+def test_given_tensors_are_used_as_they_are(tmp_path):
+    paper = paper_transmission()
+    tensors = pair_influences(paper, "plane_strain", SMALL, folder=tmp_path)
+    model = ContactModel(paper, method="fe", fe=SMALL, influence=tensors)
+    assert model.compliance1.influence is tensors[0] and model.compliance2.influence is tensors[1]
+    fresh = ContactModel(paper, method="fe", fe=SMALL)
+    np.testing.assert_array_equal(fresh.compliance1.influence.tensor, tensors[0].tensor)
+
+
+def test_no_cache_reaches_the_fe_tensors(cache_env):
+    mesh_table(paper_transmission(), 100.0, positions=8, method="fe", fe=SMALL, cache=False)
+    assert _files(cache_env) == []
+
+
+def test_the_cache_keeps_one_tensor_for_two_equal_gears_beside_the_table(tmp_path):
+    paper = paper_transmission()
+    table, hit = mesh_table(paper, 100.0, positions=8, method="fe", fe=SMALL, folder=tmp_path)
+    files = _files(tmp_path)
+    assert not hit
+    assert [f.split("/")[0] for f in files] == ["influence", "mesh_tables"]
+    again, hit = mesh_table(paper, 100.0, positions=8, method="fe", fe=SMALL, folder=tmp_path)
+    assert hit and _files(tmp_path) == files
+    np.testing.assert_array_equal(again.curves, table.curves)
+
+
+def test_tensors_that_do_not_fit_the_model_are_refused():
+    paper = paper_transmission()
+    tensors = pair_influences(paper, "plane_strain", SMALL, cache=False)
+    with pytest.raises(InputError, match="influence"):
+        ContactModel(paper, influence=tensors)  # method analytic
+    fewer = dataclasses.replace(paper.gear1, teeth=30)
+    other = dataclasses.replace(paper, gear1=fewer, gear2=fewer)
+    with pytest.raises(InputError, match="28 teeth"):
+        ContactModel(other, method="fe", fe=SMALL, influence=tensors)
