@@ -89,7 +89,7 @@ def test_the_cache_keeps_one_tensor_for_two_equal_gears_beside_the_table(tmp_pat
     again, hit = mesh_table(paper, 100.0, positions=8, method="fe", fe=SMALL, folder=tmp_path)
     assert hit and _files(tmp_path) == files
     np.testing.assert_array_equal(again.curves, table.curves)
-    other, hit = mesh_table(paper, 50.0, positions=8, method="fe", fe=SMALL, folder=tmp_path)
+    _, hit = mesh_table(paper, 50.0, positions=8, method="fe", fe=SMALL, folder=tmp_path)
     assert not hit and len(computed) == 1  # a new table, its tensors read back from the cache
     assert len(_files(tmp_path)) == 3
 

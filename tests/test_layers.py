@@ -136,9 +136,18 @@ TOY_PHYSICS = ("geometry", "dynamics")
 
 def _toy_package(tmp_path: Path, files: dict[str, str]) -> Path:
     root = tmp_path / "pkg"
-    for rel, text in {"__init__.py": "", "errors.py": "", "geometry/__init__.py": "", "geometry/shape.py": "",
-                      "dynamics/__init__.py": "", "io/__init__.py": "", "io/cache.py": "", "engine/__init__.py": "",
-                      "cli.py": "", **files}.items():
+    for rel, text in {
+        "__init__.py": "",
+        "errors.py": "",
+        "geometry/__init__.py": "",
+        "geometry/shape.py": "",
+        "dynamics/__init__.py": "",
+        "io/__init__.py": "",
+        "io/cache.py": "",
+        "engine/__init__.py": "",
+        "cli.py": "",
+        **files,
+    }.items():
         path = root / rel
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text, encoding="utf-8")
@@ -181,7 +190,9 @@ def test_checker_reports_a_lower_physics_package_importing_a_higher_one(tmp_path
 
 def test_checker_reports_io_importing_engine_and_a_shared_layer(tmp_path: Path) -> None:
     layers = (("pkg",), ("errors",), ("geometry", "dynamics"), ("io",), ("engine",), ("cli",))
-    root = _toy_package(tmp_path, {"io/cache.py": "from ..engine import x\n", "dynamics/run.py": "from ..geometry import shape\n"})
+    root = _toy_package(
+        tmp_path, {"io/cache.py": "from ..engine import x\n", "dynamics/run.py": "from ..geometry import shape\n"}
+    )
     violations, _ = check_layers(root, layers, TOY_PHYSICS)
     assert sorted(v.imported for v in violations) == ["pkg.engine", "pkg.geometry.shape"]
 

@@ -47,7 +47,8 @@ def parse_profile(text: str, path: str = "profile", folder=None) -> OperatingPro
     """
     if not isinstance(text, str) or ":" not in text:
         raise InputError(
-            path, f"{clip_text(text)} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}"
+            path,
+            f"{clip_text(text)} is not a profile; allowed: KIND:NUMBERS with KIND one of {', '.join(PROFILE_KINDS)}",
         )
     kind, _, rest = text.partition(":")
     kind = kind.strip().lower()
