@@ -27,6 +27,34 @@ from .errors import DamagedDataset, EnvironmentFailure, InputError
 __all__ = ["cli", "main", "run"]
 
 
+class _Default:
+    """A click default read from a dataclass field when it is needed (``cmsim --help`` imports nothing).
+
+    ``module`` is a module of cmsim (``"dynamics.options"``), ``owner`` the frozen dataclass in it that
+    owns the default, ``name`` its field; click shows the value in the help (``str``) and calls it for
+    the default.
+    """
+
+    def __init__(self, module: str, owner: str, name: str):
+        self.module, self.owner, self.name = module, owner, name
+
+    def __call__(self):
+        import importlib
+
+        from .validation import field_default
+
+        cls = getattr(importlib.import_module(f"{__package__}.{self.module}"), self.owner)
+        return field_default(cls, self.name)
+
+    def __str__(self) -> str:
+        return str(self())
+
+
+def _run_default(name: str) -> _Default:
+    """The default of :class:`~cmsim.dynamics.options.RunOptions` field ``name``."""
+    return _Default("dynamics.options", "RunOptions", name)
+
+
 def _emit_json(obj) -> None:
     click.echo(json.dumps(obj, indent=2, sort_keys=False))
 
@@ -112,7 +140,13 @@ def _print_geometry(summary: dict) -> None:
 @click.option(
     "--transmission", "transmission_file", type=str, default=None, help="Transmission TOML (default: the paper's)."
 )
-@click.option("--positions", type=int, default=128, show_default=True, help="Positions per mesh period (>= 8).")
+@click.option(
+    "--positions",
+    type=int,
+    default=_run_default("positions"),
+    show_default=True,
+    help="Positions per mesh period (>= 8).",
+)
 @click.option(
     "--method",
     type=click.Choice(["analytic", "fe"]),
@@ -126,7 +160,13 @@ def _print_geometry(summary: dict) -> None:
     metavar="METHODS",
     help="Compare compliance methods side by side, e.g. 'analytic,fe' (overrides --method).",
 )
-@click.option("--fe-density", type=int, default=2, show_default=True, help="Mesh density of the FE compliance (>= 1).")
+@click.option(
+    "--fe-density",
+    type=int,
+    default=_Default("contact.fe_compliance", "FESettings", "density"),
+    show_default=True,
+    help="Mesh density of the FE compliance (>= 1).",
+)
 @click.option(
     "--plane",
     type=click.Choice(["plane_strain", "plane_stress"]),
@@ -253,28 +293,38 @@ def _echo_mesh_summary(s: dict, prefix: str = "") -> None:
 @click.option(
     "--mesh-model",
     type=click.Choice(["precalculated", "original"]),
-    default="precalculated",
+    default=_run_default("mesh_model"),
     show_default=True,
     help="Mesh force from the table at one torque, or from the load sharing solved at every step.",
 )
 @click.option("--duration-s", type=float, required=True, help="Recorded duration [s] (after the settle time).")
-@click.option("--friction", type=float, default=0.0, show_default=True, help="Mesh friction coefficient.")
+@click.option(
+    "--friction", type=float, default=_run_default("friction"), show_default=True, help="Mesh friction coefficient."
+)
 @click.option(
     "--cage-slip",
     type=float,
-    default=0.0,
+    default=_run_default("cage_slip"),
     show_default=True,
     help="Std of each ball's sliding against the cage, fraction of the ball spacing.",
 )
 @click.option("--mesh-torque-nm", type=float, default=None, help="Torque of the mesh table (default: the run's).")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random draws.")
-@click.option("--sample-rate-hz", type=float, default=75000.0, show_default=True, help="Output sample rate [Hz].")
-@click.option("--settle-s", type=float, default=0.1, show_default=True, help="Integrated and discarded [s].")
+@click.option("--seed", type=int, default=_run_default("seed"), show_default=True, help="Seed of the random draws.")
+@click.option(
+    "--sample-rate-hz",
+    type=float,
+    default=_run_default("sample_rate_hz"),
+    show_default=True,
+    help="Output sample rate [Hz].",
+)
+@click.option(
+    "--settle-s", type=float, default=_run_default("settle_s"), show_default=True, help="Integrated and discarded [s]."
+)
 @click.option("--substeps", type=int, default=None, help="RK4 steps per sample (default: from the highest mode).")
 @click.option(
     "--method",
     type=click.Choice(["rk4", "dop853"]),
-    default="rk4",
+    default=_run_default("method"),
     show_default=True,
     help="Compiled RK4 kernel, or the DOP853 reference path.",
 )
@@ -690,8 +740,20 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
 @click.option(
     "--torque-nm", "torques", type=float, multiple=True, help="Torque of the sweep [N m]; repeat (default 10-100)."
 )
-@click.option("--duration-s", type=float, default=0.48, show_default=True, help="Recorded duration per run [s].")
-@click.option("--settle-s", type=float, default=0.1, show_default=True, help="Integrated and discarded [s].")
+@click.option(
+    "--duration-s",
+    type=float,
+    default=_Default("studies.paper", "PaperOptions", "duration_s"),
+    show_default=True,
+    help="Recorded duration per run [s].",
+)
+@click.option(
+    "--settle-s",
+    type=float,
+    default=_Default("studies.paper", "PaperOptions", "settle_s"),
+    show_default=True,
+    help="Integrated and discarded [s].",
+)
 @click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
 def paper(output, torques, duration_s, settle_s, workers):
     """DTE with the right and the wrong mesh table (figure 3), orbits against torque and friction

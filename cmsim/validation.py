@@ -7,10 +7,13 @@ and either returns the value in its canonical type or raises
 kind and what is allowed. :func:`describe` and :func:`describe_bounds` build
 the parts of such messages; :class:`FrozenMap` is the read-only mapping that
 validated components are stored in (:func:`check_frozen_map`).
+:func:`field_default` reads the default of a dataclass field, so that a
+parser or an option that offers the same default reads it from there.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from collections.abc import Collection, Iterator, Mapping, Sequence
@@ -27,6 +30,7 @@ __all__ = [
     "check_table",
     "describe",
     "describe_bounds",
+    "field_default",
     "format_number",
     "join_path",
     "range_error",
@@ -49,6 +53,21 @@ def format_number(x: float) -> str:
         ``x`` formatted with ``"{:.6g}"``.
     """
     return f"{x:.6g}"
+
+
+def field_default(cls: type, name: str) -> Any:
+    """The default of field ``name`` of the dataclass ``cls``: the one place a default is defined.
+
+    Raises ``LookupError`` if ``cls`` has no such field or the field has no default.
+    """
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            if f.default is not dataclasses.MISSING:
+                return f.default
+            if f.default_factory is not dataclasses.MISSING:
+                return f.default_factory()
+            raise LookupError(f"{cls.__name__}.{name} has no default")
+    raise LookupError(f"{cls.__name__} has no field {name!r}")
 
 
 def describe(value: Any) -> str:

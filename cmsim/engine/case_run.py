@@ -17,6 +17,7 @@ from ..features.extract import FeatureOptions, extract_features
 from ..geometry.bearing import orders_of_bearing
 from ..io.mesh_tables import table_getters
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
+from ..validation import field_default
 from .cases import Case
 from .faults import build_faults
 from .scenario import Scenario
@@ -111,10 +112,10 @@ def run_options(scenario: Scenario, case: Case) -> RunOptions:
     gear_faults, bearing_faults = build_faults(p["fault"], scenario.transmission, seed=case.case_uid % 2**63)
     profiles = scenario.profiles
     return RunOptions(
-        mesh_model=model.get("mesh_model", "precalculated"),
+        mesh_model=model.get("mesh_model", field_default(RunOptions, "mesh_model")),
         torque_profile=profiles.get("torque_nm"),
         speed_profile=profiles.get("speed_rpm"),
-        profile_tables=profiles.get("tables", 5),
+        profile_tables=profiles.get("tables", field_default(RunOptions, "profile_tables")),
         gear_faults=gear_faults,
         bearing_faults=bearing_faults,
         torque_nm=p["torque_nm"],

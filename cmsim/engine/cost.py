@@ -73,7 +73,8 @@ BYTES_PER_CHANNEL_SAMPLE = 5.5
 RECORD_FIXED_BYTES = 16 * 2**20
 #: resident memory of a worker process with numpy, scipy, pyarrow and the compiled kernels [bytes]
 PROCESS_BYTES = 256 * 2**20
-#: size a records shard is held to in memory before it is written (the runner's target shard size) [bytes]
+#: target size of one records shard, held in memory before it is written (:func:`cmsim.engine.runner.plan_shards`)
+#: [bytes]
 SHARD_TARGET_BYTES = 128 * 2**20
 
 

@@ -27,9 +27,11 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..dynamics.options import RunOptions
 from ..errors import EnvironmentFailure, InputError
 from ..io.dataset import finalize_dataset, read_journal, write_journal, write_shard
 from ..io.ownership import claim_directory, release_claim
+from ..validation import field_default
 from .case_run import (
     feature_channels,
     feature_options,
@@ -39,14 +41,13 @@ from .case_run import (
     tsa_enabled,
 )
 from .cases import Case, expand_cases
+from .cost import SHARD_TARGET_BYTES, check_cost
 from .faults import fault_labels
 from .scenario import Scenario
 from .worker_pool import run_in_pool
 
 __all__ = ["GenerateResult", "generate", "plan_shards", "cases_frame"]
 
-#: target size of one records shard [bytes]
-SHARD_BYTES = 128 * 2**20
 #: how long to wait for a Dask scheduler to answer [s]
 SCHEDULER_TIMEOUT_S = 10.0
 
@@ -63,12 +64,12 @@ class GenerateResult:
 def plan_shards(
     scenario: Scenario, cases: list[Case], channels: int, records_per_shard: int | None = None
 ) -> list[list[Case]]:
-    """Consecutive groups of the sorted cases: at most about SHARD_BYTES each, and at least eight
+    """Consecutive groups of the sorted cases: at most about SHARD_TARGET_BYTES each, and at least eight
     shards when there are enough cases (so that workers share small datasets too). The layout
     depends on the scenario only, never on the number of workers."""
     samples = int(round(scenario.duration_s * scenario.sample_rate_hz))
     per_record = max(1, channels * samples * 4)
-    size = records_per_shard or max(1, min(256, SHARD_BYTES // per_record, -(-len(cases) // 8)))
+    size = records_per_shard or max(1, min(256, SHARD_TARGET_BYTES // per_record, -(-len(cases) // 8)))
     return [cases[i : i + size] for i in range(0, len(cases), size)]
 
 
@@ -76,7 +77,7 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
     """cases.parquet: ids, split, labels, operating point, reference frequencies, seeds."""
     from ..dynamics.profiles import profile_labels
 
-    mesh_model = scenario.model.get("mesh_model", "precalculated")
+    mesh_model = scenario.model.get("mesh_model", field_default(RunOptions, "mesh_model"))
     rows = []
     for c in cases:
         p = c.params
@@ -201,8 +202,6 @@ def generate(
     ``records_per_shard`` (None: sized to about 128 MiB per shard). ``max_records``
     and ``max_bytes`` raise the limits of the cost check (:mod:`cmsim.engine.cost`).
     """
-    from .cost import check_cost
-
     check_cost(
         scenario,
         out,

@@ -50,10 +50,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..dynamics.options import RunOptions
 from ..errors import InputError
 from ..io.toml_files import read_toml
 from ..transmission import Transmission, transmission_from_mapping, transmission_to_mapping
-from ..validation import check_int, check_keys, check_real, check_table, describe
+from ..validation import check_int, check_keys, check_real, check_table, describe, field_default
 
 __all__ = ["AXES", "CHANNEL_GROUPS", "Scenario", "SweepAxis", "load_scenario", "scenario_from_mapping"]
 
@@ -328,8 +329,15 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
 
     record = check_table(data, "record", "", _RECORD)
     duration = check_real("record.duration_s", record.get("duration_s", 1.0), gt=0.0, le=3600.0)
-    fs = check_real("record.sample_rate_hz", record.get("sample_rate_hz", 75000.0), ge=1000.0, le=1e7)
-    settle = check_real("record.settle_s", record.get("settle_s", 0.1), ge=0.0, le=3600.0)
+    fs = check_real(
+        "record.sample_rate_hz",
+        record.get("sample_rate_hz", field_default(RunOptions, "sample_rate_hz")),
+        ge=1000.0,
+        le=1e7,
+    )
+    settle = check_real(
+        "record.settle_s", record.get("settle_s", field_default(RunOptions, "settle_s")), ge=0.0, le=3600.0
+    )
     channels = record.get("channels", ["bearing_forces", "housing_accel", "dte", "tacho"])
     if not isinstance(channels, list) or not channels:
         raise InputError("record.channels", f"{describe(channels)}, expected a non-empty list of channel names")
@@ -379,10 +387,16 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
         raise InputError("split.axis" if "axis" in split else "split.values", "is only for split.method 'holdout'")
 
     sensors_t = check_table(data, "sensors", "", _SENSORS)
+    from ..signals.sensors import TransferPath
+
+    path = {
+        k: sensors_t.get(k, field_default(TransferPath, k))
+        for k in ("resonance_hz", "damping_ratio", "effective_mass_kg")
+    }
     sensors = {
-        "resonance_hz": check_real("sensors.resonance_hz", sensors_t.get("resonance_hz", 4000.0), gt=0.0, lt=fs / 2),
-        "damping_ratio": check_real("sensors.damping_ratio", sensors_t.get("damping_ratio", 0.05), gt=0.0, lt=1.0),
-        "effective_mass_kg": check_real("sensors.effective_mass_kg", sensors_t.get("effective_mass_kg", 2.0), gt=0.0),
+        "resonance_hz": check_real("sensors.resonance_hz", path["resonance_hz"], gt=0.0, lt=fs / 2),
+        "damping_ratio": check_real("sensors.damping_ratio", path["damping_ratio"], gt=0.0, lt=1.0),
+        "effective_mass_kg": check_real("sensors.effective_mass_kg", path["effective_mass_kg"], gt=0.0),
         "snr_db": check_real("sensors.snr_db", sensors_t.get("snr_db", 30.0), ge=-20.0, le=200.0),
         "noise": sensors_t.get("noise", True),
         "direction": _string("sensors.direction", sensors_t.get("direction", "loa"), ("loa", "oloa", "x", "y")),
@@ -391,7 +405,12 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
         raise InputError("sensors.noise", f"{describe(sensors['noise'])}, expected true or false")
 
     feat_t = check_table(data, "features", "", _FEATURES)
-    band = feat_t.get("envelope_band_hz", [2000.0, 8000.0])
+    from ..features.extract import FeatureOptions
+
+    given = {
+        k: feat_t.get(k, field_default(FeatureOptions, k)) for k in ("gmf_harmonics", "sidebands", "tsa_points_per_rev")
+    }
+    band = feat_t.get("envelope_band_hz", list(field_default(FeatureOptions, "envelope_band_hz")))
     if not isinstance(band, list) or len(band) != 2:
         raise InputError("features.envelope_band_hz", f"{describe(band)}, expected [low, high] in Hz")
     band = [check_real(f"features.envelope_band_hz[{i}]", b, gt=0.0, lt=fs / 2) for i, b in enumerate(band)]
@@ -399,23 +418,29 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
         raise InputError("features.envelope_band_hz[1]", f"{band[1]!r} is not above the low edge {band[0]!r}")
     features = {
         "channels": _feature_channels(feat_t, channels),
-        "gmf_harmonics": check_int("features.gmf_harmonics", feat_t.get("gmf_harmonics", 5), ge=1, le=50),
-        "sidebands": check_int("features.sidebands", feat_t.get("sidebands", 2), ge=0, le=20),
+        "gmf_harmonics": check_int("features.gmf_harmonics", given["gmf_harmonics"], ge=1, le=50),
+        "sidebands": check_int("features.sidebands", given["sidebands"], ge=0, le=20),
         "envelope_band_hz": band,
-        "tsa_points_per_rev": check_int(
-            "features.tsa_points_per_rev", feat_t.get("tsa_points_per_rev", 1024), ge=64, le=65536
-        ),
+        "tsa_points_per_rev": check_int("features.tsa_points_per_rev", given["tsa_points_per_rev"], ge=64, le=65536),
     }
 
     model_t = check_table(data, "model", "", _MODEL)
     model = {
-        "positions": check_int("model.positions", model_t.get("positions", 128), ge=8, le=4096),
+        "positions": check_int(
+            "model.positions", model_t.get("positions", field_default(RunOptions, "positions")), ge=8, le=4096
+        ),
         "plane": _string("model.plane", model_t.get("plane", "plane_strain"), ("plane_strain", "plane_stress")),
         "friction_threshold_m_s": check_real(
-            "model.friction_threshold_m_s", model_t.get("friction_threshold_m_s", 0.01), gt=0.0, le=10.0
+            "model.friction_threshold_m_s",
+            model_t.get("friction_threshold_m_s", field_default(RunOptions, "friction_threshold_m_s")),
+            gt=0.0,
+            le=10.0,
         ),
         "film_thickness_min_m": check_real(
-            "model.film_thickness_min_m", model_t.get("film_thickness_min_m", 1e-6), gt=0.0, le=1e-3
+            "model.film_thickness_min_m",
+            model_t.get("film_thickness_min_m", field_default(RunOptions, "film_thickness_min_m")),
+            gt=0.0,
+            le=1e-3,
         ),
     }
     if "substeps" in model_t:
@@ -423,9 +448,12 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
     # compliance and mesh_model are kept out of the resolved scenario at their defaults (stable ids and hashes)
     compliance = _string("model.compliance", model_t.get("compliance", "analytic"), ("analytic", "fe"))
     if compliance == "fe":
-        model["compliance"] = "fe"
-        model["fe_density"] = check_int("model.fe_density", model_t.get("fe_density", 2), ge=1, le=16)
+        from ..contact.fe_compliance import FESettings
         from ..fe.gear_mesh import check_fe_density
+
+        model["compliance"] = "fe"
+        density = model_t.get("fe_density", field_default(FESettings, "density"))
+        model["fe_density"] = check_int("model.fe_density", density, ge=1, le=16)
         from ..geometry.pair import pair_geometry
 
         pair = pair_geometry(transmission)
@@ -476,7 +504,7 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
     if profiles:
         resolved["profile"] = {k: v.parameters() for k, v in profiles.items() if k != "tables"}
         if "torque_nm" in profiles:  # the tables across a varying torque
-            resolved["profile"]["tables"] = profiles.get("tables", 5)
+            resolved["profile"]["tables"] = profiles.get("tables", field_default(RunOptions, "profile_tables"))
     scenario = Scenario(
         name=name,
         seed=seed,

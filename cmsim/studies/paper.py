@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..dynamics.options import RunOptions
 from ..errors import InputError
-from ..validation import check_int, check_real
+from ..validation import check_int, check_real, field_default
 
 __all__ = [
     "PaperOptions",
@@ -58,8 +59,6 @@ PHASE_BINS = 64
 
 def original_model_available() -> bool:
     """Whether :class:`~cmsim.dynamics.options.RunOptions` offers ``mesh_model`` (the original model)."""
-    from ..dynamics.options import RunOptions
-
     return "mesh_model" in {f.name for f in dataclasses.fields(RunOptions)}
 
 
@@ -102,8 +101,8 @@ class PaperOptions:
     torques_nm: tuple = (10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0)
     speed_rpm: float = 1000.0
     duration_s: float = 0.48
-    settle_s: float = 0.1
-    sample_rate_hz: float = 75_000.0
+    settle_s: float = field_default(RunOptions, "settle_s")
+    sample_rate_hz: float = field_default(RunOptions, "sample_rate_hz")
     frictions: tuple = (0.0, 0.03, 0.05)
     friction_torque_nm: float = 100.0
     dte_torque_nm: float = 100.0
@@ -238,8 +237,6 @@ def plan_runs(options: PaperOptions) -> dict[str, RunSpec]:
 
 
 def _run_options(spec: RunSpec, options: PaperOptions):
-    from ..dynamics.options import RunOptions
-
     extra = {"mesh_model": "original"} if spec.original else {}
     return RunOptions(
         torque_nm=spec.torque_nm,
