@@ -19,6 +19,7 @@ from ..io.mesh_tables import table_getters
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from ..validation import field_default
 from .cases import Case
+from .channels import expand_channels
 from .faults import build_faults
 from .scenario import Scenario
 
@@ -36,41 +37,6 @@ __all__ = [
 
 #: revolutions of the slowest shaft a record needs for the TSA gear metrics
 TSA_MIN_REVOLUTIONS = 2.0
-
-_GROUPS = {
-    "bearing_forces": [f"bearing_{n}_force_{c}_n" for n in BEARING_NODES for c in ("x", "y", "loa", "oloa")],
-    "housing_accel": [f"accel_{n}_m_s2" for n in BEARING_NODES],
-    "dte": ["dte_m"],
-    "tacho": ["tacho1", "tacho2"],
-    "orbits": [f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")],
-    "speeds": ["gear1_angle_rad", "gear1_speed_rad_s", "gear2_angle_rad", "gear2_speed_rad_s"],
-    "power": ["input_torque_nm", "power_input_w", "power_output_w", "power_dissipated_w"],
-    "operating": ["torque_nm", "speed_rpm"],
-}
-
-
-def expand_channels(names, available) -> list[str]:
-    """Channel names from groups and exact names, in a stable order, checked against ``available``."""
-    out: list[str] = []
-    for name in names:
-        if name == "mesh_forces":
-            group = [
-                "mesh_force_n",
-                "mesh_force_reverse_n",
-                *sorted(a for a in available if a.startswith("mesh_force_pair")),
-            ]
-        else:
-            group = _GROUPS.get(name, [name])
-        for g in group:
-            if g not in available:
-                from ..errors import InputError, did_you_mean
-
-                raise InputError(
-                    "record.channels", f"'{name}' is not a channel or group{did_you_mean(name, available)}"
-                )
-            if g not in out:
-                out.append(g)
-    return out
 
 
 def channel_names(scenario: Scenario, available) -> list[str]:
@@ -178,7 +144,7 @@ def tsa_revolutions(scenario: Scenario) -> tuple[float | None, int]:
 
 def _missing_tachos(scenario: Scenario) -> list[str]:
     """The tacho channels the TSA of the feature channels needs and the record does not keep."""
-    from .scenario import kept_channels
+    from .channels import kept_channels
 
     kept = kept_channels(scenario.channels)
     needed = {f"tacho{_shaft_of_channel(c)}" for c in kept_channels(scenario.features["channels"])}

@@ -44,7 +44,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from .scenario import CHANNELS, Scenario, kept_channels, pair_slot_count
+from .channels import CHANNELS, kept_channels, pair_slot_count
+from .scenario import Scenario
 
 __all__ = [
     "BYTES_PER_CHANNEL_SAMPLE",

@@ -34,7 +34,8 @@ import math
 
 from ..errors import InputError
 from .case_run import _shaft_of_channel, reference_frequencies, tsa_enabled
-from .scenario import Scenario, kept_channels
+from .channels import kept_channels
+from .scenario import Scenario
 
 __all__ = ["check_limits", "inertial_torque_nm"]
 

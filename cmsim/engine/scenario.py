@@ -44,7 +44,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import re
 import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -55,6 +54,7 @@ from ..errors import InputError
 from ..io.toml_files import read_toml
 from ..transmission import Transmission, transmission_from_mapping, transmission_to_mapping
 from ..validation import check_int, check_keys, check_real, check_table, describe, field_default
+from .channels import BEARING_CHANNEL_GROUPS, CHANNEL_GROUPS, CHANNELS, PAIR_CHANNEL, kept_channels, pair_slot_count
 
 __all__ = ["AXES", "CHANNEL_GROUPS", "Scenario", "SweepAxis", "load_scenario", "scenario_from_mapping"]
 
@@ -69,56 +69,8 @@ AXES = {
 }
 _POSITIVE = {"torque_nm", "speed_rpm", "mesh_torque_nm"}
 
-#: channel groups of [record].channels
-CHANNEL_GROUPS = (
-    "bearing_forces",
-    "housing_accel",
-    "dte",
-    "tacho",
-    "mesh_forces",
-    "orbits",
-    "speeds",
-    "power",
-    "operating",
-)
-_BEARINGS = ("1b1", "1b2", "2b1", "2b2")
-#: every channel a record can keep (mesh_force_pair<k>_n: one per pair slot)
-CHANNELS = (
-    "time_s",
-    "torque_nm",
-    "speed_rpm",
-    "gear1_angle_rad",
-    "gear1_speed_rad_s",
-    "gear2_angle_rad",
-    "gear2_speed_rad_s",
-    "dte_m",
-    "mesh_force_n",
-    "mesh_force_reverse_n",
-    "mesh_squeeze_force_n",
-    "mesh_friction_torque_gear1_nm",
-    "mesh_friction_torque_gear2_nm",
-    "input_torque_nm",
-    "power_input_w",
-    "power_output_w",
-    "power_dissipated_w",
-    "tacho1",
-    "tacho2",
-    *(f"bearing_{b}_force_{c}_n" for b in _BEARINGS for c in ("x", "y", "loa", "oloa")),
-    *(f"accel_{b}_m_s2" for b in _BEARINGS),
-    *(f"{n}_{c}_m" for n in ("1b1", "1R1", "1b2", "2b1", "2R1", "2b2") for c in ("x", "y")),
-)
-_BEARING_CHANNEL_GROUPS = ("bearing_forces", "housing_accel")
-_PAIR_CHANNEL = re.compile(r"mesh_force_pair(0|[1-9][0-9]*)_n")
 #: the longest dataset name [characters]
 NAME_MAX_CHARS = 100
-
-
-def pair_slot_count() -> int:
-    """Tooth-pair slots of every mesh table (the channels mesh_force_pair0_n ...): the gear-1 teeth
-    around the mesh that the candidate contacts examine (:func:`cmsim.contact.candidates.pair_slots`)."""
-    from ..contact.candidates import pair_slots
-
-    return len(set(pair_slots()[0].tolist()))
 
 
 def _channel(path: str, name, bearing_only: bool = False) -> str:
@@ -126,11 +78,11 @@ def _channel(path: str, name, bearing_only: bool = False) -> str:
     from ..errors import did_you_mean
 
     value = _string(path, name)
-    groups = _BEARING_CHANNEL_GROUPS if bearing_only else CHANNEL_GROUPS
+    groups = tuple(BEARING_CHANNEL_GROUPS if bearing_only else CHANNEL_GROUPS)
     names = [c for c in CHANNELS if not bearing_only or c.startswith(("bearing_", "accel_"))]
     if value in groups or value in names:
         return value
-    pair = None if bearing_only else _PAIR_CHANNEL.fullmatch(value)
+    pair = None if bearing_only else PAIR_CHANNEL.fullmatch(value)
     if pair is not None:
         slots = pair_slot_count()
         if int(pair.group(1)) < slots:
@@ -533,14 +485,6 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
 
     check_limits(scenario)
     return scenario
-
-
-def kept_channels(names) -> list[str]:
-    """The channel names that [record].channels ``names`` (groups and names, checked) expand to."""
-    from .case_run import expand_channels
-
-    pairs = [f"mesh_force_pair{j}_n" for j in range(pair_slot_count())]
-    return expand_channels(names, [*CHANNELS, *pairs])
 
 
 def _feature_channels(table: dict, record_channels) -> list[str]:

@@ -198,7 +198,7 @@ def _check_unlisted_shards(root: Path, manifest: dict, problems: list[str]) -> N
 
 
 def _check_scenario(manifest: dict, bad: set[str], problems: list[str]) -> None:
-    from ..engine.case_run import expand_channels
+    from ..engine.channels import expand_channels
     from ..engine.scenario import scenario_from_mapping
 
     m = layout.MANIFEST
