@@ -50,9 +50,56 @@ class _Default:
         return str(self())
 
 
-def _run_default(name: str) -> _Default:
-    """The default of :class:`~cmsim.dynamics.options.RunOptions` field ``name``."""
-    return _Default("dynamics.options", "RunOptions", name)
+#: the dataclasses whose field defaults options show: (module, class)
+_RUN = ("dynamics.options", "RunOptions")
+_PAPER = ("studies.paper", "PaperOptions")
+_FE = ("contact.fe_compliance", "FESettings")
+
+
+def _field_option(option: str, kind, help_text: str, owner: tuple[str, str] = _RUN, field: str | None = None):
+    """An option with the default of field ``field`` of ``owner`` (default: the field named like the option,
+    ``--sample-rate-hz``: ``sample_rate_hz``), shown in the help."""
+    name = option.lstrip("-").replace("-", "_")
+    default = _Default(*owner, field or name)
+    return click.option(option, name, type=kind, default=default, show_default=True, help=help_text)
+
+
+# -- options that several commands share: each defined once ---------------------------------------------------
+
+#: --transmission: a transmission TOML, or the paper's
+_transmission_option = click.option(
+    "--transmission", "transmission_file", type=str, default=None, help="Transmission TOML (default: the paper's)."
+)
+#: --workers: worker processes of a pool (checked by :func:`_check_count`)
+_workers_option = click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
+
+
+def _json_option(help_text: str = "Print the figures as JSON."):
+    """--json: print JSON to stdout instead of the text lines."""
+    return click.option("--json", "as_json", is_flag=True, help=help_text)
+
+
+def _plot_option(dest: str, help_text: str):
+    """--plot: a PNG file or a folder the command draws in (checked by the command)."""
+    return click.option("--plot", dest, type=str, default=None, help=help_text)
+
+
+def _compliance_option(*decls: str, help_text: str):
+    """The global tooth compliance model of the mesh: analytic or plane finite elements."""
+    return click.option(
+        *decls, type=click.Choice(["analytic", "fe"]), default="analytic", show_default=True, help=help_text
+    )
+
+
+def _settle_option(owner: tuple[str, str]):
+    """--settle-s: the time integrated and discarded before a record [s], with the default of ``owner``."""
+    return _field_option("--settle-s", float, "Integrated and discarded [s].", owner)
+
+
+def _check_count(option: str, value: int | None) -> None:
+    """A count option (workers, records): None or >= 1."""
+    if value is not None and value < 1:
+        raise InputError(option, f"{value} is not allowed; allowed: >= 1")
 
 
 def _emit_json(obj) -> None:
@@ -84,11 +131,9 @@ def cli():
 
 
 @cli.command(short_help="Tooth, mesh and bearing geometry of a transmission.")
-@click.option(
-    "--transmission", "transmission_file", type=str, default=None, help="Transmission TOML (default: the paper's)."
-)
-@click.option("--json", "as_json", is_flag=True, help="Print one JSON object to stdout.")
-@click.option("--plot", "plot_path", type=str, default=None, help="Draw a tooth and the pair in mesh to this PNG.")
+@_transmission_option
+@_json_option("Print one JSON object to stdout.")
+@_plot_option("plot_path", "Draw a tooth and the pair in mesh to this PNG.")
 def geometry(transmission_file, as_json, plot_path):
     """Generated tooth radii, contact ratio and bearing frequencies of a transmission."""
     from .geometry.summary import geometry_summary
@@ -137,22 +182,10 @@ def _print_geometry(summary: dict) -> None:
     required=True,
     help="Torque on gear 1 [N m]; repeat to overlay several torques.",
 )
-@click.option(
-    "--transmission", "transmission_file", type=str, default=None, help="Transmission TOML (default: the paper's)."
-)
-@click.option(
-    "--positions",
-    type=int,
-    default=_run_default("positions"),
-    show_default=True,
-    help="Positions per mesh period (>= 8).",
-)
-@click.option(
-    "--method",
-    type=click.Choice(["analytic", "fe"]),
-    default="analytic",
-    show_default=True,
-    help="Global tooth compliance model: analytic beam + fillet foundation, or plane finite elements.",
+@_transmission_option
+@_field_option("--positions", int, "Positions per mesh period (>= 8).")
+@_compliance_option(
+    "--method", help_text="Global tooth compliance model: analytic beam + fillet foundation, or plane finite elements."
 )
 @click.option(
     "--compare",
@@ -160,13 +193,7 @@ def _print_geometry(summary: dict) -> None:
     metavar="METHODS",
     help="Compare compliance methods side by side, e.g. 'analytic,fe' (overrides --method).",
 )
-@click.option(
-    "--fe-density",
-    type=int,
-    default=_Default("contact.fe_compliance", "FESettings", "density"),
-    show_default=True,
-    help="Mesh density of the FE compliance (>= 1).",
-)
+@_field_option("--fe-density", int, "Mesh density of the FE compliance (>= 1).", _FE, "density")
 @click.option(
     "--plane",
     type=click.Choice(["plane_strain", "plane_stress"]),
@@ -179,8 +206,8 @@ def _print_geometry(summary: dict) -> None:
     is_flag=True,
     help="Recompute the tables instead of using the cache (FE influence tensors stay cached).",
 )
-@click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
-@click.option("--plot", "plot_path", type=str, default=None, help="Draw STE, pair forces and stiffness to this PNG.")
+@_json_option()
+@_plot_option("plot_path", "Draw STE, pair forces and stiffness to this PNG.")
 def mesh(torques, transmission_file, positions, method, compare, fe_density, plane, no_cache, as_json, plot_path):
     """Static transmission error, load sharing and per-pair mesh stiffness over one mesh period."""
     from .contact.fe_compliance import FESettings
@@ -290,81 +317,32 @@ def _echo_mesh_summary(s: dict, prefix: str = "") -> None:
     default=None,
     help="Input speed over time [rpm], same syntax as --torque-profile; the imposed angle is its integral.",
 )
-@click.option(
+@_field_option(
     "--mesh-model",
-    type=click.Choice(["precalculated", "original"]),
-    default=_run_default("mesh_model"),
-    show_default=True,
-    help="Mesh force from the table at one torque, or from the load sharing solved at every step.",
+    click.Choice(["precalculated", "original"]),
+    "Mesh force from the table at one torque, or from the load sharing solved at every step.",
 )
 @click.option("--duration-s", type=float, required=True, help="Recorded duration [s] (after the settle time).")
-@click.option(
-    "--friction", type=float, default=_run_default("friction"), show_default=True, help="Mesh friction coefficient."
-)
-@click.option(
-    "--cage-slip",
-    type=float,
-    default=_run_default("cage_slip"),
-    show_default=True,
-    help="Std of each ball's sliding against the cage, fraction of the ball spacing.",
-)
+@_field_option("--friction", float, "Mesh friction coefficient.")
+@_field_option("--cage-slip", float, "Std of each ball's sliding against the cage, fraction of the ball spacing.")
 @click.option("--mesh-torque-nm", type=float, default=None, help="Torque of the mesh table (default: the run's).")
-@click.option("--seed", type=int, default=_run_default("seed"), show_default=True, help="Seed of the random draws.")
-@click.option(
-    "--sample-rate-hz",
-    type=float,
-    default=_run_default("sample_rate_hz"),
-    show_default=True,
-    help="Output sample rate [Hz].",
-)
-@click.option(
-    "--settle-s", type=float, default=_run_default("settle_s"), show_default=True, help="Integrated and discarded [s]."
-)
+@_field_option("--seed", int, "Seed of the random draws.")
+@_field_option("--sample-rate-hz", float, "Output sample rate [Hz].")
+@_settle_option(_RUN)
 @click.option("--substeps", type=int, default=None, help="RK4 steps per sample (default: from the highest mode).")
-@click.option(
-    "--method",
-    type=click.Choice(["rk4", "dop853"]),
-    default=_run_default("method"),
-    show_default=True,
-    help="Compiled RK4 kernel, or the DOP853 reference path.",
+@_field_option("--method", click.Choice(["rk4", "dop853"]), "Compiled RK4 kernel, or the DOP853 reference path.")
+@_compliance_option(
+    "--compliance", help_text="Global tooth compliance of the mesh model: analytic, or plane finite elements."
 )
-@click.option(
-    "--compliance",
-    type=click.Choice(["analytic", "fe"]),
-    default="analytic",
-    show_default=True,
-    help="Global tooth compliance of the mesh model: analytic, or plane finite elements.",
-)
-@click.option(
-    "--transmission", "transmission_file", type=str, default=None, help="Transmission TOML (default: the paper's)."
-)
+@_transmission_option
 @click.option("-o", "--output", type=str, default=None, help="Write the record to this Parquet file.")
-@click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
-@click.option(
-    "--plot", "plot_dir", type=str, default=None, help="Draw DTE, orbits, pair forces and spectrum in this folder."
-)
+@_json_option()
+@_plot_option("plot_dir", "Draw DTE, orbits, pair forces and spectrum in this folder.")
 def simulate(
-    torque_nm,
-    speed_rpm,
-    torque_profile,
-    speed_profile,
-    mesh_model,
-    duration_s,
-    friction,
-    cage_slip,
-    mesh_torque_nm,
-    seed,
-    sample_rate_hz,
-    settle_s,
-    substeps,
-    method,
-    compliance,
-    transmission_file,
-    output,
-    as_json,
-    plot_dir,
+    torque_nm, speed_rpm, torque_profile, speed_profile, compliance, transmission_file, output, as_json, plot_dir, **run
 ):
     """Static equilibrium, settle, then the record of bearing forces, DTE, orbits and mesh forces."""
+    # ``run``: the options named after fields of RunOptions (--duration-s, --friction, --seed, ...), as given
     from .dynamics.options import RunOptions
 
     out_path = Path(output) if output else None
@@ -398,16 +376,7 @@ def simulate(
         speed_rpm=speed_rpm,
         torque_profile=profiles.get("--torque-nm"),
         speed_profile=profiles.get("--speed-rpm"),
-        mesh_model=mesh_model,
-        duration_s=duration_s,
-        friction=friction,
-        cage_slip=cage_slip,
-        mesh_torque_nm=mesh_torque_nm,
-        seed=seed,
-        sample_rate_hz=sample_rate_hz,
-        settle_s=settle_s,
-        substeps=substeps,
-        method=method,
+        **run,
     )
     transmission = _load_transmission(transmission_file)
     from .dynamics.limits import contact_torque_limit_nm
@@ -462,7 +431,7 @@ def simulate(
 @cli.command(short_help="Generate a labelled dataset from a scenario file (resumable).")
 @click.argument("scenario_file", metavar="SCENARIO")
 @click.option("-o", "--output", required=True, help="Dataset directory.")
-@click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
+@_workers_option
 @click.option("--scheduler", default=None, help="Address of a Dask scheduler to run the cases on.")
 @click.option(
     "--force",
@@ -478,33 +447,22 @@ def simulate(
 )
 @click.option("--max-records", type=int, default=None, help="Allow more records than 10^6 (the cost check).")
 @click.option("--max-bytes", default=None, help="Allow more bytes on disk than 100 GiB, e.g. 500G (the cost check).")
-def generate(scenario_file, output, workers, scheduler, force, keep_going, records_per_shard, max_records, max_bytes):
+def generate(scenario_file, output, max_bytes, **settings):
     """Records at 75 kHz, cases and features of every case of SCENARIO, written to a dataset directory."""
+    # ``settings``: --workers, --scheduler, --force, --keep-going, --records-per-shard, --max-records, named
+    # after the keyword arguments of cmsim.engine.runner.generate
     from .engine.cost import parse_bytes
     from .engine.scenario import load_scenario
 
-    if max_records is not None and max_records < 1:
-        raise InputError("--max-records", f"{max_records} is not allowed; allowed: >= 1")
+    _check_count("--max-records", settings["max_records"])
     max_bytes = None if max_bytes is None else parse_bytes(max_bytes)
 
-    if workers is not None and workers < 1:
-        raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")
-    if records_per_shard is not None and records_per_shard < 1:
-        raise InputError("--records-per-shard", f"{records_per_shard} is not allowed; allowed: >= 1")
+    _check_count("--workers", settings["workers"])
+    _check_count("--records-per-shard", settings["records_per_shard"])
     scenario = load_scenario(scenario_file)
     from .engine.runner import generate as run_generate
 
-    result = run_generate(
-        scenario,
-        output,
-        workers=workers,
-        scheduler=scheduler,
-        force=force,
-        keep_going=keep_going,
-        records_per_shard=records_per_shard,
-        max_records=max_records,
-        max_bytes=max_bytes,
-    )
+    result = run_generate(scenario, output, max_bytes=max_bytes, **settings)
     from .engine.case_run import omitted_features
 
     omitted = omitted_features(scenario)
@@ -519,7 +477,7 @@ def generate(scenario_file, output, workers, scheduler, force, keep_going, recor
 
 @cli.command(short_help="Counts by label and operating point, size and hash of a dataset.")
 @click.argument("dataset")
-@click.option("--json", "as_json", is_flag=True, help="Print as JSON.")
+@_json_option("Print as JSON.")
 def info(dataset, as_json):
     """Summary of a dataset directory (checked against its manifest first, as every reading command does)."""
     from .io.dataset import load_dataset
@@ -628,7 +586,7 @@ def export(dataset, fmt, output):
 @click.option(
     "--heldout-torque-nm", type=float, default=None, help="Torque left out of training (default: the middle)."
 )
-@click.option("--json", "as_json", is_flag=True, help="Print as JSON.")
+@_json_option("Print as JSON.")
 def classify(dataset, heldout_torque_nm, as_json):
     """Random-forest accuracy on the last repeat of every point, and on a torque never trained on."""
     import dataclasses
@@ -740,21 +698,9 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
 @click.option(
     "--torque-nm", "torques", type=float, multiple=True, help="Torque of the sweep [N m]; repeat (default 10-100)."
 )
-@click.option(
-    "--duration-s",
-    type=float,
-    default=_Default("studies.paper", "PaperOptions", "duration_s"),
-    show_default=True,
-    help="Recorded duration per run [s].",
-)
-@click.option(
-    "--settle-s",
-    type=float,
-    default=_Default("studies.paper", "PaperOptions", "settle_s"),
-    show_default=True,
-    help="Integrated and discarded [s].",
-)
-@click.option("--workers", type=int, default=None, help="Worker processes (default: all cores).")
+@_field_option("--duration-s", float, "Recorded duration per run [s].", _PAPER)
+@_settle_option(_PAPER)
+@_workers_option
 def paper(output, torques, duration_s, settle_s, workers):
     """DTE with the right and the wrong mesh table (figure 3), orbits against torque and friction
     (figures 4, 5), per-pair mesh forces (6), bearing-force spectra and GMF harmonics against torque
@@ -765,8 +711,7 @@ def paper(output, torques, duration_s, settle_s, workers):
     from .io.paper_report import check_report_folder, write_paper_report
     from .studies.paper import PaperOptions, paper_study
 
-    if workers is not None and workers < 1:
-        raise InputError("--workers", f"{workers} is not allowed; allowed: >= 1")
+    _check_count("--workers", workers)
     folder = check_report_folder(output)
     chosen = {"torques_nm": torques} if torques else {}
     try:
@@ -801,7 +746,7 @@ def paper(output, torques, duration_s, settle_s, workers):
 
 
 @cli.command(short_help="Benchmarks: speed and memory figures of the pipeline.")
-@click.option("--json", "as_json", is_flag=True, help="Print the figures as JSON.")
+@_json_option()
 def bench(as_json):
     """Measure the speed of the mesh-table build (cold and cached) on the paper's transmission."""
     from .bench import run_benchmarks
