@@ -27,7 +27,15 @@ from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
 from .record import Record
 
-__all__ = ["simulate", "prepare", "output_row", "channels_from_output", "DIVERGENCE_LIMIT_M", "DIVERGENCE_LIMIT_RAD"]
+__all__ = [
+    "simulate",
+    "simulate_prepared",
+    "prepare",
+    "output_row",
+    "channels_from_output",
+    "DIVERGENCE_LIMIT_M",
+    "DIVERGENCE_LIMIT_RAD",
+]
 
 #: samples integrated per block: records are assembled block by block (bounded memory)
 BLOCK_SAMPLES = 16384
@@ -224,7 +232,22 @@ def simulate(
         names the case and the time.
     """
     wall = time.perf_counter()
-    packed, y, highest_hz = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)
+    prepared = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)
+    return simulate_prepared(transmission, options, prepared, case=case, started=wall)
+
+
+def simulate_prepared(
+    transmission, options: RunOptions, prepared: tuple[Packed, np.ndarray, float], *, case: str = "", started=None
+) -> Record:
+    """:func:`simulate` from what :func:`prepare` returned for the same ``transmission`` and ``options``,
+    so that a caller that needs the packed arrays or the equilibrium too prepares once.
+
+    ``prepared`` is left as it was (the state is integrated on a copy); ``started``: the
+    ``time.perf_counter()`` the run's wall time counts from (default: now).
+    """
+    wall = time.perf_counter() if started is None else started
+    packed, y, highest_hz = prepared
+    y = y.copy()
     fs = options.sample_rate_hz
     sub = options.substeps_per_sample(highest_hz, transmission.gear1.teeth * options.highest_speed_rpm / 60.0)
     settle_samples = int(round(options.settle_s * fs)) + 1

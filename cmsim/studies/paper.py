@@ -255,7 +255,7 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     import time
 
     from ..dynamics.dofs import BEARING_NODES, N_DOF, dof
-    from ..dynamics.simulate import gear1_torque_nm, prepare, simulate
+    from ..dynamics.simulate import gear1_torque_nm, prepare, simulate_prepared
     from ..features.spectrum import amplitude_spectrum, harmonic_amplitudes
     from ..geometry.pair import pair_geometry
     from ..io.mesh_tables import mesh_table
@@ -265,8 +265,10 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     table = None
     if not spec.original:
         table, _ = mesh_table(transmission, gear1_torque_nm(transmission, run), positions=run.positions)
-    record = simulate(transmission, run, table=table, case=spec.label)
-    packed, y0, _ = prepare(transmission, run, table)
+    started = time.perf_counter()  # the record's wall time: preparation and integration, as simulate counts it
+    prepared = prepare(transmission, run, table)
+    record = simulate_prepared(transmission, run, prepared, case=spec.label, started=started)
+    packed, y0, _ = prepared
     q0 = y0[:N_DOF]
     fs = record.sample_rate_hz
     z1 = transmission.gear1.teeth
