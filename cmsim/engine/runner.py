@@ -44,7 +44,7 @@ from .cases import Case, expand_cases
 from .cost import SHARD_TARGET_BYTES, check_cost
 from .faults import fault_labels
 from .scenario import Scenario
-from .worker_pool import run_in_pool
+from .worker_pool import run_tasks
 
 __all__ = ["GenerateResult", "generate", "plan_shards", "cases_frame"]
 
@@ -268,11 +268,15 @@ def _run_and_finalize(
     try:
         if client is not None:
             _run_dask(client, scenario, root, shards, todo, keep_going, finished)
-        elif (workers or os.cpu_count() or 1) <= 1 or len(todo) <= 1:
-            for k in todo:
-                finished(run_shard(scenario, str(root), k, shards[k], keep_going))
         else:
-            _run_pool(workers or os.cpu_count() or 1, scenario, root, shards, todo, keep_going, finished)
+            run_tasks(
+                workers or os.cpu_count() or 1,
+                run_shard,
+                ((k, (scenario, str(root), k, shards[k], keep_going)) for k in todo),
+                finished,
+                describe=lambda k: _shard_label(k, shards[k]),
+                warm_up=lambda: _warm_up(scenario, shards[todo[0]][0]),
+            )
     finally:
         if bar is not None:
             bar.__exit__(None, None, None)
@@ -304,17 +308,6 @@ def _warm_up(scenario: Scenario, case: Case) -> None:
         run_case(short, case)
     except InputError:
         pass  # the real run reports it
-
-
-def _run_pool(workers: int, scenario, root, shards, todo, keep_going, finished) -> None:
-    _warm_up(scenario, shards[todo[0]][0])
-    run_in_pool(
-        min(workers, len(todo)),
-        run_shard,
-        ((k, (scenario, str(root), k, shards[k], keep_going)) for k in todo),
-        finished,
-        describe=lambda k: _shard_label(k, shards[k]),
-    )
 
 
 def _connect_scheduler(address: str):

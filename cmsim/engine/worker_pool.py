@@ -17,6 +17,8 @@ elsewhere; either way their parent is the driver.
 
 A worker records in a shared table which shard it is running, so that when one
 dies (killed, out of memory) the driver reports that shard and its cases.
+:func:`run_tasks` is the one loop of the dataset runner and the paper study: in
+this process for one worker or one task, else in the pool.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from ..errors import EnvironmentFailure
 
-__all__ = ["WATCH_PERIOD_S", "run_in_pool"]
+__all__ = ["WATCH_PERIOD_S", "run_in_pool", "run_tasks"]
 
 #: how often a worker checks that its driver is alive [s]
 WATCH_PERIOD_S = 0.25
@@ -151,3 +153,27 @@ def run_in_pool(
         keys = _dead_keys(slots, processes)
         where = " or ".join(describe(k) for k in keys) if keys else "a task"
         raise EnvironmentFailure("", f"a worker process died while running {where}: killed or out of memory")
+
+
+def run_tasks(
+    workers: int,
+    task: Callable,
+    jobs: Iterable[tuple[int, tuple]],
+    finished: Callable[[object], None],
+    describe: Callable[[int], str],
+    warm_up: Callable[[], None] | None = None,
+) -> None:
+    """Run ``task(*args)`` for every ``(key, args)`` of ``jobs`` and call ``finished`` with each result: in
+    this process, in order, when ``workers`` or the number of jobs is at most 1; else on
+    ``min(workers, len(jobs))`` processes (:func:`run_in_pool`), after ``warm_up()`` has run in this
+    process (so that forked workers inherit what it loaded, e.g. compiled kernels).
+    """
+    jobs = list(jobs)
+    workers = min(workers, len(jobs))
+    if workers <= 1:
+        for _key, args in jobs:
+            finished(task(*args))
+        return
+    if warm_up is not None:
+        warm_up()
+    run_in_pool(workers, task, jobs, finished, describe)

@@ -391,21 +391,16 @@ def paper_study(
         if progress is not None:
             progress(len(done), len(specs), summary.spec.label)
 
-    workers = min(options.workers, len(specs), os.cpu_count() or 1)
-    if workers <= 1:
-        for spec in specs:
-            finished(run_one(transmission, spec, options))
-    else:
-        from ..engine.worker_pool import run_in_pool  # workers that die with this process
+    from ..engine.worker_pool import run_tasks  # workers that die with this process
 
-        _warm_up(transmission, options)
-        run_in_pool(
-            workers,
-            run_one,
-            ((i, (transmission, spec, options)) for i, spec in enumerate(specs)),
-            finished,
-            describe=lambda i: f"run {specs[i].label}",
-        )
+    run_tasks(
+        min(options.workers, os.cpu_count() or 1),
+        run_one,
+        ((i, (transmission, spec, options)) for i, spec in enumerate(specs)),
+        finished,
+        describe=lambda i: f"run {specs[i].label}",
+        warm_up=lambda: _warm_up(transmission, options),
+    )
     runs = {role: done[spec] for spec, roles in distinct.items() for role in roles}
     play = {node: b.radial_play_m for node, b in transmission.bearings.items()}
     return PaperStudy(options, {r: runs[r] for r in plan}, original_model_available(), play)
