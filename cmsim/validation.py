@@ -27,6 +27,7 @@ __all__ = [
     "check_int",
     "check_keys",
     "check_real",
+    "check_real_fields",
     "check_table",
     "describe",
     "describe_bounds",
@@ -184,6 +185,13 @@ def check_real(
     ):
         raise range_error(field, number, ge=ge, gt=gt, le=le, lt=lt)
     return number
+
+
+def check_real_fields(obj: Any, bounds: Mapping[str, Mapping[str, float]]) -> None:
+    """Check the real fields of the frozen dataclass ``obj`` named in ``bounds`` (each with the keywords
+    of :func:`check_real`), in that order, and store each as a float."""
+    for name, limits in bounds.items():
+        object.__setattr__(obj, name, check_real(name, getattr(obj, name), **limits))
 
 
 def range_error(

@@ -6,12 +6,33 @@ import math
 from dataclasses import dataclass
 
 from ..errors import InputError
-from ..validation import check_int, check_real
+from ..validation import check_int, check_real, check_real_fields
 
-__all__ = ["MESH_MODELS", "STEPS_PER_MESH_PERIOD", "RunOptions"]
+__all__ = ["MESH_MODELS", "REAL_BOUNDS", "STEPS_PER_MESH_PERIOD", "SWEPT_BOUNDS", "RunOptions"]
 
 #: the mesh models of the dynamic run
 MESH_MODELS = ("precalculated", "original")
+
+#: allowed ranges of the real fields of :class:`RunOptions` (keywords of :func:`~cmsim.validation.check_real`),
+#: checked in this order; the parsers that feed a run (scenario files) check against the same ranges
+REAL_BOUNDS = {
+    "torque_nm": {"gt": 0.0, "le": 1e6},
+    "speed_rpm": {"gt": 0.0, "le": 1e5},
+    "duration_s": {"gt": 0.0, "le": 3600.0},
+    "friction": {"ge": 0.0, "le": 0.5},
+    "cage_slip": {"ge": 0.0, "le": 0.25},
+    "sample_rate_hz": {"ge": 1000.0, "le": 1e7},
+    "settle_s": {"ge": 0.0, "le": 3600.0},
+    "friction_threshold_m_s": {"gt": 0.0, "le": 10.0},
+    "film_thickness_min_m": {"gt": 0.0, "le": 1e-3},
+    "max_step_s": {"gt": 0.0, "le": 1e-3},
+}
+#: allowed ranges of the fields a sweep can vary: those of REAL_BOUNDS and of the two checked on their own
+SWEPT_BOUNDS = {
+    **{name: REAL_BOUNDS[name] for name in ("torque_nm", "speed_rpm", "friction", "cage_slip")},
+    "cage_slip_mean": {"ge": 0.0, "lt": 0.2},
+    "mesh_torque_nm": {"gt": 0.0, "le": 1e6},
+}
 
 #: fewest RK4 steps per mesh period when the substeps are chosen (:meth:`RunOptions.substeps_per_sample`):
 #: measured on the paper's transmission at 20 000 and 60 000 rpm, the first GMF harmonic of bearing 1b1's
@@ -143,19 +164,7 @@ class RunOptions:
     profile_tables: int = 5
 
     def __post_init__(self):
-        for name, bounds in (
-            ("torque_nm", {"gt": 0.0, "le": 1e6}),
-            ("speed_rpm", {"gt": 0.0, "le": 1e5}),
-            ("duration_s", {"gt": 0.0, "le": 3600.0}),
-            ("friction", {"ge": 0.0, "le": 0.5}),
-            ("cage_slip", {"ge": 0.0, "le": 0.25}),
-            ("sample_rate_hz", {"ge": 1000.0, "le": 1e7}),
-            ("settle_s", {"ge": 0.0, "le": 3600.0}),
-            ("friction_threshold_m_s", {"gt": 0.0, "le": 10.0}),
-            ("film_thickness_min_m", {"gt": 0.0, "le": 1e-3}),
-            ("max_step_s", {"gt": 0.0, "le": 1e-3}),
-        ):
-            object.__setattr__(self, name, check_real(name, getattr(self, name), **bounds))
+        check_real_fields(self, REAL_BOUNDS)
         if self.samples < 1:
             raise InputError(
                 "duration_s",
@@ -164,7 +173,9 @@ class RunOptions:
             )
         if self.mesh_torque_nm is not None:
             object.__setattr__(
-                self, "mesh_torque_nm", check_real("mesh_torque_nm", self.mesh_torque_nm, gt=0.0, le=1e6)
+                self,
+                "mesh_torque_nm",
+                check_real("mesh_torque_nm", self.mesh_torque_nm, **SWEPT_BOUNDS["mesh_torque_nm"]),
             )
         if self.cage_slip_correlation_s is not None:
             object.__setattr__(
@@ -172,7 +183,9 @@ class RunOptions:
                 "cage_slip_correlation_s",
                 check_real("cage_slip_correlation_s", self.cage_slip_correlation_s, gt=0.0),
             )
-        object.__setattr__(self, "cage_slip_mean", check_real("cage_slip_mean", self.cage_slip_mean, ge=0.0, lt=0.2))
+        object.__setattr__(
+            self, "cage_slip_mean", check_real("cage_slip_mean", self.cage_slip_mean, **SWEPT_BOUNDS["cage_slip_mean"])
+        )
         if isinstance(self.seed, tuple | list):
             object.__setattr__(self, "seed", tuple(check_int(f"seed[{i}]", v, ge=0) for i, v in enumerate(self.seed)))
         else:

@@ -17,12 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.stats import qmc
 
+from ..dynamics.options import RunOptions
+from ..validation import field_default
 from .scenario import AXES, Scenario
 
 __all__ = ["Case", "expand_cases", "point_id", "DEFAULTS"]
 
-#: value of an axis that the sweep does not list
-DEFAULTS = {"friction": 0.0, "cage_slip": 0.0, "cage_slip_mean": 0.0, "mesh_torque_nm": None}
+#: value of an axis that the sweep does not list: the run's default
+DEFAULTS = {
+    name: field_default(RunOptions, name) for name in ("friction", "cage_slip", "cage_slip_mean", "mesh_torque_nm")
+}
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..dynamics.options import MESH_MODELS, RunOptions
+from ..dynamics.options import MESH_MODELS, REAL_BOUNDS, SWEPT_BOUNDS, RunOptions
 from ..errors import InputError
 from ..transmission import Transmission
 from ..validation import check_int, check_keys, check_real, check_table, describe, field_default
@@ -31,16 +31,8 @@ __all__ = [
     "SweepSection",
 ]
 
-#: sweep axes: name -> (lower, upper, inclusive upper?) bounds of their values
-AXES = {
-    "torque_nm": (0.0, 1e6),
-    "speed_rpm": (0.0, 1e5),
-    "friction": (0.0, 0.5),
-    "cage_slip": (0.0, 0.25),
-    "cage_slip_mean": (0.0, 0.2),
-    "mesh_torque_nm": (0.0, 1e6),
-}
-_POSITIVE = {"torque_nm", "speed_rpm", "mesh_torque_nm"}
+#: sweep axes: name -> the allowed range of their values (keywords of check_real), a run's
+AXES = SWEPT_BOUNDS
 
 _RECORD = ("duration_s", "sample_rate_hz", "settle_s", "channels")
 _SWEEP = ("mode", "samples", "repeats", *AXES)
@@ -126,10 +118,7 @@ class SweepAxis:
     def from_mapping(cls, name: str, value: Any, mode: str) -> SweepAxis:
         """sweep.<name>: a list of values (or one number), or under mode 'random' / 'lhs' a range {min, max}."""
         path = f"sweep.{name}"
-        lo, hi = AXES[name]
-        strict = name in _POSITIVE
-        bounds = {"gt": lo} if strict else {"ge": lo}
-        bounds["le" if name not in ("cage_slip_mean",) else "lt"] = hi
+        bounds = AXES[name]
         if isinstance(value, dict):
             if mode == "grid":
                 raise InputError(path, "a range {min, max} needs sweep.mode = 'random' or 'lhs'; a grid takes a list")
@@ -169,9 +158,15 @@ class RecordSection:
     def from_mapping(cls, data: dict) -> RecordSection:
         table = check_table(data, "record", "", _RECORD)
         default = cls()
-        duration = check_real("record.duration_s", table.get("duration_s", default.duration_s), gt=0.0, le=3600.0)
-        fs = check_real("record.sample_rate_hz", table.get("sample_rate_hz", default.sample_rate_hz), ge=1000.0, le=1e7)
-        settle = check_real("record.settle_s", table.get("settle_s", default.settle_s), ge=0.0, le=3600.0)
+        duration = check_real(
+            "record.duration_s", table.get("duration_s", default.duration_s), **REAL_BOUNDS["duration_s"]
+        )
+        fs = check_real(
+            "record.sample_rate_hz",
+            table.get("sample_rate_hz", default.sample_rate_hz),
+            **REAL_BOUNDS["sample_rate_hz"],
+        )
+        settle = check_real("record.settle_s", table.get("settle_s", default.settle_s), **REAL_BOUNDS["settle_s"])
         channels = table.get("channels", list(default.channels))
         if not isinstance(channels, list) or not channels:
             raise InputError("record.channels", f"{describe(channels)}, expected a non-empty list of channel names")
@@ -398,14 +393,12 @@ class ModelSection:
         threshold = check_real(
             "model.friction_threshold_m_s",
             table.get("friction_threshold_m_s", default.friction_threshold_m_s),
-            gt=0.0,
-            le=10.0,
+            **REAL_BOUNDS["friction_threshold_m_s"],
         )
         film = check_real(
             "model.film_thickness_min_m",
             table.get("film_thickness_min_m", default.film_thickness_min_m),
-            gt=0.0,
-            le=1e-3,
+            **REAL_BOUNDS["film_thickness_min_m"],
         )
         substeps = default.substeps
         if "substeps" in table:
@@ -504,7 +497,7 @@ def _profiles(table: dict, folder=None) -> dict:
         if key in table:
             path = f"profile.{key}"
             prof = profile_from_mapping(table[key], path, folder=folder).check(path, allow_zero=allow_zero)
-            high = AXES[key][1]
+            high = AXES[key]["le"]
             if not prof.maximum() <= high:
                 raise InputError(
                     path,

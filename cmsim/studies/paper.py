@@ -31,9 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..dynamics.options import RunOptions
+from ..dynamics.options import REAL_BOUNDS, RunOptions
 from ..errors import InputError
-from ..validation import check_int, check_real, field_default
+from ..validation import check_int, check_real, check_real_fields, field_default
 
 __all__ = [
     "PaperOptions",
@@ -60,6 +60,23 @@ PHASE_BINS = 64
 def original_model_available() -> bool:
     """Whether :class:`~cmsim.dynamics.options.RunOptions` offers ``mesh_model`` (the original model)."""
     return "mesh_model" in {f.name for f in dataclasses.fields(RunOptions)}
+
+
+#: the study's torques [N m] and run lengths [s]: at most these
+_TORQUE = {"gt": 0.0, "le": 1e4}
+_DURATION = {"gt": 0.0, "le": 60.0}
+#: allowed ranges of the real fields of PaperOptions, checked in this order (speeds and sample rate: a run's)
+_REAL_BOUNDS = {
+    "speed_rpm": REAL_BOUNDS["speed_rpm"],
+    "duration_s": _DURATION,
+    "settle_s": {"ge": 0.0, "le": 60.0},
+    "sample_rate_hz": REAL_BOUNDS["sample_rate_hz"],
+    "friction_torque_nm": _TORQUE,
+    "dte_torque_nm": _TORQUE,
+    "wrong_table_torque_nm": _TORQUE,
+    "quasi_static_rpm": REAL_BOUNDS["speed_rpm"],
+    "quasi_static_duration_s": _DURATION,
+}
 
 
 @dataclass(frozen=True)
@@ -125,23 +142,12 @@ class PaperOptions:
                 raise InputError(name, f"{list(out)} repeats a value; allowed: distinct values")
             return out
 
-        object.__setattr__(self, "torques_nm", tuple(sorted(reals("torques_nm", self.torques_nm, gt=0.0, le=1e4))))
-        object.__setattr__(self, "frictions", reals("frictions", self.frictions, ge=0.0, le=0.5))
+        object.__setattr__(self, "torques_nm", tuple(sorted(reals("torques_nm", self.torques_nm, **_TORQUE))))
+        object.__setattr__(self, "frictions", reals("frictions", self.frictions, **REAL_BOUNDS["friction"]))
         object.__setattr__(
-            self, "mesh_force_torques_nm", reals("mesh_force_torques_nm", self.mesh_force_torques_nm, gt=0.0, le=1e4)
+            self, "mesh_force_torques_nm", reals("mesh_force_torques_nm", self.mesh_force_torques_nm, **_TORQUE)
         )
-        for name, bounds in (
-            ("speed_rpm", {"gt": 0.0, "le": 1e5}),
-            ("duration_s", {"gt": 0.0, "le": 60.0}),
-            ("settle_s", {"ge": 0.0, "le": 60.0}),
-            ("sample_rate_hz", {"ge": 1000.0, "le": 1e7}),
-            ("friction_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("dte_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("wrong_table_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("quasi_static_rpm", {"gt": 0.0, "le": 1e5}),
-            ("quasi_static_duration_s", {"gt": 0.0, "le": 60.0}),
-        ):
-            object.__setattr__(self, name, check_real(name, getattr(self, name), **bounds))
+        check_real_fields(self, _REAL_BOUNDS)
         object.__setattr__(self, "workers", check_int("workers", self.workers, ge=1, le=1024))
         revolution = 60.0 / self.speed_rpm
         if self.duration_s < revolution:
