@@ -7,10 +7,13 @@ and either returns the value in its canonical type or raises
 kind and what is allowed. :func:`describe` and :func:`describe_bounds` build
 the parts of such messages; :class:`FrozenMap` is the read-only mapping that
 validated components are stored in (:func:`check_frozen_map`).
+:func:`field_default` reads the default of a dataclass field, so that a
+parser or an option that offers the same default reads it from there.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from collections.abc import Collection, Iterator, Mapping, Sequence
@@ -24,10 +27,12 @@ __all__ = [
     "check_int",
     "check_keys",
     "check_real",
+    "check_real_fields",
     "check_table",
     "clip_text",
     "describe",
     "describe_bounds",
+    "field_default",
     "format_number",
     "join_path",
     "range_error",
@@ -56,6 +61,21 @@ def clip_text(text: Any, limit: int = 40) -> str:
     """A user's text for a message: its repr cut to ``limit`` characters."""
     shown = repr(text)
     return shown if len(shown) <= limit else shown[: limit - 4] + "...'"
+
+
+def field_default(cls: type, name: str) -> Any:
+    """The default of field ``name`` of the dataclass ``cls``: the one place a default is defined.
+
+    Raises ``LookupError`` if ``cls`` has no such field or the field has no default.
+    """
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            if f.default is not dataclasses.MISSING:
+                return f.default
+            if f.default_factory is not dataclasses.MISSING:
+                return f.default_factory()
+            raise LookupError(f"{cls.__name__}.{name} has no default")
+    raise LookupError(f"{cls.__name__} has no field {name!r}")
 
 
 def describe(value: Any) -> str:
@@ -172,6 +192,13 @@ def check_real(
     ):
         raise range_error(field, number, ge=ge, gt=gt, le=le, lt=lt)
     return number
+
+
+def check_real_fields(obj: Any, bounds: Mapping[str, Mapping[str, float]]) -> None:
+    """Check the real fields of the frozen dataclass ``obj`` named in ``bounds`` (each with the keywords
+    of :func:`check_real`), in that order, and store each as a float."""
+    for name, limits in bounds.items():
+        object.__setattr__(obj, name, check_real(name, getattr(obj, name), **limits))
 
 
 def range_error(

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..dynamics.dofs import BEARING_NODES
+from ..nodes import BEARING_NODES
 from ..dynamics.record import Record
 from ..features.spectrum import amplitude_spectrum
 from ._common import new_figure, save_figure

@@ -31,8 +31,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..dynamics.options import REAL_BOUNDS, RunOptions
 from ..errors import InputError
-from ..validation import check_int, check_real
+from ..validation import check_int, check_real, check_real_fields, field_default
 
 __all__ = [
     "PaperOptions",
@@ -58,9 +59,24 @@ PHASE_BINS = 64
 
 def original_model_available() -> bool:
     """Whether :class:`~cmsim.dynamics.options.RunOptions` offers ``mesh_model`` (the original model)."""
-    from ..dynamics.options import RunOptions
-
     return "mesh_model" in {f.name for f in dataclasses.fields(RunOptions)}
+
+
+#: the study's torques [N m] and run lengths [s]: at most these
+_TORQUE = {"gt": 0.0, "le": 1e4}
+_DURATION = {"gt": 0.0, "le": 60.0}
+#: allowed ranges of the real fields of PaperOptions, checked in this order (speeds and sample rate: a run's)
+_REAL_BOUNDS = {
+    "speed_rpm": REAL_BOUNDS["speed_rpm"],
+    "duration_s": _DURATION,
+    "settle_s": {"ge": 0.0, "le": 60.0},
+    "sample_rate_hz": REAL_BOUNDS["sample_rate_hz"],
+    "friction_torque_nm": _TORQUE,
+    "dte_torque_nm": _TORQUE,
+    "wrong_table_torque_nm": _TORQUE,
+    "quasi_static_rpm": REAL_BOUNDS["speed_rpm"],
+    "quasi_static_duration_s": _DURATION,
+}
 
 
 @dataclass(frozen=True)
@@ -102,8 +118,8 @@ class PaperOptions:
     torques_nm: tuple = (10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0, 100.0)
     speed_rpm: float = 1000.0
     duration_s: float = 0.48
-    settle_s: float = 0.1
-    sample_rate_hz: float = 75_000.0
+    settle_s: float = field_default(RunOptions, "settle_s")
+    sample_rate_hz: float = field_default(RunOptions, "sample_rate_hz")
     frictions: tuple = (0.0, 0.03, 0.05)
     friction_torque_nm: float = 100.0
     dte_torque_nm: float = 100.0
@@ -126,23 +142,12 @@ class PaperOptions:
                 raise InputError(name, f"{list(out)} repeats a value; allowed: distinct values")
             return out
 
-        object.__setattr__(self, "torques_nm", tuple(sorted(reals("torques_nm", self.torques_nm, gt=0.0, le=1e4))))
-        object.__setattr__(self, "frictions", reals("frictions", self.frictions, ge=0.0, le=0.5))
+        object.__setattr__(self, "torques_nm", tuple(sorted(reals("torques_nm", self.torques_nm, **_TORQUE))))
+        object.__setattr__(self, "frictions", reals("frictions", self.frictions, **REAL_BOUNDS["friction"]))
         object.__setattr__(
-            self, "mesh_force_torques_nm", reals("mesh_force_torques_nm", self.mesh_force_torques_nm, gt=0.0, le=1e4)
+            self, "mesh_force_torques_nm", reals("mesh_force_torques_nm", self.mesh_force_torques_nm, **_TORQUE)
         )
-        for name, bounds in (
-            ("speed_rpm", {"gt": 0.0, "le": 1e5}),
-            ("duration_s", {"gt": 0.0, "le": 60.0}),
-            ("settle_s", {"ge": 0.0, "le": 60.0}),
-            ("sample_rate_hz", {"ge": 1000.0, "le": 1e7}),
-            ("friction_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("dte_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("wrong_table_torque_nm", {"gt": 0.0, "le": 1e4}),
-            ("quasi_static_rpm", {"gt": 0.0, "le": 1e5}),
-            ("quasi_static_duration_s", {"gt": 0.0, "le": 60.0}),
-        ):
-            object.__setattr__(self, name, check_real(name, getattr(self, name), **bounds))
+        check_real_fields(self, _REAL_BOUNDS)
         object.__setattr__(self, "workers", check_int("workers", self.workers, ge=1, le=1024))
         revolution = 60.0 / self.speed_rpm
         if self.duration_s < revolution:
@@ -238,8 +243,6 @@ def plan_runs(options: PaperOptions) -> dict[str, RunSpec]:
 
 
 def _run_options(spec: RunSpec, options: PaperOptions):
-    from ..dynamics.options import RunOptions
-
     extra = {"mesh_model": "original"} if spec.original else {}
     return RunOptions(
         torque_nm=spec.torque_nm,
@@ -258,7 +261,7 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     import time
 
     from ..dynamics.dofs import BEARING_NODES, N_DOF, dof
-    from ..dynamics.simulate import gear1_torque_nm, prepare, simulate
+    from ..dynamics.simulate import gear1_torque_nm, prepare, simulate_prepared
     from ..features.spectrum import amplitude_spectrum, harmonic_amplitudes
     from ..geometry.pair import pair_geometry
     from ..io.mesh_tables import mesh_table
@@ -268,8 +271,10 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     table = None
     if not spec.original:
         table, _ = mesh_table(transmission, gear1_torque_nm(transmission, run), positions=run.positions)
-    record = simulate(transmission, run, table=table, case=spec.label)
-    packed, y0, _ = prepare(transmission, run, table)
+    started = time.perf_counter()  # the record's wall time: preparation and integration, as simulate counts it
+    prepared = prepare(transmission, run, table)
+    record = simulate_prepared(transmission, run, prepared, case=spec.label, started=started)
+    packed, y0, _ = prepared
     q0 = y0[:N_DOF]
     fs = record.sample_rate_hz
     z1 = transmission.gear1.teeth
@@ -392,21 +397,16 @@ def paper_study(
         if progress is not None:
             progress(len(done), len(specs), summary.spec.label)
 
-    workers = min(options.workers, len(specs), os.cpu_count() or 1)
-    if workers <= 1:
-        for spec in specs:
-            finished(run_one(transmission, spec, options))
-    else:
-        from ..engine.worker_pool import run_in_pool  # workers that die with this process
+    from ..engine.worker_pool import run_tasks  # workers that die with this process
 
-        _warm_up(transmission, options)
-        run_in_pool(
-            workers,
-            run_one,
-            ((i, (transmission, spec, options)) for i, spec in enumerate(specs)),
-            finished,
-            describe=lambda i: f"run {specs[i].label}",
-        )
+    run_tasks(
+        min(options.workers, os.cpu_count() or 1),
+        run_one,
+        ((i, (transmission, spec, options)) for i, spec in enumerate(specs)),
+        finished,
+        describe=lambda i: f"run {specs[i].label}",
+        warm_up=lambda: _warm_up(transmission, options),
+    )
     runs = {role: done[spec] for spec, roles in distinct.items() for role in roles}
     play = {node: b.radial_play_m for node, b in transmission.bearings.items()}
     return PaperStudy(options, {r: runs[r] for r in plan}, original_model_available(), play)
