@@ -39,10 +39,13 @@ def model(paper):
 
 
 def test_mesh_stiffness_within_iso6336_band(paper, paper_pair, model):
-    # F_t / b at 100 N m: 100 / 0.04445 / 6.35 = 354 N/mm > 100 N/mm, no low-load correction
-    assert 100.0 / 0.04445 / 6.35 > 100.0
-    c_single, c_mesh = iso6336_stiffness(28, 28, 0, 0, 1.25, 20, paper_pair.contact_ratio_sharp_tips, 6.35)
     table, _ = mesh_table(paper, 100.0)
+    # ISO 6336-1 applies c' without its low-load correction when F_t / b >= 100 N/mm, F_t = 2 T / d = 2 T / (z m)
+    gear = paper.gear1
+    load_per_width_n_per_mm = table.torque_nm / gear.pitch_radius_m / (gear.face_width_m * 1e3)
+    assert load_per_width_n_per_mm == pytest.approx(2 * 100.0 / (28 * 3.175e-3) / 6.35, rel=1e-12)
+    assert load_per_width_n_per_mm > 100.0
+    c_single, c_mesh = iso6336_stiffness(28, 28, 0, 0, 1.25, 20, paper_pair.contact_ratio_sharp_tips, 6.35)
     assert table.mesh_stiffness_mean_n_per_m == pytest.approx(c_mesh, rel=0.25)
     assert single_pair_stiffness(model, 100.0) == pytest.approx(c_single, rel=0.25)
 
@@ -60,7 +63,14 @@ def test_hertz_half_width_formula():
     r = 1 / (1 / r1 + 1 / r2)
     expected = math.sqrt(4 * f * r / (math.pi * b * e_star))
     assert hertz_half_width(f, b, r1, r2, E, NU, E, NU) == pytest.approx(expected, rel=1e-14)
-    assert expected == pytest.approx(9.16e-5, rel=0.01)  # about 0.09 mm at 100 N/mm, pitch point of 28 teeth
+    # dissimilar bodies (steel on bronze, a 10 mm against a 40 mm radius): 1 / E* = (1 - nu1^2) / E1 + (1 - nu2^2) / E2
+    e2, nu2, r2 = 110e9, 0.34, 40e-3
+    r1 = 10e-3
+    e_star = 1 / ((1 - NU**2) / E + (1 - nu2**2) / e2)
+    r = 1 / (1 / r1 + 1 / r2)
+    expected = math.sqrt(4 * f * r / (math.pi * b * e_star))
+    assert hertz_half_width(f, b, r1, r2, E, NU, e2, nu2) == pytest.approx(expected, rel=1e-14)
+    assert hertz_half_width(f, b, r2, r1, e2, nu2, E, NU) == pytest.approx(expected, rel=1e-14)
 
 
 def test_weber_banaschek_formula_and_law():

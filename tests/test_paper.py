@@ -9,7 +9,6 @@ friction widens the orbit off the line of action; figure 8: 2 x GMF leads at
 low torque, 5 x GMF at high torque).
 """
 
-import dataclasses
 import json
 import math
 
@@ -21,7 +20,6 @@ from scipy.optimize import brentq
 from cmsim.errors import InputError
 from cmsim.studies.paper import (
     PaperOptions,
-    original_model_available,
     paper_study,
     plan_runs,
     study_numbers,
@@ -124,7 +122,6 @@ def test_mesh_table_at_the_wrong_torque_overestimates_the_dte(numbers):
     assert diff["dte_ac_rms"] > 0.05
 
 
-@pytest.mark.skipif(not original_model_available(), reason="the dynamic model has no original mesh model")
 def test_table_at_the_run_torque_reproduces_the_original_model(numbers):
     """Seed figure 3: the table at the run's torque gives practically the DTE of the original model."""
     diff = next(d for d in numbers["figure3"]["relative_differences"] if d["curve"] == "table")
@@ -216,31 +213,25 @@ def test_bad_output_paths_and_options_exit_2_with_one_line(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
-def test_report_with_an_original_model_draws_three_curves(tmp_path, monkeypatch):
-    """The three-curve path of figure 3, with the pre-calculated model standing in for the original."""
-    import cmsim.studies.paper as paper
+def test_report_draws_the_original_model_and_both_tables_as_three_runs(tmp_path, study):
+    """Figure 3 of the report: three curves from three distinct runs (the original model's among them)."""
     from cmsim.io.paper_report import write_paper_report
 
-    real = paper._run_options
-    monkeypatch.setattr(paper, "original_model_available", lambda: True)
-    monkeypatch.setattr(
-        paper, "_run_options", lambda spec, options: real(dataclasses.replace(spec, original=False), options)
-    )
-    small = PaperOptions(
-        torques_nm=(100.0,),
-        frictions=(0.0,),
-        mesh_force_torques_nm=(100.0,),
-        duration_s=0.06,
-        settle_s=0.02,
-        quasi_static_duration_s=0.1,
-    )
-    study = paper.paper_study(small)
+    assert study["dte:original"].spec.original and not study["dte:table"].spec.original
+    assert study["dte:original"].spec != study["dte:table"].spec != study["dte:wrong_table"].spec
     write_paper_report(study, tmp_path / "r")
     numbers = json.loads((tmp_path / "r" / "report.json").read_text())
     curves = {c["role"]: c for c in numbers["figure3"]["curves"]}
     assert list(curves) == ["original", "table", "wrong_table"]
-    assert curves["table"]["dte_rms_m"] == curves["original"]["dte_rms_m"]  # the same model here
-    pairs = {(d["curve"], d["against"]) for d in numbers["figure3"]["relative_differences"]}
-    assert pairs == {("table", "original"), ("wrong_table", "original"), ("wrong_table", "table")}
+    for role, curve in curves.items():
+        assert curve["dte_rms_m"] == study[f"dte:{role}"].dte_rms_m
+    # two models, two records: their DTEs differ (within 5 %: test_table_at_the_run_torque_reproduces...)
+    assert curves["table"]["dte_rms_m"] != curves["original"]["dte_rms_m"]
+    assert curves["wrong_table"]["dte_rms_m"] != curves["table"]["dte_rms_m"]
+    differences = {(d["curve"], d["against"]): d for d in numbers["figure3"]["relative_differences"]}
+    assert set(differences) == {("table", "original"), ("wrong_table", "original"), ("wrong_table", "table")}
+    for (curve, against), d in differences.items():
+        a, b = curves[curve]["dte_rms_m"], curves[against]["dte_rms_m"]
+        assert d["dte_rms"] == pytest.approx(a / b - 1.0, rel=1e-9)
     text = (tmp_path / "r" / "report.md").read_text()
     assert "| original model |" in text and "not available" not in text

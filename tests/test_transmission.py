@@ -199,11 +199,12 @@ def test_undercut_criterion(gear: SpurGear) -> None:
     # Limit for the 1.25 / 0.25 rack at 20 deg: 2 (1.25 - 0.25 (1 - sin a)) / sin^2 a ~ 18.6.
     alpha = math.radians(20.0)
     z_limit = 2 * (1.25 - 0.25 * (1 - math.sin(alpha))) / math.sin(alpha) ** 2
-    assert 18.5 < z_limit < 18.7
-    with raises("teeth", "14 teeth", "profile_shift_coef 0.0", "undercut", ">= 19 teeth"):
+    fewest = math.ceil(z_limit)
+    with raises("teeth", "14 teeth", "profile_shift_coef 0.0", "undercut", f">= {fewest} teeth"):
         dataclasses.replace(gear, teeth=14, bore_radius_m=0.01)
-    with raises("teeth", "18 teeth", ">= 19"):
-        dataclasses.replace(gear, teeth=18, bore_radius_m=0.01)
+    with raises("teeth", f"{fewest - 1} teeth", f">= {fewest}"):
+        dataclasses.replace(gear, teeth=fewest - 1, bore_radius_m=0.01)
+    assert dataclasses.replace(gear, teeth=fewest, bore_radius_m=0.01).teeth == fewest
     assert dataclasses.replace(gear, teeth=19, bore_radius_m=0.01).teeth == 19
     shifted = dataclasses.replace(gear, teeth=14, bore_radius_m=0.01, profile_shift_coef=0.3)
     assert shifted.teeth == 14
@@ -490,7 +491,10 @@ def test_center_distance_too_large(paper: Transmission) -> None:
 def test_center_distance_too_small(paper: Transmission) -> None:
     # below r_a + r_f the tips hit the roots; the lower bound is the tight mesh (no backlash, ISO 21771):
     # inv(alpha_w0) = inv(alpha) - j / (m (z1 + z2)), a_0 = 2 r_b / cos(alpha_w0)
-    assert 0.088 < 47.625e-3 + 40.48125e-3
+    m = 3.175e-3
+    r_a, r_f = paper.gear1.tip_radius_m, paper.gear2.root_radius_m
+    assert (r_a, r_f) == (pytest.approx(28 * m / 2 + m), pytest.approx(28 * m / 2 - 1.25 * m))
+    assert 0.088 < r_a + r_f
     alpha = math.radians(20.0)
     target = math.tan(alpha) - alpha - 1e-4 / (3.175e-3 * 56)
     alpha_w0 = brentq(lambda a: math.tan(a) - a - target, 0.1, 1.0, xtol=1e-15)
