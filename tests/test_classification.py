@@ -19,6 +19,7 @@ FAULTS = [
 ]
 
 
+@pytest.mark.slow
 def test_classifier_well_above_chance(tmp_path):
     s = scenario_from_mapping(
         {

@@ -47,6 +47,7 @@ def test_geometry_plot_and_transmission_file(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, words",
     [
@@ -67,6 +68,7 @@ def test_bad_arguments_one_line_exit_2(tmp_path, args, words):
         assert w in lines[0]
 
 
+@pytest.mark.slow
 def test_bad_transmission_value_names_the_field(tmp_path):
     cfg = tmp_path / "bad.toml"
     cfg.write_text("[gear1]\nteeth = 8\n")

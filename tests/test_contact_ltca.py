@@ -117,6 +117,7 @@ def test_single_pair_stiffness_symmetric_about_pitch_point(model, paper_pair):
     assert np.ptp(k[:3]) > 1e-3 * k[0]  # it does vary along the path
 
 
+@pytest.mark.slow
 def test_convergence_in_positions_and_profile_points(paper):
     """Refinement studies.
 
@@ -172,6 +173,7 @@ def test_cache_hit_and_corrupt_or_stale_entries_are_recomputed(paper, tmp_path):
     assert not hit and fourth.torque_nm == 42.0
 
 
+@pytest.mark.slow
 def test_cli_mesh_json(tmp_path):
     out = cmsim("mesh", "--torque-nm", "100", "--json", "--plot", str(tmp_path / "m.png"))
     assert out.returncode == 0, out.stderr
@@ -193,6 +195,7 @@ def test_cli_mesh_json(tmp_path):
     assert [t["torque_nm"] for t in json.loads(out.stdout)["tables"]] == [10.0, 100.0]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, word",
     [
@@ -208,6 +211,7 @@ def test_cli_mesh_bad_input(args, word):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_cli_mesh_gears_that_cannot_mesh(tmp_path):
     cfg = tmp_path / "far.toml"
     cfg.write_text("center_distance_m = 0.0955\n")
@@ -216,6 +220,7 @@ def test_cli_mesh_gears_that_cannot_mesh(tmp_path):
     assert len(out.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_outline_and_mesh_placement_do_not_overlap(paper_pair):
     """The kinematic placement touches without interpenetration (polygon test on the outlines)."""
     from matplotlib.path import Path

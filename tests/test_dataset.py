@@ -54,6 +54,7 @@ def one_worker(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_end_to_end_readers_and_labels(one_worker):
     ds = load_dataset(one_worker)
     cases = pd.read_parquet(one_worker / "cases.parquet")
@@ -73,6 +74,7 @@ def test_end_to_end_readers_and_labels(one_worker):
     assert verify_dataset(one_worker) == []
 
 
+@pytest.mark.slow
 def test_two_workers_and_resume_give_the_same_bytes(one_worker, tmp_path):
     out2 = tmp_path / "w2"
     generate(small(), out2, workers=2, progress=False, records_per_shard=2)
@@ -85,6 +87,7 @@ def test_two_workers_and_resume_give_the_same_bytes(one_worker, tmp_path):
     assert tree_bytes(one_worker) == tree_bytes(out2)
 
 
+@pytest.mark.slow
 def test_verify_fails_when_a_shard_is_altered(one_worker, tmp_path):
     import shutil
 
@@ -100,12 +103,14 @@ def test_verify_fails_when_a_shard_is_altered(one_worker, tmp_path):
     assert ok.returncode == 0
 
 
+@pytest.mark.slow
 def test_other_scenario_refused_unless_force(one_worker, tmp_path):
     other = small(seed=12)
     with pytest.raises(Exception, match="another scenario"):
         generate(other, one_worker, workers=1, progress=False, records_per_shard=2)
 
 
+@pytest.mark.slow
 def test_hdf5_export_reads_back(one_worker, tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "cmsim", "export", str(one_worker), "--to", "hdf5", "-o", str(tmp_path / "d.h5")],
@@ -123,6 +128,7 @@ def test_hdf5_export_reads_back(one_worker, tmp_path):
         assert h5["cases/torque_nm"].shape == (8,)
 
 
+@pytest.mark.slow
 def test_info_plot_and_features_commands(one_worker, tmp_path):
     out = subprocess.run(
         [sys.executable, "-m", "cmsim", "info", str(one_worker), "--json"], capture_output=True, text=True
@@ -222,6 +228,7 @@ def _run_and_kill(scenario_path, out, kill_after_shards, target):
         proc.wait()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["driver", "worker"])
 def test_sigkill_then_rerun_gives_a_complete_dataset(tmp_path, one_worker, target):
     data = json.loads(json.dumps(SMALL))
@@ -256,6 +263,7 @@ def _to_toml(data, prefix=""):
     return "\n".join(lines) + "\n"
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_same_dataset(one_worker, tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(
@@ -274,6 +282,7 @@ def test_the_shipped_scenarios_are_all_listed():
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", SHIPPED)
 def test_every_shipped_scenario_runs_shortened(tmp_path, name):
     s = load_scenario(Path("scenarios") / f"{name}.toml")
@@ -295,6 +304,7 @@ def test_every_shipped_scenario_runs_shortened(tmp_path, name):
     assert result.records >= 2 and verify_dataset(tmp_path / name) == []
 
 
+@pytest.mark.slow
 def test_failed_case_reported_and_keep_going(tmp_path, capsys, diverging_at_80):
     from cmsim.cli import run
 

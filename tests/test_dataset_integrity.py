@@ -301,6 +301,7 @@ def reading_commands(root: Path, out: Path) -> dict[str, tuple[list, Path | None
 # -- the corruption matrix -------------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damage", list(DAMAGE), ids=[d.__name__ for d in DAMAGE])
 def test_corruption_matrix(damage, ds, tmp_path, capsys):
     damage(ds, tmp_path)
@@ -326,6 +327,7 @@ def test_corruption_matrix(damage, ds, tmp_path, capsys):
         load_dataset(ds)
 
 
+@pytest.mark.slow
 def test_the_undamaged_dataset_passes_every_command(ds, tmp_path, capsys):
     assert verify_dataset(ds) == []
     code, out, err = cli(capsys, "verify", ds)
@@ -349,6 +351,7 @@ def test_the_undamaged_dataset_passes_every_command(ds, tmp_path, capsys):
 # -- item 4: what verify missed, and where it crashed ------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_verify_reports_a_shard_entry_removed_from_the_manifest(ds):
     shard_entry_removed(ds, None)
     problems = verify_dataset(ds)
@@ -356,12 +359,14 @@ def test_verify_reports_a_shard_entry_removed_from_the_manifest(ds):
     assert any("record" in p and "cases.parquet" in p for p in problems), problems
 
 
+@pytest.mark.slow
 def test_export_never_writes_zero_records_for_a_dropped_shard_entry(ds, tmp_path, capsys):
     shard_entry_removed(ds, None)
     code, _, err = cli(capsys, "export", ds, "-o", tmp_path / "d.h5")
     assert code == 1 and not (tmp_path / "d.h5").exists() and len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("where", ["manifest", "scenario"])
 def test_verify_reports_an_edited_sample_rate(ds, where):
     m = manifest(ds)
@@ -374,6 +379,7 @@ def test_verify_reports_an_edited_sample_rate(ds, where):
     assert problems and any("sample_rate_hz" in p or "scenario_hash" in p for p in problems), problems
 
 
+@pytest.mark.slow
 def test_verify_reports_a_sample_rate_edited_everywhere_in_the_manifest(ds):
     """Scenario, its hash, sample rate and samples per record all edited to agree: the shards still say 75 kHz."""
     scenario_sample_rate_edited_rehashed(ds, None)
@@ -382,11 +388,13 @@ def test_verify_reports_a_sample_rate_edited_everywhere_in_the_manifest(ds):
     assert sum(p.startswith("records/part-") for p in problems) == 4, problems
 
 
+@pytest.mark.slow
 def test_verify_reports_an_edited_scenario_hash(ds):
     scenario_hash_edited(ds, None)
     assert any("scenario_hash" in p for p in verify_dataset(ds))
 
 
+@pytest.mark.slow
 def test_verify_reports_a_stray_file_and_a_symlinked_records_folder(ds, tmp_path):
     stray_file(ds, tmp_path)
     (ds / "records" / "part-1.parquet").write_bytes(b"")
@@ -400,6 +408,7 @@ def test_verify_reports_a_stray_file_and_a_symlinked_records_folder(ds, tmp_path
     assert any(p.startswith("records: ") and "link" in p for p in problems), problems
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("key", ["channels", "shards", "files", "scenario", "records", "samples_per_record"])
 def test_a_missing_manifest_key_is_a_problem_line_not_a_traceback(ds, key, capsys):
     m = manifest(ds)
@@ -410,6 +419,7 @@ def test_a_missing_manifest_key_is_a_problem_line_not_a_traceback(ds, key, capsy
     assert code == 1 and "Traceback" not in err and f"'{key}'" in err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "mutate",
     [
@@ -447,6 +457,7 @@ def test_verify_never_raises_on_what_is_not_a_dataset(tmp_path):
     assert any("JSON object" in p for p in verify_dataset(tmp_path / "list"))
 
 
+@pytest.mark.slow
 def test_a_fifo_or_a_link_as_manifest_is_refused_without_blocking(ds, tmp_path):
     target = tmp_path / "real.json"
     shutil.move(ds / "manifest.json", target)
@@ -457,6 +468,7 @@ def test_a_fifo_or_a_link_as_manifest_is_refused_without_blocking(ds, tmp_path):
     assert any("manifest.json" in p and "not a regular file" in p for p in verify_dataset(ds))
 
 
+@pytest.mark.slow
 def test_control_characters_in_names_stay_on_one_line(ds, capsys):
     (ds / "a\nb.txt").write_text("")
     code, _, err = cli(capsys, "verify", ds)
@@ -466,6 +478,7 @@ def test_control_characters_in_names_stay_on_one_line(ds, capsys):
 # -- item 5: the reader refuses before it uses -----------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_a_shard_changed_after_open_is_refused_before_its_bytes_are_used(ds):
     opened = load_dataset(ds)
     bit_flip_mid_shard(ds, None)
@@ -473,6 +486,7 @@ def test_a_shard_changed_after_open_is_refused_before_its_bytes_are_used(ds):
         list(opened.iter_records([CHANNEL]))
 
 
+@pytest.mark.slow
 def test_features_refuses_corrupt_records_and_leaves_the_manifest(ds, capsys):
     bit_flip_mid_shard(ds, None)
     before = snapshot(ds)
@@ -480,6 +494,7 @@ def test_features_refuses_corrupt_records_and_leaves_the_manifest(ds, capsys):
     assert code == 1 and "part-00002" in err and snapshot(ds) == before
 
 
+@pytest.mark.slow
 def test_features_rewrites_features_then_manifest_and_the_dataset_verifies(ds, capsys):
     before = pd.read_parquet(ds / "features.parquet")
     code, _, err = cli(capsys, "features", ds)
@@ -491,12 +506,14 @@ def test_features_rewrites_features_then_manifest_and_the_dataset_verifies(ds, c
     assert verify_dataset(ds) == [] and not list(ds.rglob("*.tmp"))
 
 
+@pytest.mark.slow
 def test_records_read_back_hold_the_samples_the_scenario_gives(ds):
     ids, x = load_dataset(ds).channel(CHANNEL)
     assert x.shape == (RECORDS, SAMPLES) and x.dtype == np.float32 and np.isfinite(x).all()
     assert sorted(ids) == sorted(pd.read_parquet(ds / "cases.parquet")["record_id"])
 
 
+@pytest.mark.slow
 def test_outputs_inside_the_dataset_are_refused(ds, capsys):
     for argv in (
         ["plot", ds, "--kind", "spectrum", "--channel", CHANNEL, "-o", ds / "spectrum.png"],
@@ -522,6 +539,7 @@ def _rename(root: Path, name: str) -> None:
     write_manifest(root, m)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["../escaped", "ABSOLUTE", "a/b", ".hidden", "..", "nul\x00byte", "tab\there"])
 def test_the_default_export_never_leaves_the_dataset(ds, tmp_path, name, capsys):
     name = str(tmp_path / "absolute") if name == "ABSOLUTE" else name
@@ -542,6 +560,7 @@ def test_the_default_export_never_leaves_the_dataset(ds, tmp_path, name, capsys)
     assert verify_dataset(ds) == []
 
 
+@pytest.mark.slow
 def test_an_export_in_the_dataset_is_listed_and_one_elsewhere_is_not(ds, tmp_path, capsys):
     assert cli(capsys, "export", ds, "-o", tmp_path / "elsewhere.h5")[0] == 0
     assert not (ds / ".work" / "exports.json").exists()
@@ -556,6 +575,7 @@ def test_an_export_in_the_dataset_is_listed_and_one_elsewhere_is_not(ds, tmp_pat
         np.testing.assert_array_equal(h5["channels"][CHANNEL][:], ref)
 
 
+@pytest.mark.slow
 def test_a_failed_export_leaves_no_listing(ds, monkeypatch, capsys):
     from cmsim.io import export
 

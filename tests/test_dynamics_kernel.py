@@ -46,6 +46,7 @@ def _rhs_rows(disable_jit: bool):
     return np.array(json.loads(out.stdout))
 
 
+@pytest.mark.slow
 def test_compiled_rhs_equals_plain_python():
     compiled, plain = _rhs_rows(False), _rhs_rows(True)
     np.testing.assert_allclose(compiled, plain, rtol=1e-10, atol=1e-12 * np.abs(plain).max())
@@ -71,6 +72,7 @@ def test_kernel_repeats_the_tables_interpolation_rule(paper):
                 assert mesh[0, 0, j, col] == pytest.approx(ref[FIELDS.index(name)], rel=1e-12, abs=1e-15)
 
 
+@pytest.mark.slow
 def test_same_seed_same_numbers_other_seed_other_slip(paper):
     opts = dict(torque_nm=50.0, speed_rpm=1000.0, duration_s=0.02, settle_s=0.01, cage_slip=0.02)
     a = simulate(paper, RunOptions(**opts, seed=7))
@@ -107,6 +109,7 @@ def test_divergence_is_reported_with_case_and_time(paper):
     assert "c42" in str(err.value) and "diverged at t =" in str(err.value)
 
 
+@pytest.mark.slow
 def test_cli_simulate_json_record_and_plots(tmp_path):
     rec = tmp_path / "r.parquet"
     out = cmsim(
@@ -138,6 +141,7 @@ def test_cli_simulate_json_record_and_plots(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, word",
     [
@@ -153,6 +157,7 @@ def test_cli_simulate_bad_input(tmp_path, args, word):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_cli_diverging_run_writes_nothing(tmp_path):
     rec = tmp_path / "r.parquet"
     out = cmsim(

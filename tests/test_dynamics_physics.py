@@ -43,12 +43,14 @@ def test_static_equilibrium_balances_forces_and_torques(paper):
     assert out[K.D_POWER] / packed.params[12][K.M_OMEGA] == pytest.approx(100.0, rel=1e-9)
 
 
+@pytest.mark.slow
 def test_record_mean_mesh_force(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.2, settle_s=0.05))
     assert r["mesh_force_n"].mean() == pytest.approx(100.0 / RB, rel=5e-3)
     assert r["input_torque_nm"].mean() == pytest.approx(100.0, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_friction_moments_explain_the_torque_difference(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.2, settle_s=0.05, friction=0.05))
     t_in = float(np.mean(r["input_torque_nm"]))
@@ -57,6 +59,7 @@ def test_friction_moments_explain_the_torque_difference(paper):
     assert t_in - 100.0 == pytest.approx(predicted, rel=0.05)
 
 
+@pytest.mark.slow
 def test_energy_balance(paper):
     """P_in + P_parametric = P_out + P_dissipated + dE/dt, integrated over the record."""
     r = simulate(
@@ -105,6 +108,7 @@ def test_natural_frequencies_appear_in_the_free_response(paper):
         assert np.min(np.abs(freqs - peak)) < max(30.0, 0.01 * peak), (peak, freqs)
 
 
+@pytest.mark.slow
 def test_bearing_force_lines_at_gmf_harmonics(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=1.0, settle_s=0.1))
     f, a = amplitude_spectrum(r["bearing_1b1_force_loa_n"], 75000)
@@ -117,6 +121,7 @@ def test_bearing_force_lines_at_gmf_harmonics(paper):
     assert all(np.min(np.abs(f[i] - GMF * np.arange(1, 13))) <= df for i in top)
 
 
+@pytest.mark.slow
 def test_bpfo_line_and_its_smearing_by_cage_slip(paper):
     """The varying compliance of bearing 1b1 moves its node at BPFO; ball slip smears that line.
 
@@ -154,6 +159,7 @@ def test_bpfo_line_and_its_smearing_by_cage_slip(paper):
     assert concentration(a1) < concentration(a0)
 
 
+@pytest.mark.slow
 def test_kernel_matches_dop853_reference(paper):
     common = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.06, settle_s=0.01, friction=0.03)
     fast = simulate(paper, RunOptions(**common))
@@ -171,6 +177,7 @@ def test_kernel_matches_dop853_reference(paper):
     np.testing.assert_allclose(h, hr, atol=0.01 * hr.max())
 
 
+@pytest.mark.slow
 def test_wrong_mesh_torque_overestimates_dte(paper):
     """The seed's section 4: a table at 10 N m used at 100 N m gives a different, larger DTE."""
     right = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, settle_s=0.05))

@@ -88,6 +88,7 @@ def envelope_peak_hz(record, near_hz, half_window_hz):
 # --- localized defects: envelope spectra -------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_outer_race_defect_line_at_bpfo(runs, orders):
     bpfo = orders.bpfo * SHAFT_HZ  # 60.35 Hz
     fault = RaceDefect("1b1", "outer", **DEFECT)  # in the load zone
@@ -98,6 +99,7 @@ def test_outer_race_defect_line_at_bpfo(runs, orders):
     assert peak == pytest.approx(bpfo, abs=1.5 * df)
 
 
+@pytest.mark.slow
 def test_cage_slip_moves_the_outer_race_line(runs, paper, orders):
     slip = 0.1
     bpfo = orders.bpfo * SHAFT_HZ
@@ -111,6 +113,7 @@ def test_cage_slip_moves_the_outer_race_line(runs, paper, orders):
     assert peak == pytest.approx(slipped, abs=1.5 * df)
 
 
+@pytest.mark.slow
 def test_inner_race_defect_bpfi_with_shaft_sidebands(runs, orders):
     bpfi = orders.bpfi * SHAFT_HZ  # 89.65 Hz
     lines = [bpfi - SHAFT_HZ, bpfi, bpfi + SHAFT_HZ]
@@ -125,6 +128,7 @@ def test_inner_race_defect_bpfi_with_shaft_sidebands(runs, orders):
         assert peak == pytest.approx(line, abs=1.5 * df)
 
 
+@pytest.mark.slow
 def test_ball_defect_2bsf_with_ftf_sidebands(runs, orders):
     ftf, two_bsf = orders.ftf * SHAFT_HZ, 2.0 * orders.bsf * SHAFT_HZ  # 6.71 Hz, 82.04 Hz
     lines = [two_bsf - ftf, two_bsf, two_bsf + ftf]
@@ -156,6 +160,7 @@ def waviness_lines(runs, fault):
     return at, top, f[1]
 
 
+@pytest.mark.slow
 def test_outer_race_waviness_lines(runs, paper, orders):
     """Outer-race waviness of order n = k Z +- 1 gives a radial force at k Z FTF (Yhland 1992).
 
@@ -184,6 +189,7 @@ def test_outer_race_waviness_lines(runs, paper, orders):
     assert at(bpfo) < 0.1 * min(strong.values())
 
 
+@pytest.mark.slow
 def test_inner_race_waviness_lines(runs, paper, orders):
     """Inner-race waviness of order n = k Z -+ 1 gives a radial force at k Z (f_s - FTF) -+ f_s (Yhland 1992).
 
@@ -320,6 +326,7 @@ def test_outer_race_defect_is_placed_in_the_load_zone(paper):
     assert np.all(b_int[[1, 2], K.BI_FAULTS] == 0)
 
 
+@pytest.mark.slow
 def test_energy_balance_with_an_outer_race_defect(runs):
     """P_in + P_parametric = P_out + P_dissipated + dE/dt, integrated, with the defect's e_j in E and P_parametric."""
     r = runs([RaceDefect("1b1", "outer", **DEFECT)], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
@@ -334,6 +341,7 @@ def test_energy_balance_with_an_outer_race_defect(runs):
     assert np.abs(p_p).max() > 1.5 * np.abs(healthy["power_parametric_w"]).max()
 
 
+@pytest.mark.slow
 def test_kernel_matches_dop853_with_faults(paper):
     """The rotated ball angles with fault terms at the stage times (RK4) against exact time terms (DOP853)."""
     faults = (

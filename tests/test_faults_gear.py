@@ -24,6 +24,7 @@ def healthy(paper):
     return mesh_table(paper, 100.0)[0]
 
 
+@pytest.mark.slow
 def test_crack_lowers_only_its_pairs_and_more_with_depth(paper, healthy):
     peaks = []
     for depth in (1.0e-3, 2.0e-3, 3.0e-3):
@@ -42,6 +43,7 @@ def test_crack_lowers_only_its_pairs_and_more_with_depth(paper, healthy):
     assert peaks[2] < 0.97 * healthy.curves[0, 0, K].max()
 
 
+@pytest.mark.slow
 def test_missing_tooth_carries_nothing_and_its_neighbours_take_the_load(paper, healthy):
     table, _ = mesh_table(paper, 100.0, faults=(MissingTooth(1, 5),))
     force = table.curves[0, :, F]
@@ -53,12 +55,14 @@ def test_missing_tooth_carries_nothing_and_its_neighbours_take_the_load(paper, h
     assert (table.pairs_loaded >= 1).all()
 
 
+@pytest.mark.slow
 def test_chipped_tip_shortens_contact_of_its_tooth(paper, healthy):
     table, _ = mesh_table(paper, 100.0, faults=(ChippedTip(1, 5, 0.6e-3),))
     loaded = (table.curves[0, :, F] > 0).sum(axis=1)
     assert loaded[5] < loaded[4] and loaded[4] == loaded[10]
 
 
+@pytest.mark.slow
 def test_eccentricity_modulates_the_gap_at_shaft_order(paper):
     e = 20e-6
     table, _ = mesh_table(paper, 100.0, faults=(Eccentricity(1, e),))
@@ -78,6 +82,7 @@ def test_profile_error_tolerances_iso1328():
     assert iso1328_tolerances_m(3.175e-3, 88.9e-3, 7)["f_pt"] == pytest.approx(2 * tol["f_pt"], rel=1e-12)
 
 
+@pytest.mark.slow
 def test_profile_errors_raise_the_transmission_error(paper, healthy):
     table, _ = mesh_table(paper, 100.0, faults=(ProfileErrors(1, 8, seed=4),))
     assert np.ptp(table.transmission_error_m) > 2 * np.ptp(healthy.transmission_error_m)
@@ -110,6 +115,7 @@ def _gear_metrics(paper, faults, seed):
     return out["dte__FM4"][0], out["dte__NA4"][0], r
 
 
+@pytest.mark.slow
 def test_crack_raises_fm4_and_na4_above_the_healthy_spread(paper):
     healthy = np.array([_gear_metrics(paper, (), s)[:2] for s in range(3)])
     cracked = np.array(_gear_metrics(paper, (RootCrack(1, 0, 3.0e-3),), 0)[:2])
@@ -117,6 +123,7 @@ def test_crack_raises_fm4_and_na4_above_the_healthy_spread(paper):
     assert cracked[0] > spread[0] and cracked[1] > spread[1]
 
 
+@pytest.mark.slow
 def test_eccentricity_puts_shaft_sidebands_around_gmf(paper):
     _, _, healthy = _gear_metrics(paper, (), 0)
     _, _, ecc = _gear_metrics(paper, (Eccentricity(1, 20e-6),), 0)

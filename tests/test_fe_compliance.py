@@ -70,6 +70,7 @@ def _flank_loads(tooth, radii_m):
     return p * mirror, -n * mirror
 
 
+@pytest.mark.slow
 def test_single_pair_stiffness_converges_under_mesh_refinement(paper):
     # sector of 7 teeth (cut faces held) so that the study stays quick; densities 2, 3, 4
     values = []
@@ -86,6 +87,7 @@ def test_single_pair_stiffness_converges_under_mesh_refinement(paper):
     assert p > 1.0
 
 
+@pytest.mark.slow
 def test_fe_and_analytic_agree_within_15_percent_and_iso_band(paper, paper_pair, fe_model, analytic_model):
     c_single, c_mesh = iso6336_stiffness(28, 28, 0, 0, 1.25, 20, paper_pair.contact_ratio_sharp_tips, 6.35)
     fe_table, _ = mesh_table(paper, 100.0, method="fe")
@@ -113,6 +115,7 @@ class _Uncoupled:
         return np.where(teeth[:, None] == teeth[None, :], self.inner.matrix(teeth, points, directions), 0.0)
 
 
+@pytest.mark.slow
 def test_coupling_is_why_fe_single_pair_is_stiffer_but_mesh_stiffness_agrees(paper):
     from cmsim.stiffness.build import build_mesh_table
 
@@ -138,6 +141,7 @@ def _influence(gear, settings=None):
     return pair.tooth1, cached_fe_influence(pair.tooth1, gear, "plane_strain", settings)[0]
 
 
+@pytest.mark.slow
 def test_gear_body_under_loads_on_every_tooth_twists_as_a_disc_held_at_its_bore(paper, paper_pair):
     # equal tangential loads on all teeth: the rim turns as an annulus under a torque T at its rim,
     # u_theta(r) = T r / (4 pi G b) (1 / r_i^2 - 1 / r^2) (Timoshenko & Goodier, sec. 30)
@@ -165,6 +169,7 @@ def test_gear_body_under_loads_on_every_tooth_twists_as_a_disc_held_at_its_bore(
         assert u_theta == pytest.approx(expected, rel=0.02)
 
 
+@pytest.mark.slow
 def test_a_load_deflects_the_neighbours_less_with_distance(paper, paper_pair):
     tooth, influence = _influence(paper.gear1)
     fe = FECompliance(influence)
@@ -179,6 +184,7 @@ def test_a_load_deflects_the_neighbours_less_with_distance(paper, paper_pair):
     assert np.all(analytic[1:, 0] == 0.0)
 
 
+@pytest.mark.slow
 def test_a_thinner_rim_held_at_its_bore_is_stiffer_and_couples_less(paper):
     # held at the bore, a thinner rim leaves less body to twist and to bend under the tooth:
     # the direction of Sainsot et al.'s published fit (analytic model) and of the disc torsion
@@ -197,6 +203,7 @@ def test_a_thinner_rim_held_at_its_bore_is_stiffer_and_couples_less(paper):
     assert coupling_thin < 0.7 * coupling_thick
 
 
+@pytest.mark.slow
 def test_influence_matrices_are_cached_on_disk(paper, paper_pair, tmp_path):
     settings = FESettings(density=2, sector_teeth=7)
     first, hit1 = cached_fe_influence(paper_pair.tooth1, paper.gear1, "plane_strain", settings, folder=tmp_path)
@@ -247,6 +254,7 @@ def test_sector_and_whole_gear_meshes_share_the_loaded_tooth(paper, paper_pair):
     assert area == pytest.approx(expected, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_cli_mesh_with_fe_and_the_comparison(tmp_path):
     import json
 
@@ -277,6 +285,7 @@ def test_cli_mesh_with_fe_and_the_comparison(tmp_path):
         assert len(out.stderr.strip().splitlines()) == 1 and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 def test_scenario_selects_fe_and_the_manifest_records_it(tmp_path):
     import json
 

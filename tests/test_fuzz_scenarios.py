@@ -478,6 +478,7 @@ def _check_accepted(out: Path) -> str | None:
     return None
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
 def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, tmp_path, capsys):
     rng = random.Random(f"{SEED}:{scenario.stem}")

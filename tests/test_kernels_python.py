@@ -50,7 +50,7 @@ def harris_force(x, y, play, psi, loss=0.0):
 
 
 def one_bearing(psi, x_dof=0, faults=(), play=PLAY):
-    """Kernel arrays of one bearing with balls at the angles psi [rad] and faults (kind, ball, ref, rate, size, depth)."""
+    """Kernel arrays of one bearing: balls at the angles psi [rad], faults (kind, ball, ref, rate, size, depth)."""
     b_int = np.zeros((1, K.BI_FIRST + 2 * max(len(faults), 1)), dtype=np.int64)
     b_real = np.zeros((1, K.BR_FIRST + K.FAULT_REAL * max(len(faults), 1)))
     b_int[0, :3] = x_dof, len(psi), len(faults)

@@ -28,7 +28,7 @@ SHAFT_HZ = 1000.0 / 60.0
 GMF = 28 * SHAFT_HZ
 
 
-@pytest.mark.parametrize("method", ["analytic", "fe"])
+@pytest.mark.parametrize("method", ["analytic", pytest.param("fe", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("position", [0.1, 0.45, 0.8])
 def test_contact_solve_reproduces_the_quasi_static_load_sharing(paper, position, method):
     """Impose the LTCA's rigid rotation at 60 N m: the kernel's solve returns the LTCA's forces
@@ -72,6 +72,7 @@ def runs_100nm(paper):
     }
 
 
+@pytest.mark.slow
 def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
     """With the FE compliance, whose coupling between teeth goes through the kernel's solve: the DTE
     and the first two GMF harmonics agree within 3 %. (The higher harmonics do not: a table of
@@ -88,11 +89,13 @@ def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
     np.testing.assert_allclose(original[1][:2], precalculated[1][:2], rtol=0.03)
 
 
+@pytest.mark.slow
 def test_every_contact_solve_of_a_run_converges(paper):
     record = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, mesh_model="original"))
     assert record.meta["contact_solve_failures"] == 0
 
 
+@pytest.mark.slow
 def test_original_and_precalculated_models_agree_at_constant_torque(runs_100nm):
     """DTE RMS and the first five GMF harmonics of bearing 1b1 (line of action) within 3 %."""
     dte_o, harm_o = runs_100nm["original"]
@@ -101,6 +104,7 @@ def test_original_and_precalculated_models_agree_at_constant_torque(runs_100nm):
     np.testing.assert_allclose(harm_o, harm_p, rtol=0.03)
 
 
+@pytest.mark.slow
 def test_a_table_at_10_nm_used_at_100_nm_disagrees_with_the_original_model(runs_100nm):
     """The seed's section-4 finding: the stiffness of the wrong torque changes the response."""
     dte_o, harm_o = runs_100nm["original"]
@@ -109,6 +113,7 @@ def test_a_table_at_10_nm_used_at_100_nm_disagrees_with_the_original_model(runs_
     assert np.max(np.abs(harm_w / harm_o - 1.0)) > 0.10
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mesh_model", ["original", "precalculated"])
 def test_mean_mesh_force_follows_a_torque_step(paper, mesh_model):
     """After the transient the mean mesh force is T(t) / r_b (z1 = z2, no friction: input = load torque)."""
@@ -132,6 +137,7 @@ def test_mean_mesh_force_follows_a_torque_step(paper, mesh_model):
     assert force[just_after].std() > 2.0 * force[late].std()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mesh_model", ["original", "precalculated"])
 def test_energy_balance_through_a_run_up(paper, mesh_model):
     """P_in + P_parametric = P_out + P_dissipated + dE/dt integrated over a run-up, within 1 % of the dissipation."""
@@ -158,6 +164,7 @@ def test_energy_balance_through_a_run_up(paper, mesh_model):
     assert abs(work - change) < 0.01 * np.trapezoid(p_d, t)
 
 
+@pytest.mark.slow
 def test_the_imposed_angle_is_the_integral_of_the_speed(paper):
     """Gear 1 turns by int omega dt: for the smoothstep run-up, (v0 + v1) / 2 over its interval (closed form)."""
     v0, v1, t0, t1 = 300.0, 900.0, 0.01, 0.11
@@ -179,6 +186,7 @@ def test_the_imposed_angle_is_the_integral_of_the_speed(paper):
     assert float(np.mean(r["gear1_speed_rad_s"][-1000:])) == pytest.approx(v1 * 2 * math.pi / 60, rel=1e-3)
 
 
+@pytest.mark.slow
 def test_original_model_runs_with_a_gear_fault(paper):
     """A root crack softens the tooth in the compliance table: a once-per-revolution DTE modulation appears."""
     from cmsim.faults.gear import RootCrack
@@ -247,6 +255,7 @@ print(json.dumps(rows))
 """
 
 
+@pytest.mark.slow
 def test_original_model_rhs_compiled_equals_plain_python():
     import json
     import os
@@ -264,6 +273,7 @@ def test_original_model_rhs_compiled_equals_plain_python():
     np.testing.assert_allclose(rows[0], rows[1], rtol=1e-9, atol=1e-10 * np.abs(rows[1]).max())
 
 
+@pytest.mark.slow
 def test_original_model_rk4_against_the_dop853_reference(paper):
     """The fixed-step kernel with the contact solve against scipy's DOP853 at rtol 1e-9 (same right-hand side)."""
     base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01, settle_s=0.01, mesh_model="original")
@@ -274,6 +284,7 @@ def test_original_model_rk4_against_the_dop853_reference(paper):
         assert np.max(np.abs(fixed[name] - reference[name])) < 2e-3 * scale
 
 
+@pytest.mark.slow
 def test_interpolated_tables_approximate_the_original_model_under_a_fluctuating_torque(paper):
     """Pre-calculated model with tables across 50-100 N m against the exact original model, sine torque."""
     from cmsim.dynamics.profiles import Sine

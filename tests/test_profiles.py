@@ -73,6 +73,7 @@ def _csv(tmp_path, name, rows):
     return path
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "rows, message",
     [
@@ -91,6 +92,7 @@ def test_bad_csv_refused_in_one_line_by_the_cli(tmp_path, rows, message):
     assert "--torque-profile" in done.stderr and str(path) in done.stderr and message in done.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "option, text, message",
     [
@@ -162,6 +164,7 @@ def test_compliance_table_cache_key_holds_its_inputs(paper):
     assert "compliance_version" in base and "transmission" in base
 
 
+@pytest.mark.slow
 def test_cli_runs_the_original_model_with_profiles(tmp_path):
     import json
 

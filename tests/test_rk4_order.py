@@ -86,7 +86,7 @@ def assert_smooth_along(sol, p):
 def rk4_error(p, y, h, exact):
     state = y.copy()
     out = np.empty((2, K.D_PAIRS + p[11][K.I_SLOTS]))
-    substeps = int(round(WINDOW_S / h))
+    substeps = round(WINDOW_S / h)
     failed, _ = K.integrate(state, 0.0, WINDOW_S, 2, substeps, p, out, 0, DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD)
     assert failed == -1
     return np.abs(state[: K.N_DOF] - exact[: K.N_DOF]).max()

@@ -113,6 +113,7 @@ def _user_folder(root: Path) -> Path:
     return root
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("force", [False, True])
 def test_a_user_folder_is_refused_and_untouched(scenario_file, tmp_path, capsys, force):
     folder = _user_folder(tmp_path / "mine")
@@ -124,6 +125,7 @@ def test_a_user_folder_is_refused_and_untouched(scenario_file, tmp_path, capsys,
     assert tree(folder, skip_work=False) == before
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("force", [False, True])
 def test_a_symlinked_records_folder_is_refused_and_its_target_untouched(
     reference, scenario_file, tmp_path, capsys, force
@@ -141,6 +143,7 @@ def test_a_symlinked_records_folder_is_refused_and_its_target_untouched(
     assert (ds / "records").is_symlink()
 
 
+@pytest.mark.slow
 def test_a_marked_dataset_with_a_stray_file_is_refused_naming_it(reference, scenario_file, tmp_path, capsys):
     ds = copy_dataset(reference, tmp_path / "ds")
     (ds / ".notes.tmp").write_text("mine\n")
@@ -152,6 +155,7 @@ def test_a_marked_dataset_with_a_stray_file_is_refused_naming_it(reference, scen
     assert tree(ds, skip_work=False) == before
 
 
+@pytest.mark.slow
 def test_force_on_a_dataset_removes_only_cmsims_files_and_regenerates_the_same_bytes(
     reference, scenario_file, tmp_path, capsys
 ):
@@ -170,6 +174,7 @@ def test_force_on_a_dataset_removes_only_cmsims_files_and_regenerates_the_same_b
     assert tree(ds) == tree(reference)
 
 
+@pytest.mark.slow
 def test_a_dataset_of_another_scenario_still_needs_force(reference, scenario_file, tmp_path, capsys):
     ds = copy_dataset(reference, tmp_path / "ds")
     other = tmp_path / "other.toml"
@@ -179,6 +184,7 @@ def test_a_dataset_of_another_scenario_still_needs_force(reference, scenario_fil
     assert tree(ds) == tree(reference)
 
 
+@pytest.mark.slow
 def test_resume_removes_cmsims_temporaries_only(reference, scenario_file, tmp_path, capsys):
     ds = copy_dataset(reference, tmp_path / "ds")
     (ds / "records" / ".part-00002.parquet.q1w2e3r4.tmp").write_bytes(b"half")
@@ -204,6 +210,7 @@ def test_errors_survive_pickling(error):
     assert type(back) is type(error) and str(back) == str(error)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "code, words",
     [
@@ -228,6 +235,7 @@ def test_a_worker_that_cannot_write_is_one_line_exit_1_naming_shard_and_file(
     assert "shard " in line and "(cases " in line and "records/part-0000" in line and words in line
 
 
+@pytest.mark.slow
 def test_a_killed_worker_is_one_line_exit_1_naming_its_shard(scenario_file, tmp_path, capsys, monkeypatch):
     from cmsim.engine import runner
 
@@ -248,6 +256,7 @@ def test_a_killed_worker_is_one_line_exit_1_naming_its_shard(scenario_file, tmp_
     assert f"a worker process died while running shard 3 (cases {victim}): killed or out of memory" in line
 
 
+@pytest.mark.slow
 def test_an_unexpected_error_is_one_line_exit_1(scenario_file, tmp_path, capsys, monkeypatch):
     from cmsim.engine import runner
 
@@ -267,6 +276,7 @@ def test_an_unexpected_error_is_one_line_exit_1(scenario_file, tmp_path, capsys,
     assert "Traceback" in err and "in broken" in err
 
 
+@pytest.mark.slow
 def test_an_interrupt_is_one_line_exit_130(scenario_file, tmp_path, capsys, monkeypatch):
     from cmsim.engine import runner
 
@@ -281,6 +291,7 @@ def test_an_interrupt_is_one_line_exit_130(scenario_file, tmp_path, capsys, monk
 # ---- 4. late refusals leave nothing behind --------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("address", ["bogus://x", "tcp://127.0.0.1:1", "127.0.0.1:notaport"])
 def test_a_bad_or_unreachable_scheduler_is_one_line_exit_2_and_no_directory(scenario_file, tmp_path, address):
     pytest.importorskip("distributed")
@@ -300,6 +311,7 @@ def _diverging(tmp_path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_a_failing_case_leaves_no_directory_when_the_run_made_it(tmp_path, capsys, diverging_at_80):
     out = tmp_path / "a" / "b" / "ds"
     code, err = gen(_diverging(tmp_path), out, capsys=capsys)
@@ -307,6 +319,7 @@ def test_a_failing_case_leaves_no_directory_when_the_run_made_it(tmp_path, capsy
     assert not (tmp_path / "a").exists()
 
 
+@pytest.mark.slow
 def test_a_failing_case_in_an_empty_folder_leaves_it_empty(tmp_path, capsys, diverging_at_80):
     out = tmp_path / "ds"
     out.mkdir()
@@ -315,6 +328,7 @@ def test_a_failing_case_in_an_empty_folder_leaves_it_empty(tmp_path, capsys, div
     assert out.is_dir() and list(out.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_a_failing_case_keeps_the_finished_shards_of_an_earlier_run(tmp_path, capsys, diverging_at_80):
     path = _diverging(tmp_path)
     out = tmp_path / "ds"
@@ -337,6 +351,7 @@ def _modes(root: Path) -> set:
     return {(p.is_dir(), p.stat().st_mode & 0o777) for p in [root, *root.rglob("*")]}
 
 
+@pytest.mark.slow
 def test_dataset_files_are_readable_as_the_umask_allows(reference, scenario_file, tmp_path):
     assert _modes(reference) == {(False, 0o644), (True, 0o755)}
     out = tmp_path / "ds027"
@@ -390,6 +405,7 @@ MOMENTS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="finds the processes of a session through /proc")
 def test_kill_9_of_the_driver_leaves_no_process_and_the_resume_is_byte_identical(reference, scenario_file, tmp_path):
     report = {}

@@ -108,6 +108,7 @@ def test_shipped_scenarios_parse():
         assert s.name == name and expand_cases(s)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "content, word",
     [
@@ -128,6 +129,7 @@ def test_cli_bad_scenario_exit_2_no_output(tmp_path, content, word):
     assert "Traceback" not in out.stderr and not (tmp_path / "ds").exists()
 
 
+@pytest.mark.slow
 def test_cli_missing_and_directory_scenario(tmp_path):
     for target in (tmp_path / "nope.toml", tmp_path):
         out = subprocess.run(

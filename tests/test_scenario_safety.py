@@ -117,6 +117,7 @@ def test_a_lhs_of_1e11_records_is_refused_without_expanding_it(tmp_path, capsys,
     assert "--max-records" in text and "--max-bytes" in text
 
 
+@pytest.mark.slow
 def test_max_records_and_max_bytes_raise_the_documented_defaults(tmp_path, capsys):
     data = tiny(sweep={"repeats": 3})
     assert "3 records" in refused(tmp_path, capsys, data, "--max-records", "2")
@@ -139,6 +140,7 @@ def test_a_dataset_larger_than_the_free_disk_is_refused_naming_the_output(tmp_pa
     assert "-o:" in err and "free" in err
 
 
+@pytest.mark.slow
 def test_the_disk_estimate_bounds_the_bytes_written(tmp_path, capsys):
     from cmsim.engine import cost as cost_module
 

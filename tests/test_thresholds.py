@@ -271,6 +271,7 @@ def test_intervals_shrink_like_one_over_sqrt_n(method, sizes):
     assert np.all(ratios > 1.6) and np.all(ratios < 2.6), ratios
 
 
+@pytest.mark.slow
 def test_extreme_interval_shrinks_with_n():
     w = [np.mean([width(n, s, method="extreme", kind="gumbel") for s in range(5)]) for n in (1000, 16000)]
     assert w[0] / w[1] > 2.5  # 16x the records, about 4x narrower
@@ -281,7 +282,7 @@ def test_extreme_interval_shrinks_with_n():
     [
         ("sigma", 200, "normal", 1.0 + 3 * SIGMA),
         ("percentile", 2000, "normal", stats.norm.ppf(0.995, 1.0, SIGMA)),
-        ("extreme", 2000, "gumbel", stats.gumbel_r.ppf(0.995, 2.0, 0.3)),
+        pytest.param("extreme", 2000, "gumbel", stats.gumbel_r.ppf(0.995, 2.0, 0.3), marks=pytest.mark.slow),
     ],
 )
 def test_90_percent_intervals_cover_the_true_level(method, n, kind, truth):
@@ -468,6 +469,7 @@ def test_default_features_skip_labels_operating_points_and_ids():
     ]
 
 
+@pytest.mark.slow
 def test_threshold_study_writes_tables_and_figures(tmp_path):
     import matplotlib.image
 
@@ -511,6 +513,7 @@ def test_threshold_study_without_out_dir_writes_nothing(tmp_path, monkeypatch):
     assert list(report.levels["feature"].unique()) == [FEATURE]
 
 
+@pytest.mark.slow
 def test_figures_with_range_bins_and_missing_levels(tmp_path):
     df = table(n_healthy=30, n_faulty=10, torques=np.array([0.0, 3.0, 6.0]))
     df = df.drop(index=df.index[(df["torque_nm"] == 6.0) & (df["fault_type"] == "healthy")][2:])

@@ -104,6 +104,7 @@ def _works(t) -> None:
     assert float(np.mean(record.channels["mesh_force_n"])) > 0.0
 
 
+@pytest.mark.slow
 def test_every_accepted_extreme_works() -> None:
     # the values of the probe that are accepted go through geometry, LTCA, equilibrium and dynamics;
     # before the checks, face_width_m = 1e308 or a zero tip rounding ended in LinAlgError, a tiny
