@@ -27,8 +27,6 @@ from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.errors import DamagedDataset
 from cmsim.io.dataset import load_dataset, verify_dataset
 
-pytest.importorskip("sklearn")
-
 SCENARIO = {
     "name": "integrity",
     "seed": 3,
@@ -50,6 +48,7 @@ def _scenario(**over):
 
 @pytest.fixture(scope="module")
 def built(tmp_path_factory):
+    pytest.importorskip("sklearn")  # the commands checked include classify (imported here, not at collection)
     out = tmp_path_factory.mktemp("integrity") / "ds"
     generate(_scenario(), out, workers=1, progress=False, records_per_shard=2)
     return out

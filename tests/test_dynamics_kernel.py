@@ -72,7 +72,6 @@ def test_kernel_repeats_the_tables_interpolation_rule(paper):
                 assert mesh[0, 0, j, col] == pytest.approx(ref[FIELDS.index(name)], rel=1e-12, abs=1e-15)
 
 
-@pytest.mark.slow
 def test_same_seed_same_numbers_other_seed_other_slip(paper):
     opts = dict(torque_nm=50.0, speed_rpm=1000.0, duration_s=0.02, settle_s=0.01, cage_slip=0.02)
     a = simulate(paper, RunOptions(**opts, seed=7))

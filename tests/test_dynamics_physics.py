@@ -43,14 +43,12 @@ def test_static_equilibrium_balances_forces_and_torques(paper):
     assert out[K.D_POWER] / packed.params[12][K.M_OMEGA] == pytest.approx(100.0, rel=1e-9)
 
 
-@pytest.mark.slow
 def test_record_mean_mesh_force(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.2, settle_s=0.05))
     assert r["mesh_force_n"].mean() == pytest.approx(100.0 / RB, rel=5e-3)
     assert r["input_torque_nm"].mean() == pytest.approx(100.0, rel=5e-3)
 
 
-@pytest.mark.slow
 def test_friction_moments_explain_the_torque_difference(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.2, settle_s=0.05, friction=0.05))
     t_in = float(np.mean(r["input_torque_nm"]))
@@ -59,7 +57,6 @@ def test_friction_moments_explain_the_torque_difference(paper):
     assert t_in - 100.0 == pytest.approx(predicted, rel=0.05)
 
 
-@pytest.mark.slow
 def test_energy_balance(paper):
     """P_in + P_parametric = P_out + P_dissipated + dE/dt, integrated over the record."""
     r = simulate(
@@ -177,7 +174,6 @@ def test_kernel_matches_dop853_reference(paper):
     np.testing.assert_allclose(h, hr, atol=0.01 * hr.max())
 
 
-@pytest.mark.slow
 def test_wrong_mesh_torque_overestimates_dte(paper):
     """The seed's section 4: a table at 10 N m used at 100 N m gives a different, larger DTE."""
     right = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, settle_s=0.05))

@@ -89,7 +89,6 @@ def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
     np.testing.assert_allclose(original[1][:2], precalculated[1][:2], rtol=0.03)
 
 
-@pytest.mark.slow
 def test_every_contact_solve_of_a_run_converges(paper):
     record = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, mesh_model="original"))
     assert record.meta["contact_solve_failures"] == 0
@@ -164,7 +163,6 @@ def test_energy_balance_through_a_run_up(paper, mesh_model):
     assert abs(work - change) < 0.01 * np.trapezoid(p_d, t)
 
 
-@pytest.mark.slow
 def test_the_imposed_angle_is_the_integral_of_the_speed(paper):
     """Gear 1 turns by int omega dt: for the smoothstep run-up, (v0 + v1) / 2 over its interval (closed form)."""
     v0, v1, t0, t1 = 300.0, 900.0, 0.01, 0.11
