@@ -8,6 +8,8 @@ import pytest
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
 
+pytestmark = pytest.mark.slow  # a generated fault dataset
+
 FAULTS = [
     {"type": "healthy"},
     {"type": "outer_race", "bearing": "1b1", "width_mm": 1.0, "depth_um": 20.0},
@@ -17,7 +19,6 @@ FAULTS = [
 ]
 
 
-@pytest.mark.slow
 def test_classifier_well_above_chance(tmp_path):
     pytest.importorskip("sklearn")  # here, not at collection: importing it costs seconds
     s = scenario_from_mapping(

@@ -37,6 +37,8 @@ from cmsim.engine.scenario import load_scenario, scenario_from_mapping
 from cmsim.errors import InputError
 from cmsim.io.dataset import verify_dataset
 
+pytestmark = pytest.mark.slow  # hundreds of runs through the command-line entry point
+
 SCENARIOS = sorted(Path("scenarios").glob("*.toml"))
 #: mutations per shipped scenario run through the CLI entry point (seven scenarios: 504 in all), besides
 #: the transmission-changing ones beyond TRANSMISSION_RUNS that are only loaded
@@ -478,7 +480,6 @@ def _check_accepted(out: Path) -> str | None:
     return None
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("scenario", SCENARIOS, ids=lambda p: p.stem)
 def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, tmp_path, capsys):
     rng = random.Random(f"{SEED}:{scenario.stem}")

@@ -26,6 +26,8 @@ from cmsim.studies.paper import (
 )
 from cmsim.transmission import paper_transmission
 
+pytestmark = pytest.mark.slow  # every test reads the reduced study (about a minute of runs) or runs the command line
+
 #: GMF of the paper's 28-tooth pinion at 1000 rpm [Hz] (seed section 5)
 GMF_HZ = 28 * 1000.0 / 60.0
 
@@ -52,7 +54,6 @@ def _sweep(numbers, figure, torque):
     return next(row for row in numbers[figure]["torques"] if row["torque_nm"] == torque)
 
 
-@pytest.mark.slow
 def test_report_files_are_valid_and_do_not_depend_on_the_workers(tmp_path, numbers):
     out = tmp_path / "report"
     args = ["paper", "-o", str(out), "--torque-nm", "10", "--torque-nm", "100"]
@@ -79,7 +80,6 @@ def test_report_files_are_valid_and_do_not_depend_on_the_workers(tmp_path, numbe
     assert report["figure3"]["curves"] == numbers["figure3"]["curves"]
 
 
-@pytest.mark.slow
 def test_largest_line_of_the_bearing_force_spectrum_sits_on_a_gmf_harmonic(study):
     for torque in (10.0, 100.0):
         r = study[f"sweep:{torque:g}"]
@@ -93,7 +93,6 @@ def test_largest_line_of_the_bearing_force_spectrum_sits_on_a_gmf_harmonic(study
         assert abs(order - round(order)) * GMF_HZ <= 0.5 * bin_hz
 
 
-@pytest.mark.slow
 def test_leading_gmf_harmonic_follows_the_seed(numbers):
     """Seed figure 8: 2 x GMF leads at low torque, 5 x GMF at high torque (here by 6 % at 100 N m)."""
     low, high = _sweep(numbers, "figure8", 10.0), _sweep(numbers, "figure8", 100.0)
@@ -104,7 +103,6 @@ def test_leading_gmf_harmonic_follows_the_seed(numbers):
     assert max(low["half_record_drift"], high["half_record_drift"]) < 0.01  # stationary records
 
 
-@pytest.mark.slow
 def test_a_pair_alone_in_contact_carries_the_whole_load(numbers):
     """Quasi-statically a pair alone in contact carries T / r_b; on average so does the mesh at speed."""
     rows = {row["torque_nm"]: row for row in numbers["figure6"]["torques"]}
@@ -118,7 +116,6 @@ def test_a_pair_alone_in_contact_carries_the_whole_load(numbers):
     assert rows[100.0]["quasi_static_single_contact_fraction"] < rows[10.0]["quasi_static_single_contact_fraction"]
 
 
-@pytest.mark.slow
 def test_mesh_table_at_the_wrong_torque_overestimates_the_dte(numbers):
     """Seed figure 3: at 100 N m the 10 N m table gives a DTE more than 5 % above the 100 N m table's."""
     diffs = numbers["figure3"]["relative_differences"]
@@ -127,7 +124,6 @@ def test_mesh_table_at_the_wrong_torque_overestimates_the_dte(numbers):
     assert diff["dte_ac_rms"] > 0.05
 
 
-@pytest.mark.slow
 def test_table_at_the_run_torque_reproduces_the_original_model(numbers):
     """Seed figure 3: the table at the run's torque gives practically the DTE of the original model."""
     diff = next(d for d in numbers["figure3"]["relative_differences"] if d["curve"] == "table")
@@ -147,7 +143,6 @@ def _hertz_radius(bearing, force_n: float) -> float:
     return float(np.mean([brentq(excess, c, c + 1e-3, args=(p,)) for p in phases]))
 
 
-@pytest.mark.slow
 def test_orbits_sit_where_the_bearing_loads_put_them(study, numbers):
     transmission = paper_transmission()
     rb = transmission.gear1.base_radius_m
@@ -169,7 +164,6 @@ def test_orbits_sit_where_the_bearing_loads_put_them(study, numbers):
             )
 
 
-@pytest.mark.slow
 def test_friction_widens_the_orbit_off_the_line_of_action(numbers):
     """Seed figure 5."""
     rows = {row["friction"]: row["bearings"]["1b1"] for row in numbers["figure5"]["frictions"]}
@@ -177,14 +171,12 @@ def test_friction_widens_the_orbit_off_the_line_of_action(numbers):
     assert rows[0.05]["loa_pp_m"] == pytest.approx(rows[0.0]["loa_pp_m"], rel=0.25)
 
 
-@pytest.mark.slow
 def test_figure_3_has_the_original_model_and_both_tables(numbers):
     assert "dte:original" in plan_runs(PaperOptions(**REDUCED))
     assert numbers["original_model_available"]
     assert len(numbers["figure3"]["curves"]) == 3
 
 
-@pytest.mark.slow
 def test_a_failed_write_leaves_nothing_behind(tmp_path, study, monkeypatch):
     import cmsim.plots.paper as plots
     from cmsim.io.paper_report import write_paper_report
@@ -205,7 +197,6 @@ def test_a_failed_write_leaves_nothing_behind(tmp_path, study, monkeypatch):
     assert (tmp_path / "old" / "report.md").read_text() == "previous"
 
 
-@pytest.mark.slow
 def test_bad_output_paths_and_options_exit_2_with_one_line(tmp_path):
     a_file = tmp_path / "a_file"
     a_file.write_text("")
@@ -224,7 +215,6 @@ def test_bad_output_paths_and_options_exit_2_with_one_line(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
 
 
-@pytest.mark.slow
 def test_report_draws_the_original_model_and_both_tables_as_three_runs(tmp_path, study):
     """Figure 3 of the report: three curves from three distinct runs (the original model's among them)."""
     from cmsim.io.paper_report import write_paper_report

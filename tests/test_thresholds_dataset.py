@@ -9,6 +9,8 @@ from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.thresholds import alarm_levels
 
+pytestmark = pytest.mark.slow  # a generated dataset and the command line in fresh processes
+
 BASE = {
     "name": "thr",
     "seed": 5,
@@ -34,7 +36,6 @@ def dataset(tmp_path_factory):
     return out
 
 
-@pytest.mark.slow
 def test_levels_finite_per_bin_and_report_written(dataset, tmp_path):
     out = cmsim(
         "thresholds",
@@ -56,7 +57,6 @@ def test_levels_finite_per_bin_and_report_written(dataset, tmp_path):
     assert list((tmp_path / "report").glob("*.png"))
 
 
-@pytest.mark.slow
 def test_bin_with_too_few_healthy_records_is_reported(dataset):
     from cmsim.io.dataset import load_dataset
 
@@ -68,7 +68,6 @@ def test_bin_with_too_few_healthy_records_is_reported(dataset):
     assert row["status"].iloc[0] == "too few healthy records" and np.isnan(row["level"].iloc[0])
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, word",
     [
@@ -82,7 +81,6 @@ def test_bad_threshold_input_exit_2(dataset, args, word):
     assert out.returncode == 2 and word in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.slow
 def test_dataset_without_healthy_records_is_refused(tmp_path):
     s = scenario_from_mapping(
         {
@@ -96,7 +94,6 @@ def test_dataset_without_healthy_records_is_refused(tmp_path):
     assert out.returncode == 2 and "healthy" in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
-@pytest.mark.slow
 def test_a_bin_with_one_healthy_record_is_an_error(dataset):
     from cmsim.errors import InputError
     from cmsim.io.dataset import load_dataset
