@@ -38,6 +38,7 @@ def test_geometry_json(capsys):
     assert set(data["bearings"]) == {"1b1", "1b2", "2b1", "2b2"}
 
 
+@pytest.mark.slow
 def test_geometry_plot_and_transmission_file(tmp_path, capsys):
     cfg = tmp_path / "t.toml"
     cfg.write_text('preset = "paper"\n[gears]\nteeth = 30\n')
