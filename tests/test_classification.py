@@ -8,7 +8,7 @@ import pytest
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
 
-pytest.importorskip("sklearn")
+pytestmark = pytest.mark.slow  # a generated fault dataset
 
 FAULTS = [
     {"type": "healthy"},
@@ -20,6 +20,7 @@ FAULTS = [
 
 
 def test_classifier_well_above_chance(tmp_path):
+    pytest.importorskip("sklearn")  # here, not at collection: importing it costs seconds
     s = scenario_from_mapping(
         {
             "name": "clf",

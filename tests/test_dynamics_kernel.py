@@ -46,6 +46,7 @@ def _rhs_rows(disable_jit: bool):
     return np.array(json.loads(out.stdout))
 
 
+@pytest.mark.slow
 def test_compiled_rhs_equals_plain_python():
     compiled, plain = _rhs_rows(False), _rhs_rows(True)
     np.testing.assert_allclose(compiled, plain, rtol=1e-10, atol=1e-12 * np.abs(plain).max())
@@ -107,6 +108,7 @@ def test_divergence_is_reported_with_case_and_time(paper):
     assert "c42" in str(err.value) and "diverged at t =" in str(err.value)
 
 
+@pytest.mark.slow
 def test_cli_simulate_json_record_and_plots(tmp_path):
     rec = tmp_path / "r.parquet"
     out = cmsim(
@@ -138,6 +140,7 @@ def test_cli_simulate_json_record_and_plots(tmp_path):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, word",
     [
@@ -153,6 +156,7 @@ def test_cli_simulate_bad_input(tmp_path, args, word):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_cli_diverging_run_writes_nothing(tmp_path):
     rec = tmp_path / "r.parquet"
     out = cmsim(

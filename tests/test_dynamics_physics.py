@@ -105,6 +105,7 @@ def test_natural_frequencies_appear_in_the_free_response(paper):
         assert np.min(np.abs(freqs - peak)) < max(30.0, 0.01 * peak), (peak, freqs)
 
 
+@pytest.mark.slow
 def test_bearing_force_lines_at_gmf_harmonics(paper):
     r = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=1.0, settle_s=0.1))
     f, a = amplitude_spectrum(r["bearing_1b1_force_loa_n"], 75000)
@@ -117,6 +118,7 @@ def test_bearing_force_lines_at_gmf_harmonics(paper):
     assert all(np.min(np.abs(f[i] - GMF * np.arange(1, 13))) <= df for i in top)
 
 
+@pytest.mark.slow
 def test_bpfo_line_and_its_smearing_by_cage_slip(paper):
     """The varying compliance of bearing 1b1 moves its node at BPFO; ball slip smears that line.
 
@@ -154,6 +156,7 @@ def test_bpfo_line_and_its_smearing_by_cage_slip(paper):
     assert concentration(a1) < concentration(a0)
 
 
+@pytest.mark.slow
 def test_kernel_matches_dop853_reference(paper):
     common = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.06, settle_s=0.01, friction=0.03)
     fast = simulate(paper, RunOptions(**common))

@@ -37,6 +37,8 @@ from cmsim.engine.scenario import load_scenario, scenario_from_mapping
 from cmsim.errors import InputError
 from cmsim.io.dataset import verify_dataset
 
+pytestmark = pytest.mark.slow  # hundreds of runs through the command-line entry point
+
 SCENARIOS = sorted(Path("scenarios").glob("*.toml"))
 #: mutations per shipped scenario run through the CLI entry point (seven scenarios: 504 in all), besides
 #: the transmission-changing ones beyond TRANSMISSION_RUNS that are only loaded

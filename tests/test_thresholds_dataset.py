@@ -9,6 +9,8 @@ from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.thresholds import alarm_levels
 
+pytestmark = pytest.mark.slow  # a generated dataset and the command line in fresh processes
+
 BASE = {
     "name": "thr",
     "seed": 5,
