@@ -490,7 +490,8 @@ def _feature_channels(table: dict, record_channels) -> list[str]:
 
 def _profiles(table: dict, folder=None) -> dict:
     """The [profile] table: torque [N m] (> 0) and speed [rpm] (>= 0) profiles, and the table count."""
-    from ..dynamics.profiles import Table, profile_from_mapping
+    from ..dynamics.profiles import Table
+    from .profiles import profile_from_mapping
 
     out: dict = {}
     for key, allow_zero in (("torque_nm", False), ("speed_rpm", True)):
