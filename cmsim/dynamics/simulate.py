@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -26,6 +28,9 @@ from .reference import integrate_reference
 from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
 from .record import Record
+
+if TYPE_CHECKING:
+    from ..stiffness.compliance_table import ComplianceTable
 
 __all__ = ["simulate", "prepare", "output_row", "channels_from_output", "DIVERGENCE_LIMIT_M", "DIVERGENCE_LIMIT_RAD"]
 
@@ -208,20 +213,75 @@ def simulate(
     *,
     table: MeshTable | None = None,
     case: str = "",
-    get_table=None,
-    get_compliance=None,
+    get_table: Callable[[float], MeshTable] | None = None,
+    get_compliance: Callable[[], ComplianceTable] | None = None,
 ) -> Record:
-    """Integrate one run and return its record.
+    """Integrate one run of the 19-degree-of-freedom gear-and-bearing model and return its record.
 
-    ``table``: the mesh table to use (pre-calculated model at constant
-    torque); ``get_table(torque_nm)`` / ``get_compliance()``: how to obtain
-    tables otherwise (default: build them).
+    The mesh table (pre-calculated model) or the compliance table (original
+    model) is obtained, the static equilibrium solved, ``options.settle_s`` is
+    integrated and discarded, and ``options.duration_s`` is recorded at
+    ``options.sample_rate_hz`` (fixed-step RK4, or DOP853 with
+    ``options.method="dop853"``).
+
+    Parameters
+    ----------
+    transmission : Transmission
+        The machine: gears, shafts, bearings and couplings, SI units
+        (:func:`cmsim.paper_transmission` is the seed paper's, Tables 1-3).
+    options : RunOptions
+        Operating point and integration settings: load torque ``torque_nm``
+        [N m], input speed ``speed_rpm`` [rpm], ``duration_s`` [s],
+        ``sample_rate_hz`` [Hz], friction coefficient, cage slip, faults and
+        profiles (see :class:`~cmsim.dynamics.options.RunOptions`).
+    table : MeshTable, optional
+        The mesh table to use (pre-calculated model at constant torque; its
+        torque is that on gear 1 [N m]); refused with the original model.
+    case : str, optional
+        A label named in the error message of a diverged run.
+    get_table : callable, optional
+        ``get_table(torque_nm)``: the mesh table at a gear-1 torque [N m]
+        (the engine passes its cached reader); default: build it.
+    get_compliance : callable, optional
+        ``get_compliance()``: the compliance table of the original mesh model;
+        default: build it.
+
+    Returns
+    -------
+    Record
+        Channels on the uniform time grid, each with its unit in
+        ``record.units`` (forces [N], displacements [m], angles [rad], speeds
+        [rad/s], powers [W], time [s]), and ``record.meta`` (the operating
+        point, the substeps used, the highest natural frequency [Hz], the
+        wall time [s]).
 
     Raises
     ------
     InputError
-        If the integration diverges (NaN or runaway displacement); the message
-        names the case and the time.
+        If a fault does not fit the transmission, a table is given with the
+        original model, or the integration diverges (NaN or a displacement
+        beyond :data:`DIVERGENCE_LIMIT_M` / :data:`DIVERGENCE_LIMIT_RAD`); the
+        message names the field, or the case and the time.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), sections 2-5: the model, its example transmission (Tables
+       1-3) and the pre-calculated meshing stiffness.
+    .. [2] E. Hairer, S. P. Norsett & G. Wanner, *Solving Ordinary
+       Differential Equations I*, 2nd ed., Springer 1993, section II.10
+       (DOP853), doi:10.1007/978-3-540-78862-1.
+
+    Examples
+    --------
+    A 10 ms record at 1000 rpm and 50 N m (the first run compiles the
+    kernels, about a minute):
+
+    >>> import cmsim
+    >>> options = cmsim.RunOptions(torque_nm=50.0, speed_rpm=1000.0, duration_s=0.01)
+    >>> record = cmsim.simulate(cmsim.paper_transmission(), options)  # doctest: +SKIP
+    >>> record.units["bearing_1b1_force_loa_n"], record.samples  # doctest: +SKIP
+    ('N', 750)
     """
     wall = time.perf_counter()
     packed, y, highest_hz = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)

@@ -183,7 +183,7 @@ def _progress(total: int, label: str):
 
 def generate(
     scenario: Scenario,
-    out,
+    out: str | os.PathLike[str],
     *,
     workers: int | None = None,
     scheduler: str | None = None,
@@ -195,11 +195,71 @@ def generate(
     max_records: int | None = None,
     max_bytes: int | None = None,
 ) -> GenerateResult:
-    """Generate (or resume) the dataset of ``scenario`` in directory ``out``.
+    """Generate (or resume) the labelled dataset of ``scenario`` in the directory ``out``.
 
-    The shard size is part of the dataset's layout: a resume must use the same
-    ``records_per_shard`` (None: sized to about 128 MiB per shard). ``max_records``
-    and ``max_bytes`` raise the limits of the cost check (:mod:`cmsim.engine.cost`).
+    Every case of the scenario's sweep (operating point, fault, repeat) is
+    simulated (:func:`cmsim.dynamics.simulate.simulate`), turned into housing
+    signals and features, and written to records shards, ``cases.parquet``,
+    ``features.parquet`` and ``manifest.json``. A directory holding part of the
+    same scenario's dataset is resumed: finished shards are kept.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A validated scenario (:func:`cmsim.load_scenario`).
+    out : str or path-like
+        The dataset directory; created if missing, else it must be empty, hold
+        this scenario's dataset (a resume) or ``force`` must be given.
+    workers : int, optional
+        Worker processes; None: the number of CPUs, 1: in-process.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``) to run the shards on
+        instead of local processes; needs the ``dask`` extra.
+    force : bool
+        Replace a dataset of another scenario in ``out`` (cmsim's own files only).
+    keep_going : bool
+        Record a failing case in the manifest and go on, instead of stopping.
+    progress : bool
+        Show a progress bar on a terminal.
+    records_per_shard : int, optional
+        Records per shard; None: about 128 MiB per shard. Part of the
+        dataset's layout: a resume must use the same value.
+    on_shard : callable, optional
+        Called with each finished shard's journal entry (a dict).
+    max_records, max_bytes : int, optional
+        Raise the limits of the cost check [records], [bytes on disk]
+        (:mod:`cmsim.engine.cost`).
+
+    Returns
+    -------
+    GenerateResult
+        The dataset's path, the numbers of records written, of shards and of
+        shards skipped by a resume, and the failed cases (with ``keep_going``).
+
+    Raises
+    ------
+    InputError
+        Bad input, refused before the directory is touched where it can be: a
+        sweep with no case, a dataset beyond the cost limits or the free disk
+        space, an unusable ``out`` or scheduler, a failing case (without
+        ``keep_going``; what the run wrote in a directory it found empty is
+        removed).
+    EnvironmentFailure
+        The machine failed: a file that cannot be written, no memory, a
+        killed worker; finished shards are kept for a resume.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper): the model each case runs.
+
+    Examples
+    --------
+    >>> import cmsim
+    >>> scenario = cmsim.load_scenario("scenarios/quickstart.toml")  # doctest: +SKIP
+    >>> result = cmsim.generate(scenario, "datasets/quickstart", workers=2)  # doctest: +SKIP
+    >>> result.records  # doctest: +SKIP
+    12
     """
     from .cost import check_cost
 

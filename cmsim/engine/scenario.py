@@ -584,8 +584,55 @@ def _json_safe(obj):
     return obj
 
 
-def load_scenario(file) -> Scenario:
-    """Read and validate a scenario TOML file; a relative profile CSV path is taken from its folder."""
+def load_scenario(file: Any) -> Scenario:
+    """Read and validate a scenario TOML file.
+
+    Parameters
+    ----------
+    file : str, os.PathLike or file object
+        The scenario's TOML file (README, "Scenario reference"), or an open
+        text or binary stream of one. Quantities carry their unit in their
+        key (``torque_nm`` [N m], ``speed_rpm`` [rpm], ``duration_s`` [s],
+        ``sample_rate_hz`` [Hz]); a relative profile CSV path is taken from
+        the file's folder (from the working directory for a stream).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario: its transmission, record settings, sweep
+        axes, faults, sensors, features, split and ``hash`` (SHA-256 of the
+        resolved scenario).
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or parsed, or a key is unknown, missing or
+        out of range; the one-line message names the key and what is allowed.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper): the ``paper`` transmission preset is its Tables 1-3.
+
+    Examples
+    --------
+    >>> import io
+    >>> import cmsim
+    >>> text = '''
+    ... name = "two_loads"
+    ... seed = 1
+    ... [sweep]
+    ... torque_nm = [10.0, 50.0]
+    ... speed_rpm = [1000.0]
+    ... '''
+    >>> scenario = cmsim.load_scenario(io.StringIO(text))
+    >>> scenario.name, scenario.sample_rate_hz, [axis.values for axis in scenario.axes]
+    ('two_loads', 75000.0, [(10.0, 50.0), (1000.0,)])
+    >>> cmsim.load_scenario(io.StringIO(text.replace("10.0", "-10.0")))
+    Traceback (most recent call last):
+    ...
+    cmsim.errors.InputError: sweep.torque_nm[0]: -10.0 is out of range; allowed: > 0 and <= 1e+06
+    """
     data, name = read_toml(file)
     folder = None if hasattr(file, "read") else Path(name).parent
     return scenario_from_mapping(data, source=name, folder=folder)

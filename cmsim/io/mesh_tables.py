@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+from typing import TYPE_CHECKING
 
 from ..contact.fe_compliance import FE_MODEL_VERSION, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission import transmission_to_mapping
 from .table_cache import cached_table
+
+if TYPE_CHECKING:
+    from ..transmission import Transmission
 
 __all__ = ["compliance_table", "compliance_table_inputs", "mesh_table", "mesh_table_inputs", "table_getters"]
 
@@ -48,7 +53,7 @@ def _from_arrays(arrays, meta):
 
 
 def mesh_table(
-    transmission,
+    transmission: Transmission,
     torque_nm: float,
     *,
     positions: int = 128,
@@ -58,12 +63,71 @@ def mesh_table(
     faults: tuple = (),
     fe: FESettings | None = None,
     cache: bool = True,
-    folder=None,
+    folder: str | os.PathLike[str] | None = None,
 ) -> tuple[MeshTable, bool]:
-    """The mesh table at ``torque_nm``, from the cache when a valid entry exists.
+    """The mesh table of the loaded tooth contact analysis at one torque, from the disk cache when it holds it.
 
-    Returns the table and whether it was a cache hit. See
-    :func:`cmsim.stiffness.build_mesh_table` for the arguments.
+    The table (per-pair mesh stiffness, gap, normal and lever arms over one
+    mesh period) is computed by :func:`cmsim.stiffness.build_mesh_table` and
+    stored under a hash of everything it depends on; a valid cached entry is
+    read instead of computed.
+
+    Parameters
+    ----------
+    transmission : Transmission
+        The gear pair and its shafts, SI units.
+    torque_nm : float
+        Torque on gear 1 [N m], > 0.
+    positions : int
+        Positions per mesh period, >= 8.
+    method : {"analytic", "fe"}
+        Tooth compliance model: analytic (Weber, Cornell, Sainsot et al.) or
+        finite elements.
+    plane : {"plane_strain", "plane_stress"}
+        Plane model of the tooth.
+    spacing_m : float, optional
+        Spacing of the profile points [m]; None: the default of
+        :func:`cmsim.geometry.generate_tooth`.
+    faults : tuple
+        Gear faults (:mod:`cmsim.faults.gear`).
+    fe : FESettings, optional
+        Mesh settings of the finite-element compliance (method "fe").
+    cache : bool
+        Read and write the disk cache; False: always compute.
+    folder : str or path-like, optional
+        Cache folder; None: ``$CMSIM_CACHE_DIR`` if set (empty: no cache), else
+        ``~/.cache/cmsim``.
+
+    Returns
+    -------
+    table : MeshTable
+        Stiffness [N/m], gaps [m], lever arms [m] and static forces [N] of each
+        tooth pair over the mesh period, the transmission error [m] and the
+        rotation [rad] at ``torque_nm``.
+    hit : bool
+        Whether the table was read from the cache.
+
+    Raises
+    ------
+    InputError
+        If ``torque_nm`` is not a finite torque > 0, ``positions`` is not an
+        integer >= 8 or a setting is not allowed (named in the message).
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 4: the pre-calculated meshing stiffness.
+    .. [2] P. Sainsot, P. Velex & O. Duverger, "Contribution of gear body to
+       tooth deflections - a new bidimensional analytical formula", J. Mech.
+       Des. 126 (2004) 748-752, doi:10.1115/1.1758252.
+
+    Examples
+    --------
+    >>> import cmsim
+    >>> from cmsim.io.mesh_tables import mesh_table
+    >>> table, hit = mesh_table(cmsim.paper_transmission(), 50.0, positions=16, cache=False)
+    >>> table.torque_nm, table.positions_per_pitch, hit
+    (50.0, 16, False)
     """
 
     def compute():

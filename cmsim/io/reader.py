@@ -13,6 +13,7 @@ of finite samples.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -115,12 +116,51 @@ class Dataset:
         return ids, np.concatenate(parts) if parts else np.empty((0, self.samples_per_record), np.float32)
 
 
-def load_dataset(path) -> Dataset:
-    """Open the dataset directory ``path`` after checking it (see the module doc).
+def load_dataset(path: str | os.PathLike[str] | Dataset) -> Dataset:
+    """Open a dataset directory for reading, after checking every file against its manifest.
 
-    Raises :class:`~cmsim.errors.InputError` if ``path`` is no dataset (not a
-    directory, no manifest.json) and :class:`~cmsim.errors.DamagedDataset` if
-    any file does not match the manifest.
+    The checks are those of the module doc (:func:`~cmsim.io.integrity.inspect_dataset`);
+    each records shard is hashed again when its records are read.
+
+    Parameters
+    ----------
+    path : str, path-like or Dataset
+        The dataset directory written by :func:`cmsim.generate`; a
+        :class:`Dataset` is returned as it is.
+
+    Returns
+    -------
+    Dataset
+        The checked dataset: ``manifest``, ``cases`` and ``features``
+        (pandas DataFrames; operating-point columns in SI units named with
+        their unit, e.g. ``torque_nm`` [N m], ``speed_rpm`` [rpm]),
+        ``channels`` and their ``units``, ``sample_rate_hz`` [Hz],
+        ``samples_per_record``, and the readers :meth:`Dataset.channel` and
+        :meth:`Dataset.iter_records` (float32 samples in the channel's unit).
+
+    Raises
+    ------
+    InputError
+        If ``path`` is no dataset (not a directory, no manifest.json).
+    DamagedDataset
+        If any file does not match the manifest (the first problem;
+        ``cmsim verify`` lists them all).
+
+    References
+    ----------
+    .. [1] FIPS PUB 180-4, *Secure Hash Standard*, NIST 2015 (SHA-256),
+       doi:10.6028/NIST.FIPS.180-4.
+
+    Examples
+    --------
+    >>> import cmsim
+    >>> dataset = cmsim.load_dataset("datasets/quickstart")  # doctest: +SKIP
+    >>> dataset.sample_rate_hz, dataset.units["accel_1b1_m_s2"]  # doctest: +SKIP
+    (75000.0, 'm/s^2')
+    >>> cmsim.load_dataset("no/such/dataset")
+    Traceback (most recent call last):
+    ...
+    cmsim.errors.InputError: dataset: 'no/such/dataset' is not a directory; allowed: a dataset directory
     """
     if isinstance(path, Dataset):
         return path

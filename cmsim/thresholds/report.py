@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -100,10 +101,10 @@ def _harmonic_groups(features: Sequence[str]) -> dict[str, list[str]]:
 
 def threshold_study(
     df: pd.DataFrame,
-    features=None,
+    features: Sequence[str] | None = None,
     *,
     by: str | None = "torque_nm",
-    bins=None,
+    bins: Sequence[float] | None = None,
     method: str = "sigma",
     k: float = 3.0,
     percentile: float = 99.5,
@@ -112,10 +113,10 @@ def threshold_study(
     healthy: str = "healthy",
     label: str = "fault_type",
     class_columns: Sequence[str] = ("fault_type", "fault_location", "severity_class"),
-    out_dir=None,
+    out_dir: str | os.PathLike[str] | None = None,
     figures: bool = True,
 ) -> ThresholdReport:
-    """Alarm levels per bin of ``by`` and pooled, the detection rates they give, and their gain.
+    """Alarm levels of features per bin of an operating point and pooled, their detection rates and gain.
 
     Parameters
     ----------
@@ -141,6 +142,45 @@ def threshold_study(
     Returns
     -------
     ThresholdReport
+        ``levels`` (per feature and bin: the level in the feature's unit, its
+        confidence interval, the healthy count), ``rates`` (detection and
+        false-alarm rates per fault class with Clopper-Pearson intervals),
+        ``gain`` (per-bin against pooled levels) and the ``paths`` written.
+
+    Raises
+    ------
+    InputError
+        If the table, a column, a bin or a setting is not allowed (named in
+        the message), or a bin holds a single healthy record.
+
+    References
+    ----------
+    .. [1] G. J. Hahn & W. Q. Meeker, *Statistical Intervals: A Guide for
+       Practitioners*, Wiley 1991, ch. 4-5 (normal tolerance factors;
+       distribution-free quantile bounds), doi:10.1002/9780470316771.
+    .. [2] R. J. Hyndman & Y. Fan, "Sample quantiles in statistical
+       packages", Am. Stat. 50 (1996) 361-365,
+       doi:10.1080/00031305.1996.10473566.
+    .. [3] C. J. Clopper & E. S. Pearson, "The use of confidence or fiducial
+       limits illustrated in the case of the binomial", Biometrika 26 (1934)
+       404-413, doi:10.1093/biomet/26.4.404.
+
+    Examples
+    --------
+    Healthy and spalled records at two loads, one feature:
+
+    >>> import numpy as np
+    >>> import pandas as pd
+    >>> import cmsim
+    >>> rng = np.random.default_rng(0)
+    >>> faults = (["healthy"] * 16 + ["spall"] * 4) * 2
+    >>> rms = rng.normal(1.0, 0.1, 40) + np.array([f == "spall" for f in faults])
+    >>> df = pd.DataFrame({"torque_nm": np.repeat([10.0, 100.0], 20), "fault_type": faults, "rms_m_s2": rms})
+    >>> report = cmsim.threshold_study(df, ["rms_m_s2"], class_columns=("fault_type",))
+    >>> report.levels[["bin", "n_healthy"]].values.tolist()
+    [['10', 16], ['100', 16], ['all', 32]]
+    >>> report.rates["detection_rate"].tolist()
+    [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
     """
     df = ck.check_frame(df)
     if features is None:
