@@ -63,9 +63,30 @@ _SAINSOT = {
 
 
 def sainsot_coefficients(h_fi: float, theta_f_rad: float) -> dict[str, float]:
-    """L*, M*, P*, Q* of Sainsot et al. (2004) for h_fi = r_f / r_int and theta_f [rad].
+    """Coefficients L*, M*, P*, Q* of the fillet-foundation compliance of Sainsot et al.
 
-    The fits were made for 1.4 <= h_fi <= 7 and 0.01 <= theta_f <= 0.12 rad.
+    X* = A / theta_f^2 + B h_fi^2 + C h_fi / theta_f + D / theta_f + E h_fi + F,
+    with the constants A-F of each coefficient from the paper's Table 1.
+
+    Parameters
+    ----------
+    h_fi : float
+        r_f / r_int: root-circle radius over bore radius [-]; the fits were made
+        for 1.4 <= h_fi <= 7.
+    theta_f_rad : float
+        Half-angle theta_f of the tooth at the root circle [rad]; the fits
+        were made for 0.01 <= theta_f <= 0.12 rad.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"L": L*, "M": M*, "P": P*, "Q": Q*}`` [-].
+
+    References
+    ----------
+    .. [1] P. Sainsot, P. Velex & O. Duverger, "Contribution of gear body to
+       tooth deflections - a new bidimensional analytical formula", J. Mech.
+       Des. 126 (2004) 748-752, Table 1, doi:10.1115/1.1758252.
     """
     out = {}
     for name, (a, b, c, d, e, f) in _SAINSOT.items():
@@ -200,7 +221,36 @@ class AnalyticCompliance:
 def compliance_for_gear(
     tooth: ToothProfile, gear, plane: str = PLANE_STRAIN, crack: tuple[float, float] | None = None
 ) -> AnalyticCompliance:
-    """:class:`AnalyticCompliance` of a :class:`cmsim.transmission.SpurGear` and its generated tooth."""
+    """:class:`AnalyticCompliance` of a :class:`cmsim.transmission.SpurGear` and its generated tooth.
+
+    Parameters
+    ----------
+    tooth : ToothProfile
+        The gear's generated tooth.
+    gear : SpurGear
+        Its Young's modulus [Pa], Poisson's ratio [-], face width [m] and bore
+        radius [m] are used.
+    plane : {"plane_strain", "plane_stress"}
+        The plane model of the tooth's beam compliance.
+    crack : (depth_m, angle_rad), optional
+        A root crack: depth [m] and angle [rad].
+
+    Returns
+    -------
+    AnalyticCompliance
+        Influence coefficients [m/N] of loads on the gear's teeth.
+
+    References
+    ----------
+    .. [1] C. Weber, "The deformation of loaded gears and the effect on their
+       load-carrying capacity", Sponsored Res. (Germany), Rep. 3, DSIR London
+       1949 (beam compliance).
+    .. [2] R. W. Cornell, "Compliance and stress sensitivity of spur gear
+       teeth", J. Mech. Des. 103 (1981) 447-459.
+    .. [3] P. Sainsot, P. Velex & O. Duverger, "Contribution of gear body to
+       tooth deflections - a new bidimensional analytical formula", J. Mech.
+       Des. 126 (2004) 748-752, doi:10.1115/1.1758252.
+    """
     return AnalyticCompliance(
         tooth, gear.youngs_modulus_pa, gear.poisson_ratio, gear.face_width_m, gear.bore_radius_m, plane, crack
     )

@@ -31,23 +31,116 @@ J. Mech. Des. 103 (1981) 447-459.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["effective_modulus", "hertz_half_width", "weber_banaschek_approach", "LocalContactLaw"]
 
 
-def effective_modulus(e1_pa, nu1, e2_pa, nu2):
-    """Contact modulus E* [Pa]: 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (Johnson 1985, eq. 4.22)."""
+def effective_modulus(e1_pa: ArrayLike, nu1: ArrayLike, e2_pa: ArrayLike, nu2: ArrayLike) -> np.ndarray | float:
+    """Contact modulus E* of two elastic bodies: 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2.
+
+    Parameters
+    ----------
+    e1_pa, e2_pa : float
+        Young's moduli E1, E2 [Pa].
+    nu1, nu2 : float
+        Poisson's ratios [-].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        E* [Pa].
+
+    References
+    ----------
+    .. [1] K. L. Johnson, *Contact Mechanics*, Cambridge UP 1985, eq. (4.22),
+       doi:10.1017/CBO9781139171731.
+    """
     return 1.0 / ((1.0 - nu1**2) / e1_pa + (1.0 - nu2**2) / e2_pa)
 
 
-def hertz_half_width(force_n, face_width_m, radius1_m, radius2_m, e1_pa, nu1, e2_pa, nu2):
-    """Hertz half-width a [m] of the contact of two cylinders (Johnson 1985, eq. 4.43)."""
+def hertz_half_width(
+    force_n: ArrayLike,
+    face_width_m: float,
+    radius1_m: ArrayLike,
+    radius2_m: ArrayLike,
+    e1_pa: float,
+    nu1: float,
+    e2_pa: float,
+    nu2: float,
+) -> np.ndarray:
+    """Hertz half-width of the line contact of two cylinders: a = sqrt(4 F R' / (pi b E*)).
+
+    Parameters
+    ----------
+    force_n : float or array
+        Normal load F [N], >= 0.
+    face_width_m : float
+        Face width b [m].
+    radius1_m, radius2_m : float or array
+        Radii of curvature R1, R2 [m] (1/R' = 1/R1 + 1/R2).
+    e1_pa, e2_pa : float
+        Young's moduli E1, E2 [Pa].
+    nu1, nu2 : float
+        Poisson's ratios [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        a [m].
+
+    References
+    ----------
+    .. [1] K. L. Johnson, *Contact Mechanics*, Cambridge UP 1985, eq. (4.43),
+       doi:10.1017/CBO9781139171731.
+    """
     r_eff = 1.0 / (1.0 / radius1_m + 1.0 / radius2_m)
     return np.sqrt(4.0 * force_n * r_eff / (np.pi * face_width_m * effective_modulus(e1_pa, nu1, e2_pa, nu2)))
 
 
-def weber_banaschek_approach(force_n, face_width_m, half_width_m, depth1_m, depth2_m, e1_pa, nu1, e2_pa, nu2):
-    """Approach [m] of the two reference points at depths h1, h2 (Weber & Banaschek 1953)."""
+def weber_banaschek_approach(
+    force_n: ArrayLike,
+    face_width_m: float,
+    half_width_m: ArrayLike,
+    depth1_m: ArrayLike,
+    depth2_m: ArrayLike,
+    e1_pa: float,
+    nu1: float,
+    e2_pa: float,
+    nu2: float,
+) -> np.ndarray | float:
+    """Approach of the two reference points at depths h1, h2 below the contact (module doc formula).
+
+    delta = sum_i 2 F (1 - nu_i^2) / (pi E_i b) [ln(2 h_i / a) - nu_i / (2 (1 - nu_i))].
+
+    Parameters
+    ----------
+    force_n : float or array
+        Normal load F [N].
+    face_width_m : float
+        Face width b [m].
+    half_width_m : float or array
+        Hertz half-width a [m] (:func:`hertz_half_width`).
+    depth1_m, depth2_m : float or array
+        Depths h1, h2 of the reference points below the contact surfaces [m].
+    e1_pa, e2_pa : float
+        Young's moduli E1, E2 [Pa].
+    nu1, nu2 : float
+        Poisson's ratios [-].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        delta [m].
+
+    References
+    ----------
+    .. [1] C. Weber & K. Banaschek, *Formänderung und Profilrücknahme bei
+       gerad- und schrägverzahnten Rädern*, Schriftenreihe Antriebstechnik 11,
+       Vieweg 1953.
+    .. [2] K. L. Johnson, *Contact Mechanics*, Cambridge UP 1985, sec. 5.6,
+       doi:10.1017/CBO9781139171731.
+    """
     total = 0.0
     for e, nu, h in ((e1_pa, nu1, depth1_m), (e2_pa, nu2, depth2_m)):
         total = total + 2.0 * force_n * (1.0 - nu**2) / (np.pi * e * face_width_m) * (

@@ -171,10 +171,37 @@ GEAR_FAULTS = (RootCrack, ToothSpall, ChippedTip, MissingTooth, Eccentricity, Pr
 
 
 def iso1328_tolerances_m(module_m: float, pitch_diameter_m: float, grade: int) -> dict[str, float]:
-    """Single-pitch f_pt and profile-slope f_Halpha tolerances [m] of ISO 1328-1:1995 at a grade.
+    """Single-pitch f_pt and profile-slope f_Halpha tolerances of ISO 1328-1:1995 at an accuracy grade.
 
     f_pt = 0.3 (m + 0.4 sqrt(d)) + 4 and f_Halpha = 2 sqrt(m) + 0.14 sqrt(d) + 0.5 [um] at grade 5
     (m, d in mm), times 2^(0.5 (Q - 5)); the standard's rounding is not applied.
+
+    Parameters
+    ----------
+    module_m : float
+        Normal module m [m].
+    pitch_diameter_m : float
+        Reference (pitch) diameter d [m].
+    grade : int
+        Accuracy grade Q (ISO 1328-1: 0 to 12).
+
+    Returns
+    -------
+    dict of str to float
+        ``{"f_pt": ..., "f_halpha": ...}`` [m].
+
+    References
+    ----------
+    .. [1] ISO 1328-1:1995, *Cylindrical gears - ISO system of accuracy -
+       Part 1: Definitions and allowable values of deviations relevant to
+       corresponding flanks of gear teeth*, section 5.
+
+    Examples
+    --------
+    At grade 5, m = 1 mm and d = 100 mm, f_pt = 0.3 (1 + 4) + 4 = 5.5 um:
+
+    >>> round(iso1328_tolerances_m(1e-3, 0.1, 5)["f_pt"] * 1e6, 9)
+    5.5
     """
     m, d = module_m * 1e3, pitch_diameter_m * 1e3
     scale = 2.0 ** (0.5 * (grade - 5))

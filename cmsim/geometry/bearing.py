@@ -53,7 +53,7 @@ def bearing_orders(
     contact_angle_rad: float = 0.0,
     cage_slip: float = 0.0,
 ) -> BearingOrders:
-    """FTF, BPFO, BPFI and BSF as orders of the shaft speed (see module doc).
+    """Bearing defect frequencies FTF, BPFO, BPFI and BSF as orders of the shaft speed (see module doc).
 
     Parameters
     ----------
@@ -64,7 +64,32 @@ def bearing_orders(
     contact_angle_rad : float
         Contact angle beta [rad].
     cage_slip : float
-        Mean cage slip s in [0, 1): 0 is pure rolling.
+        Mean cage slip s in [0, 1) [-]: 0 is pure rolling.
+
+    Returns
+    -------
+    BearingOrders
+        The four frequencies as orders of the inner-ring speed [-]
+        (:meth:`BearingOrders.hz` gives them in Hz).
+
+    Raises
+    ------
+    ValueError
+        If ``cage_slip`` is not in [0, 1).
+
+    References
+    ----------
+    .. [1] T. A. Harris & M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed.,
+       CRC 2007, vol. 1, ch. 8.
+    .. [2] R. B. Randall & J. Antoni, "Rolling element bearing diagnostics -
+       a tutorial", Mech. Syst. Signal Process. 25 (2011) 485-520, eqs.
+       (1)-(4), doi:10.1016/j.ymssp.2010.07.017.
+
+    Examples
+    --------
+    >>> orders = bearing_orders(8, 0.0079375, 0.03904)
+    >>> round(orders.bpfo, 4), round(orders.bpfi, 4)
+    (3.1867, 4.8133)
     """
     if not 0.0 <= cage_slip < 1.0:
         raise ValueError(f"cage_slip must be in [0, 1), got {cage_slip}")
@@ -79,7 +104,25 @@ def bearing_orders(
 
 
 def orders_of_bearing(bearing, cage_slip: float = 0.0) -> BearingOrders:
-    """:func:`bearing_orders` of a :class:`cmsim.transmission.BallBearing`."""
+    """:func:`bearing_orders` of a :class:`cmsim.transmission.BallBearing` (its contact angle in degrees).
+
+    Parameters
+    ----------
+    bearing : BallBearing
+        Balls, ball and pitch diameters [m], contact angle [deg].
+    cage_slip : float
+        Mean cage slip s in [0, 1) [-].
+
+    Returns
+    -------
+    BearingOrders
+        FTF, BPFO, BPFI and BSF as orders of the shaft speed [-].
+
+    References
+    ----------
+    .. [1] T. A. Harris & M. N. Kotzalas, *Rolling Bearing Analysis*, 5th ed.,
+       CRC 2007, vol. 1, ch. 8.
+    """
     return bearing_orders(
         bearing.balls,
         bearing.ball_diameter_m,

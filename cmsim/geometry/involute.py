@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.optimize import brentq
 
 __all__ = [
@@ -20,16 +21,49 @@ __all__ = [
 ]
 
 
-def involute_function(angle_rad):
-    """inv(alpha) = tan(alpha) - alpha [rad].
+def involute_function(angle_rad: ArrayLike) -> np.ndarray | float:
+    """The involute function inv(alpha) = tan(alpha) - alpha.
 
-    Reference: ISO 21771:2007, eq. (8).
+    Parameters
+    ----------
+    angle_rad : float or array
+        Profile angle alpha [rad].
+
+    Returns
+    -------
+    float or numpy.ndarray
+        inv(alpha) [rad].
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, *Gears - Cylindrical involute gears and gear
+       pairs - Concepts and geometry*, eq. (8).
     """
     return np.tan(angle_rad) - angle_rad
 
 
 def inverse_involute(value: float) -> float:
-    """The angle alpha [rad] in [0, pi/2) with inv(alpha) = value (value >= 0)."""
+    """The profile angle whose involute function is ``value``: inv(alpha) = value, alpha in [0, pi/2).
+
+    Parameters
+    ----------
+    value : float
+        inv(alpha) [rad], >= 0.
+
+    Returns
+    -------
+    float
+        alpha [rad], solved to 1e-15 (Brent's method).
+
+    Raises
+    ------
+    ValueError
+        If ``value`` < 0.
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, eq. (8) (the involute function inverted).
+    """
     if value < 0:
         raise ValueError(f"inverse_involute needs a value >= 0, got {value}")
     if value == 0:
@@ -37,8 +71,25 @@ def inverse_involute(value: float) -> float:
     return brentq(lambda a: math.tan(a) - a - value, 0.0, math.pi / 2 - 1e-12, xtol=1e-15, rtol=1e-15)
 
 
-def pressure_angle_at_radius(base_radius_m: float, radius_m):
-    """Profile angle alpha_y [rad] of the involute at radius r_y: cos(alpha_y) = r_b / r_y."""
+def pressure_angle_at_radius(base_radius_m: float, radius_m: ArrayLike) -> np.ndarray:
+    """Profile angle of the involute at a radius: cos(alpha_y) = r_b / r_y.
+
+    Parameters
+    ----------
+    base_radius_m : float
+        Base radius r_b [m].
+    radius_m : float or array
+        Radius r_y [m]; below r_b the angle is 0.
+
+    Returns
+    -------
+    numpy.ndarray
+        alpha_y [rad].
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, 5.4 (profile angle at a point of the involute).
+    """
     return np.arccos(np.clip(base_radius_m / np.asarray(radius_m, dtype=float), -1.0, 1.0))
 
 
@@ -46,12 +97,12 @@ def tooth_thickness_involute(
     pitch_radius_m: float,
     base_radius_m: float,
     pitch_thickness_m: float,
-    radius_m,
-):
-    """Arc tooth thickness s_y [m] at radius r_y on the involute.
+    radius_m: ArrayLike,
+) -> np.ndarray:
+    """Arc tooth thickness at a radius on the involute.
 
     s_y = 2 r_y (s / (2 r) + inv(alpha) - inv(alpha_y)), with alpha the
-    profile angle on the pitch circle and alpha_y at r_y (ISO 21771:2007, 5.4.4).
+    profile angle on the pitch circle and alpha_y at r_y.
 
     Parameters
     ----------
@@ -63,6 +114,15 @@ def tooth_thickness_involute(
         Arc tooth thickness s on the pitch circle [m].
     radius_m : float or array
         Radius r_y >= r_b at which the thickness is wanted [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Arc tooth thickness s_y [m].
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, 5.4.4.
     """
     alpha = math.acos(base_radius_m / pitch_radius_m)
     alpha_y = pressure_angle_at_radius(base_radius_m, radius_m)
@@ -80,10 +140,27 @@ def working_pressure_angle(
     profile_shift_1: float,
     profile_shift_2: float,
 ) -> float:
-    """Working pressure angle alpha_w [rad] of a zero-backlash external spur pair.
+    """Working pressure angle of a zero-backlash external spur pair.
 
-    inv(alpha_w) = inv(alpha) + 2 tan(alpha) (x1 + x2) / (z1 + z2)
-    (ISO 21771:2007, eq. (63)).
+    inv(alpha_w) = inv(alpha) + 2 tan(alpha) (x1 + x2) / (z1 + z2).
+
+    Parameters
+    ----------
+    pressure_angle_rad : float
+        Pressure angle alpha of the basic rack [rad].
+    teeth_1, teeth_2 : int
+        Numbers of teeth z1, z2.
+    profile_shift_1, profile_shift_2 : float
+        Profile shift coefficients x1, x2 [-].
+
+    Returns
+    -------
+    float
+        alpha_w [rad].
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, eq. (63).
     """
     inv_w = involute_function(pressure_angle_rad) + 2.0 * math.tan(pressure_angle_rad) * (
         profile_shift_1 + profile_shift_2

@@ -41,8 +41,15 @@ def outline_area_moments(gear, *, spacing_m: float | None = None) -> tuple[float
 
     Returns
     -------
-    (float, float)
-        A and J_O of the module doc.
+    area_m2 : float
+        A [m^2].
+    polar_moment_m4 : float
+        J_O [m^4].
+
+    References
+    ----------
+    .. [1] W. D. Pilkey, *Analysis and Design of Elastic Beams*, Wiley 2002,
+       ch. 1 (area and second moments of a polygon).
     """
     flank = generate_tooth(gear, spacing_m=spacing_m).points_m
     left = flank[::-1] * np.array([-1.0, 1.0])
@@ -73,8 +80,15 @@ def gear_mass_properties(
 
     Returns
     -------
-    (float, float)
-        m = rho b A and J = rho b J_O.
+    mass_kg : float
+        m = rho b A [kg].
+    inertia_kg_m2 : float
+        J = rho b J_O [kg m^2].
+
+    References
+    ----------
+    .. [1] W. D. Pilkey, *Analysis and Design of Elastic Beams*, Wiley 2002,
+       ch. 1 (area and second moments of a polygon).
     """
     rho = gear.density_kg_m3 if density_kg_m3 is None else float(density_kg_m3)
     area, polar = outline_area_moments(gear, spacing_m=spacing_m)

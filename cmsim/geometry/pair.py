@@ -32,10 +32,31 @@ def contact_ratio_iso21771(
     working_pressure_angle_rad: float,
     base_pitch_m: float,
 ) -> float:
-    """Transverse contact ratio of an external spur pair with sharp tips [-].
+    """Transverse contact ratio of an external spur pair with sharp tips.
 
-    eps_alpha = (sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - a_w sin(alpha_w)) / p_b
-    (ISO 21771:2007, eq. (72), in radii).
+    eps_alpha = (sqrt(ra1^2 - rb1^2) + sqrt(ra2^2 - rb2^2) - a_w sin(alpha_w)) / p_b.
+
+    Parameters
+    ----------
+    tip_radius_1_m, tip_radius_2_m : float
+        Tip radii r_a1, r_a2 [m].
+    base_radius_1_m, base_radius_2_m : float
+        Base radii r_b1, r_b2 [m].
+    center_distance_m : float
+        Working centre distance a_w [m].
+    working_pressure_angle_rad : float
+        Working pressure angle alpha_w [rad].
+    base_pitch_m : float
+        Base pitch p_b = 2 pi r_b / z [m].
+
+    Returns
+    -------
+    float
+        eps_alpha [-].
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, eq. (72) (written in radii).
     """
     return (
         math.sqrt(tip_radius_1_m**2 - base_radius_1_m**2)

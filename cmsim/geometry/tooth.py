@@ -34,6 +34,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from .involute import involute_function, tooth_thickness_involute
@@ -311,10 +312,24 @@ def active_flank_radii(gear, *, thinning_m: float = 0.0) -> tuple[float, float]:
     thinning_m : float
         Reduction of the arc tooth thickness on the pitch circle [m].
 
+    Returns
+    -------
+    form_radius_m : float
+        Radius where the involute begins [m].
+    involute_end_radius_m : float
+        Radius where the tip rounding begins [m].
+
     Raises
     ------
     InputError
         As :func:`generate_tooth`.
+
+    References
+    ----------
+    .. [1] F. L. Litvin & A. Fuentes, *Gear Geometry and Applied Theory*, 2nd
+       ed., Cambridge UP 2004, ch. 6 (generation by rack, envelope
+       condition), doi:10.1017/CBO9780511547126.
+    .. [2] ISO 21771:2007 (involute relations); ISO 53:1998 (basic rack).
     """
     ends = _flank_ends(gear, _RackGeneration(gear, thinning_m))
     return ends.form_radius_m, ends.involute_end_radius_m
@@ -338,12 +353,22 @@ def generate_tooth(gear, *, thinning_m: float = 0.0, spacing_m: float | None = N
     Returns
     -------
     ToothProfile
+        Points [m], normals, radii of curvature [m], segment codes and arc
+        length [m] along the flank, with the tooth's radii [m] and pitch
+        thickness [m].
 
     Raises
     ------
     InputError
         If the rack undercuts the tooth, the tooth has no involute left, or the
         tip rounding does not fit on the tip land.
+
+    References
+    ----------
+    .. [1] F. L. Litvin & A. Fuentes, *Gear Geometry and Applied Theory*, 2nd
+       ed., Cambridge UP 2004, ch. 6 (generation by rack, envelope
+       condition), doi:10.1017/CBO9780511547126.
+    .. [2] ISO 21771:2007 (involute relations); ISO 53:1998 (basic rack).
     """
     m = gear.module_m
     spacing = m / 400.0 if spacing_m is None else float(spacing_m)
@@ -413,6 +438,23 @@ def generate_tooth(gear, *, thinning_m: float = 0.0, spacing_m: float | None = N
     )
 
 
-def involute_thickness(profile: ToothProfile, radius_m):
-    """Closed-form arc thickness [m] at radius on the involute of ``profile``."""
+def involute_thickness(profile: ToothProfile, radius_m: ArrayLike) -> np.ndarray:
+    """Closed-form arc tooth thickness at a radius on the involute of ``profile``.
+
+    Parameters
+    ----------
+    profile : ToothProfile
+        Its pitch radius, base radius and pitch thickness [m] are used.
+    radius_m : float or array
+        Radius r_y >= r_b [m].
+
+    Returns
+    -------
+    numpy.ndarray
+        Arc thickness s_y [m] (:func:`~cmsim.geometry.involute.tooth_thickness_involute`).
+
+    References
+    ----------
+    .. [1] ISO 21771:2007, 5.4.4.
+    """
     return tooth_thickness_involute(profile.pitch_radius_m, profile.base_radius_m, profile.pitch_thickness_m, radius_m)
