@@ -37,7 +37,23 @@ class LinearSystem:
 
 
 def spring_element(k: float) -> np.ndarray:
-    """2x2 matrix of a spring (or damper) of constant k between two dofs."""
+    """2x2 matrix [[k, -k], [-k, k]] of a spring (or damper) of constant k between two dofs.
+
+    Parameters
+    ----------
+    k : float
+        Stiffness [N/m or N m/rad] or damping [N s/m or N m s/rad].
+
+    Returns
+    -------
+    numpy.ndarray
+        The element matrix, in the unit of k.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 2, eq. (3) and Tables 1-3.
+    """
     return np.array([[k, -k], [-k, k]])
 
 
@@ -47,7 +63,25 @@ def _add(matrix: np.ndarray, dofs: tuple[int, ...], element: np.ndarray) -> None
 
 
 def assemble(transmission) -> LinearSystem:
-    """M, C, K of ``transmission`` (seed section 2)."""
+    """Constant mass, damping and stiffness matrices M, C, K of the 19-dof model of ``transmission``.
+
+    Parameters
+    ----------
+    transmission : Transmission
+        Node masses [kg] and inertias [kg m^2], shaft flexion and torsion
+        stiffnesses [N/m, N m/rad] and dampings [N s/m, N m s/rad], bearing
+        dampings [N s/m] and couplings.
+
+    Returns
+    -------
+    LinearSystem
+        ``mass`` (19,) [kg, kg m^2], ``damping`` and ``stiffness`` (19, 19) [SI].
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 2, eq. (3) and Tables 1-3.
+    """
     mass = np.zeros(N_DOF)
     c = np.zeros((N_DOF, N_DOF))
     k = np.zeros((N_DOF, N_DOF))

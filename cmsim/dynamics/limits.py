@@ -68,11 +68,27 @@ _CHECK_POSITIONS = 16
 
 @functools.lru_cache(maxsize=32)
 def contact_torque_limit_nm(transmission) -> float:
-    """Largest gear-1 torque [N m] one tooth contact carries within the range of its local law (module doc).
+    """Largest gear-1 torque one tooth contact carries within the range of its local law (module doc).
 
     min over the working-flank candidates of one mesh period (unloaded separation below the LTCA's
     candidate limit) of exp(alpha / beta - 1) |lever1|; healthy teeth, analytic compliance (the local
     law is the same for the finite-element one).
+
+    Parameters
+    ----------
+    transmission : Transmission
+        The gear pair (geometry [m], materials [Pa], face width [m]).
+
+    Returns
+    -------
+    float
+        The torque on gear 1 [N m]; inf if no contact limits it.
+
+    References
+    ----------
+    .. [1] C. Weber & K. Banaschek, *Formänderung und Profilrücknahme bei
+       gerad- und schrägverzahnten Rädern*, Schriftenreihe Antriebstechnik 11,
+       Vieweg 1953 (the local approach delta(F) = F (alpha - beta ln F)).
     """
     from ..contact.candidates import WORKING
     from ..contact.ltca import _GAP_LIMIT_M, ContactModel

@@ -31,7 +31,43 @@ def _atol(rtol: float) -> np.ndarray:
 def integrate_reference(
     y: np.ndarray, t0: float, sample_dt: float, n_samples: int, p, *, rtol: float, record: bool = True
 ) -> tuple[np.ndarray | None, np.ndarray, bool, float]:
-    """Integrate from t0; return (output rows or None, final state, ok, time reached)."""
+    """Integrate the kernel's right-hand side from t0 with scipy's DOP853 and sample its output rows.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        State at t0: 19 deviations [m, rad] then their rates [m/s, rad/s].
+    t0 : float
+        Start time [s].
+    sample_dt : float
+        Sample interval [s].
+    n_samples : int
+        Samples, the first at t0.
+    p : tuple
+        The kernel's parameter arrays (:func:`cmsim.dynamics.pack.pack_parameters`).
+    rtol : float
+        Relative tolerance [-]; absolute tolerances scale with it (about
+        10 um, 100 urad and their rates).
+    record : bool
+        Compute the output rows; False: only the final state.
+
+    Returns
+    -------
+    rows : numpy.ndarray or None
+        Output rows (n_samples, columns) in SI units, or None.
+    final : numpy.ndarray
+        State at the last sample (the start state if the integration failed).
+    ok : bool
+        Whether the integration finished with finite values.
+    reached : float
+        Time reached [s].
+
+    References
+    ----------
+    .. [1] E. Hairer, S. P. Norsett & G. Wanner, *Solving Ordinary
+       Differential Equations I*, 2nd ed., Springer 1993, section II.10
+       (DOP853), doi:10.1007/978-3-540-78862-1.
+    """
     dydt = np.empty(2 * N_DOF)
 
     def fun(t, state):

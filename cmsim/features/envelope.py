@@ -36,6 +36,7 @@ from __future__ import annotations
 import functools
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import fft as sp_fft
 
 from .spectrum import FLATTOP_COEFFICIENTS, _as_records
@@ -126,7 +127,9 @@ def _peak_in_tolerance(amp, df: float, freqs_hz, rel_tol: float, min_bins: float
     return np.where(valid, peak, np.nan)
 
 
-def envelope_signal(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1):
+def envelope_signal(
+    x: ArrayLike, fs: float, *, band_hz: tuple[float, float] = (2000.0, 8000.0), axis: int = -1
+) -> tuple[float, np.ndarray]:
     """Hilbert envelope of the band-passed records, at a reduced sample rate.
 
     See the module docstring for the method (Randall & Antoni 2011).
@@ -147,6 +150,12 @@ def envelope_signal(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1):
     envelope : ndarray
         |analytic signal| of the band-passed records, in the unit of x, time
         along the last axis (record shape + (M,)); it spans the record length.
+
+    References
+    ----------
+    .. [1] R. B. Randall & J. Antoni, "Rolling element bearing diagnostics -
+       a tutorial", Mech. Syst. Signal Process. 25 (2011) 485-520,
+       doi:10.1016/j.ymssp.2010.07.017.
     """
     xr, lead = _as_records(x, axis)
     n = xr.shape[-1]
@@ -156,7 +165,9 @@ def envelope_signal(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1):
     return fs_env, env.reshape(lead + env.shape[-1:])
 
 
-def envelope_spectrum(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1):
+def envelope_spectrum(
+    x: ArrayLike, fs: float, *, band_hz: tuple[float, float] = (2000.0, 8000.0), axis: int = -1
+) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum of the Hilbert envelope of the band-passed records.
 
     Randall & Antoni, MSSP 25 (2011) 485-520; method and window in the
@@ -177,6 +188,12 @@ def envelope_spectrum(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1)
         Frequencies [Hz], spacing fs / n_samples, up to fs_env / 2 (about min(2 (high - low), fs / 2)).
     amplitude : ndarray
         Envelope amplitudes [unit of x], shape record shape + (len(freqs),).
+
+    References
+    ----------
+    .. [1] R. B. Randall & J. Antoni, "Rolling element bearing diagnostics -
+       a tutorial", Mech. Syst. Signal Process. 25 (2011) 485-520,
+       doi:10.1016/j.ymssp.2010.07.017.
     """
     xr, lead = _as_records(x, axis)
     n = xr.shape[-1]
@@ -189,8 +206,15 @@ def envelope_spectrum(x, fs: float, *, band_hz=(2000.0, 8000.0), axis: int = -1)
 
 
 def envelope_line_amplitudes(
-    x, fs: float, freqs_hz, *, band_hz=(2000.0, 8000.0), rel_tol: float = 0.01, min_bins: float = 2.0, axis: int = -1
-):
+    x: ArrayLike,
+    fs: float,
+    freqs_hz: ArrayLike,
+    *,
+    band_hz: tuple[float, float] = (2000.0, 8000.0),
+    rel_tol: float = 0.01,
+    min_bins: float = 2.0,
+    axis: int = -1,
+) -> np.ndarray:
     """Envelope-spectrum amplitudes at fault frequencies, max within a tolerance, per record.
 
     The amplitude at each frequency f is the maximum of :func:`envelope_spectrum`
@@ -216,6 +240,12 @@ def envelope_line_amplitudes(
     ndarray
         Amplitudes [unit of x], record shape + (m,); NaN for a frequency <= 0
         or beyond the envelope spectrum.
+
+    References
+    ----------
+    .. [1] R. B. Randall & J. Antoni, "Rolling element bearing diagnostics -
+       a tutorial", Mech. Syst. Signal Process. 25 (2011) 485-520,
+       doi:10.1016/j.ymssp.2010.07.017.
     """
     xr, lead = _as_records(x, axis)
     n = xr.shape[-1]

@@ -7,6 +7,7 @@ Functions take ``x`` (any shape, time along ``axis``) and the sample rate
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import fft as sp_fft
 from scipy import signal
 
@@ -19,11 +20,24 @@ __all__ = [
 ]
 
 
-def amplitude_spectrum(x, fs: float, *, window: str = "hann", axis: int = -1):
+def amplitude_spectrum(
+    x: ArrayLike, fs: float, *, window: str = "hann", axis: int = -1
+) -> tuple[np.ndarray, np.ndarray]:
     """One-sided amplitude spectrum: a sine of amplitude A reads A at its bin.
 
     The window's coherent gain (its mean) is divided out, so the peak of a
     sine lying on a bin equals its amplitude (the mean is removed first).
+
+    Parameters
+    ----------
+    x : array_like
+        Records, time along ``axis``, in any unit.
+    fs : float
+        Sample rate [Hz].
+    window : str
+        A window name of :func:`scipy.signal.get_window` (periodic form).
+    axis : int
+        The time axis of ``x``.
 
     Returns
     -------
@@ -31,6 +45,11 @@ def amplitude_spectrum(x, fs: float, *, window: str = "hann", axis: int = -1):
         Frequencies [Hz].
     amplitude : ndarray
         Amplitudes, in the unit of x.
+
+    References
+    ----------
+    .. [1] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011,
+       ch. 3 (windows, coherent gain), doi:10.1002/9780470977668.
     """
     x = np.asarray(x, dtype=float)
     n = x.shape[axis]
@@ -49,13 +68,60 @@ def amplitude_spectrum(x, fs: float, *, window: str = "hann", axis: int = -1):
     return np.fft.rfftfreq(n, 1.0 / fs), spec
 
 
-def harmonic_amplitudes(x, fs: float, fundamental_hz: float, orders, *, period_hz: float | None = None, axis: int = -1):
+def harmonic_amplitudes(
+    x: ArrayLike,
+    fs: float,
+    fundamental_hz: float,
+    orders: ArrayLike,
+    *,
+    period_hz: float | None = None,
+    axis: int = -1,
+) -> np.ndarray:
     """Amplitudes of the harmonics k * fundamental of x, by projection over whole periods.
 
     The signal is cut to the longest span holding a whole number of periods of
     ``period_hz`` (default: the fundamental; for GMF harmonics pass the shaft
     frequency, so the shaft sidebands fall on the grid too), and each harmonic's
     amplitude is 2 |mean(x exp(-2 pi i k f t))|, exact for a periodic signal.
+
+    Parameters
+    ----------
+    x : array_like
+        Records, time along ``axis``, in any unit.
+    fs : float
+        Sample rate [Hz].
+    fundamental_hz : float
+        Fundamental frequency f [Hz].
+    orders : int or array_like
+        Harmonic orders k [-].
+    period_hz : float, optional
+        Frequency [Hz] whose whole periods the projection spans; default the
+        fundamental.
+    axis : int
+        The time axis of ``x``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Amplitudes in the unit of x, shape record shape + (len(orders),).
+
+    Raises
+    ------
+    ValueError
+        If the record is shorter than one period.
+
+    References
+    ----------
+    .. [1] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011,
+       ch. 3 (Fourier series of periodic signals), doi:10.1002/9780470977668.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(1000) / 1000.0
+    >>> x = 3.0 * np.sin(2 * np.pi * 10.0 * t) + 0.5 * np.cos(2 * np.pi * 20.0 * t)
+    >>> np.round(harmonic_amplitudes(x, 1000.0, 10.0, [1, 2, 3]), 12)
+    array([3. , 0.5, 0. ])
     """
     x = np.moveaxis(np.asarray(x, dtype=float), axis, -1)
     period = 1.0 / (period_hz or fundamental_hz)
@@ -127,7 +193,9 @@ def _as_records(x, axis: int):
     return x.reshape(-1, x.shape[-1]), lead
 
 
-def line_amplitudes(x, fs: float, freqs_hz, *, search_bins: int = 1, axis: int = -1):
+def line_amplitudes(
+    x: ArrayLike, fs: float, freqs_hz: ArrayLike, *, search_bins: int = 1, axis: int = -1
+) -> np.ndarray:
     """Amplitudes of spectral lines at given frequencies, per record, from a flat-top spectrum.
 
     The one-sided amplitude spectrum of the mean-removed record with the
@@ -156,6 +224,13 @@ def line_amplitudes(x, fs: float, freqs_hz, *, search_bins: int = 1, axis: int =
         Amplitudes, in the unit of x, shape ``record_shape + (m,)``; NaN for a
         frequency outside (0, fs / 2). Two lines closer than about 6 bins
         (6 / record length in Hz) are not resolved by the flat-top window.
+
+    References
+    ----------
+    .. [1] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011,
+       ch. 3 (flat-top window for amplitudes of discrete lines), doi:10.1002/9780470977668.
+    .. [2] G. D'Antona & A. Ferrero, *Digital Signal Processing for Measurement
+       Systems*, Springer 2006, p. 70 (flat-top coefficients).
     """
     xr, lead = _as_records(x, axis)
     n = xr.shape[-1]
@@ -182,8 +257,16 @@ def _split_mesh(amps, sidebands: int):
 
 
 def gear_mesh_amplitudes(
-    x, fs: float, gmf_hz, shaft_hz, *, harmonics: int = 5, sidebands: int = 2, search_bins: int = 1, axis: int = -1
-):
+    x: ArrayLike,
+    fs: float,
+    gmf_hz: ArrayLike,
+    shaft_hz: ArrayLike,
+    *,
+    harmonics: int = 5,
+    sidebands: int = 2,
+    search_bins: int = 1,
+    axis: int = -1,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Amplitudes of the GMF harmonics and of their shaft sidebands, per record.
 
     For each record, the lines at n GMF (n = 1..``harmonics``) and at
@@ -218,6 +301,11 @@ def gear_mesh_amplitudes(
         Shape ``record_shape + (N, K)``: amplitudes at n GMF - k f_shaft and
         n GMF + k f_shaft (index [..., n - 1, k - 1]). NaN where the line lies
         outside (0, fs / 2).
+
+    References
+    ----------
+    .. [1] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011,
+       ch. 2 (gear-mesh harmonics and their modulation sidebands), doi:10.1002/9780470977668.
     """
     xr, lead = _as_records(x, axis)
     gmf = np.broadcast_to(np.asarray(gmf_hz, dtype=np.float64), lead).reshape(-1)

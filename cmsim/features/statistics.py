@@ -35,6 +35,7 @@ factors equal to 1.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["STATISTICS", "waveform_statistics"]
 
@@ -42,7 +43,7 @@ __all__ = ["STATISTICS", "waveform_statistics"]
 STATISTICS = ("RMS", "Peak", "CrestFactor", "Kurtosis", "Skewness", "ShapeFactor", "ImpulseFactor", "ClearanceFactor")
 
 
-def waveform_statistics(x, *, axis: int = -1) -> dict[str, np.ndarray]:
+def waveform_statistics(x: ArrayLike, *, axis: int = -1) -> dict[str, np.ndarray]:
     """RMS, peak and shape metrics of each record, of the mean-removed signal.
 
     Parameters
@@ -61,6 +62,23 @@ def waveform_statistics(x, *, axis: int = -1) -> dict[str, np.ndarray]:
         ``ClearanceFactor`` dimensionless (definitions in the module
         docstring). Each array has the shape of x without ``axis``, float64. A
         constant record gives NaN for the ratios.
+
+    References
+    ----------
+    .. [1] Y. Lei, Z. He & Y. Zi, "A new approach to intelligent fault diagnosis
+       of rotating machinery", Expert Syst. Appl. 35 (2008) 1593-1600.
+    .. [2] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011
+       (crest factor, kurtosis), doi:10.1002/9780470977668.
+
+    Examples
+    --------
+    A sine has crest factor sqrt(2) and kurtosis 3/2:
+
+    >>> import numpy as np
+    >>> x = np.sin(2 * np.pi * np.arange(1000) / 100)
+    >>> stats = waveform_statistics(x)
+    >>> round(float(stats["CrestFactor"]), 6), round(float(stats["Kurtosis"]), 6)
+    (1.414214, 1.5)
     """
     x = np.moveaxis(np.asarray(x, dtype=np.float64), axis, -1)
     if x.shape[-1] < 1:

@@ -70,6 +70,7 @@ from __future__ import annotations
 import functools
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import fft as sp_fft
 
 from .spectrum import _as_records
@@ -98,7 +99,7 @@ def _edges(tacho, threshold=None):
     return rec, pos
 
 
-def rising_edges(tacho, *, threshold=None, axis: int = -1) -> list[np.ndarray]:
+def rising_edges(tacho: ArrayLike, *, threshold: ArrayLike | None = None, axis: int = -1) -> list[np.ndarray]:
     """Rising-edge times of a pulse train, per record, by linear interpolation between samples.
 
     Parameters
@@ -184,7 +185,9 @@ def _tsa_from_rfft(spec, n: int, rec, pos, points: int):
     return tsa, revs
 
 
-def time_synchronous_average(x, fs: float, tacho, *, points_per_rev: int = 1024, axis: int = -1):
+def time_synchronous_average(
+    x: ArrayLike, fs: float, tacho: ArrayLike, *, points_per_rev: int = 1024, axis: int = -1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Time-synchronous average of each record over its complete tacho revolutions.
 
     Method in the module docstring (Braun 1975; McFadden 1987; cubic B-spline
@@ -213,6 +216,16 @@ def time_synchronous_average(x, fs: float, tacho, *, points_per_rev: int = 1024,
     shaft_hz : ndarray
         Mean rotation frequency over the averaged revolutions [Hz], record
         shape (NaN without a complete revolution).
+
+    References
+    ----------
+    .. [1] S. Braun, "The extraction of periodic waveforms by time domain
+       averaging", Acustica 32 (1975) 69-77.
+    .. [2] P. D. McFadden, "A revised model for the extraction of periodic
+       waveforms by time domain averaging", Mech. Syst. Signal Process. 1 (1987)
+       83-95, doi:10.1016/0888-3270(87)90085-9.
+    .. [3] M. Unser, "Splines: a perfect fit for signal and image processing",
+       IEEE Signal Process. Mag. 16 (1999) 22-38, doi:10.1109/79.799930.
     """
     xr, lead = _as_records(x, axis)
     tr, tlead = _as_records(tacho, axis)
@@ -253,7 +266,7 @@ def _order_masks(points: int, teeth: int, shaft_orders: int):
     return gmf, shaft | gmf | sb, shaft | gmf
 
 
-def tsa_components(tsa, teeth: int, *, shaft_orders: int = 2, axis: int = -1) -> dict[str, np.ndarray]:
+def tsa_components(tsa: ArrayLike, teeth: int, *, shaft_orders: int = 2, axis: int = -1) -> dict[str, np.ndarray]:
     """Regular, difference and residual signals of a TSA (orders removed on its DFT).
 
     Definitions in the module docstring (Samuel & Pines 2005; Lebold et al.
@@ -276,6 +289,14 @@ def tsa_components(tsa, teeth: int, *, shaft_orders: int = 2, axis: int = -1) ->
     dict of str to ndarray
         ``regular``, ``difference``, ``residual``: same shape as tsa (P along
         the last axis), in the unit of tsa.
+
+    References
+    ----------
+    .. [1] P. D. Samuel & D. J. Pines, "A review of vibration-based techniques for
+       helicopter transmission diagnostics", J. Sound Vib. 282 (2005) 475-508.
+    .. [2] M. Lebold, K. McClintic, R. Campbell, C. Byington & K. Maynard, "Review
+       of vibration analysis methods for gearbox diagnostics and prognostics",
+       Proc. 54th MFPT Meeting (2000) 623-634.
     """
     t, lead = _as_records(tsa, axis)
     p = t.shape[-1]
@@ -299,7 +320,7 @@ def _normalised_moment(v, order: int):
     return n ** (order // 2 - 1) * vk.sum(axis=-1) / s2 ** (order // 2)
 
 
-def gear_metrics(tsa, teeth: int, *, shaft_orders: int = 2, axis: int = -1) -> dict[str, np.ndarray]:
+def gear_metrics(tsa: ArrayLike, teeth: int, *, shaft_orders: int = 2, axis: int = -1) -> dict[str, np.ndarray]:
     """FM0, FM4, M6A, M8A, NA4 and ER of each TSA.
 
     Definitions (module docstring): FM0 = peak-to-peak(TSA) / sum of the GMF
@@ -324,6 +345,17 @@ def gear_metrics(tsa, teeth: int, *, shaft_orders: int = 2, axis: int = -1) -> d
     dict of str to ndarray
         The six metrics (dimensionless), each of the record shape (tsa's shape
         without ``axis``); NaN where the TSA is NaN.
+
+    References
+    ----------
+    .. [1] P. D. Samuel & D. J. Pines, "A review of vibration-based techniques for
+       helicopter transmission diagnostics", J. Sound Vib. 282 (2005) 475-508.
+    .. [2] M. Lebold, K. McClintic, R. Campbell, C. Byington & K. Maynard, "Review
+       of vibration analysis methods for gearbox diagnostics and prognostics",
+       Proc. 54th MFPT Meeting (2000) 623-634.
+    .. [3] R. M. Stewart, ISVR report MHM/R/10/77, 1977 (FM0, FM4).
+    .. [4] H. R. Martin, Proc. 7th IMAC, 1989 (M6A, M8A).
+    .. [5] J. J. Zakrajsek, D. P. Townsend & H. J. Decker, NASA TM-105950, 1993 (NA4).
     """
     t, lead = _as_records(tsa, axis)
     p = t.shape[-1]

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import signal
 
 from ..validation import check_real
@@ -64,10 +65,39 @@ def _prewarped(num, den, fs, f0):
 
 
 def housing_acceleration(force_n, fs: float, path: TransferPath = TransferPath(), *, axis: int = -1):
-    """Housing acceleration [m/s^2] from a bearing force [N] through ``path`` (see module doc).
+    """Housing acceleration from a bearing force through a single-mode transfer path (see module doc).
 
     The static part of the force carries no acceleration; the filter starts
     from rest on the mean-removed force.
+
+    Parameters
+    ----------
+    force_n : array_like
+        Bearing force F [N], time along ``axis``.
+    fs : float
+        Sample rate [Hz]; the resonance must lie below fs / 2.
+    path : TransferPath
+        Resonance f_n [Hz], damping ratio zeta [-] and effective mass m [kg].
+    axis : int
+        The time axis.
+
+    Returns
+    -------
+    numpy.ndarray
+        Acceleration a [m/s^2], the shape of ``force_n``.
+
+    Raises
+    ------
+    ValueError
+        If the resonance is at or above the Nyquist frequency.
+
+    References
+    ----------
+    .. [1] R. B. Randall, *Vibration-based Condition Monitoring*, Wiley 2011,
+       ch. 5, doi:10.1002/9780470977668.
+    .. [2] R. B. Randall & J. Antoni, "Rolling element bearing diagnostics -
+       a tutorial", Mech. Syst. Signal Process. 25 (2011) 485-520, section 3,
+       doi:10.1016/j.ymssp.2010.07.017.
     """
     b, a = path.digital_filter(fs)
     f = np.asarray(force_n, dtype=float)
@@ -75,15 +105,47 @@ def housing_acceleration(force_n, fs: float, path: TransferPath = TransferPath()
     return signal.lfilter(b, a, f, axis=axis)
 
 
-def add_noise(x, snr_db: float, rng: np.random.Generator, *, axis: int = -1):
-    """x plus white Gaussian noise whose power is that of x's fluctuation over 10^(snr/10)."""
+def add_noise(x: ArrayLike, snr_db: float, rng: np.random.Generator, *, axis: int = -1) -> np.ndarray:
+    """x plus white Gaussian noise whose power is that of x's fluctuation over 10^(snr/10).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal, any unit, time along ``axis``.
+    snr_db : float
+        Signal-to-noise ratio [dB]: 10 log10(var(x) / sigma^2).
+    rng : numpy.random.Generator
+        Source of the noise.
+    axis : int
+        The time axis (the variance is taken along it).
+
+    Returns
+    -------
+    numpy.ndarray
+        x + sigma N(0, 1), in the unit of x.
+    """
     x = np.asarray(x, dtype=float)
     power = np.var(x, axis=axis, keepdims=True)
     sigma = np.sqrt(power / 10.0 ** (snr_db / 10.0))
     return x + sigma * rng.standard_normal(x.shape)
 
 
-def tacho_pulses(angle_rad, pulses_per_rev: int = 1, width: float = 0.02):
-    """A 0/1 pulse train: the leading ``width`` fraction of each 1/pulses_per_rev of a turn is 1."""
+def tacho_pulses(angle_rad: ArrayLike, pulses_per_rev: int = 1, width: float = 0.02) -> np.ndarray:
+    """A 0/1 pulse train: the leading ``width`` fraction of each 1/pulses_per_rev of a turn is 1.
+
+    Parameters
+    ----------
+    angle_rad : array_like
+        Shaft angle [rad].
+    pulses_per_rev : int
+        Pulses per revolution.
+    width : float
+        Fraction of each pulse period that is high [-].
+
+    Returns
+    -------
+    numpy.ndarray
+        The pulse train [-], float64, 0 or 1.
+    """
     frac = np.mod(np.asarray(angle_rad) * pulses_per_rev / (2.0 * math.pi), 1.0)
     return (frac < width).astype(np.float64)

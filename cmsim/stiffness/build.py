@@ -110,6 +110,30 @@ def build_mesh_table(
         Mesh settings of the finite-element compliance (method "fe").
     model : ContactModel, optional
         A contact model to reuse (its method, plane and faults then apply).
+
+    Returns
+    -------
+    MeshTable
+        Per-pair stiffness [N/m], gap [m], normals, lever arms [m], contact
+        points [m], radii of curvature [m] and static force [N] over the mesh
+        period, with the static transmission error [m].
+
+    Raises
+    ------
+    InputError
+        If ``positions`` is not an integer >= 8 or ``torque_nm`` not a finite
+        torque > 0, or the contact analysis refuses the teeth.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 4: the pre-calculated meshing stiffness.
+    .. [2] P. Sainsot, P. Velex & O. Duverger, "Contribution of gear body to
+       tooth deflections - a new bidimensional analytical formula", J. Mech.
+       Des. 126 (2004) 748-752, doi:10.1115/1.1758252.
+    .. [3] C. Weber & K. Banaschek, *Formänderung und Profilrücknahme bei
+       gerad- und schrägverzahnten Rädern*, Schriftenreihe Antriebstechnik 11,
+       Vieweg 1953.
     """
     if isinstance(positions, bool) or not isinstance(positions, int | np.integer) or positions < 8:
         raise InputError("positions", f"{positions!r} is not allowed; allowed: an integer >= 8")
@@ -193,7 +217,31 @@ def _onset_stiffness(model: ContactModel, res: LoadedContacts, pitch_offset: int
 
 
 def single_pair_stiffness(model: ContactModel, torque_nm: float) -> float:
-    """Stiffness [N/m] of the one pair in contact at the pitch point, F / (approach - g)."""
+    """Stiffness of the one pair in contact at the pitch point, F / (approach - g).
+
+    Parameters
+    ----------
+    model : ContactModel
+        The contact model of the pair.
+    torque_nm : float
+        Torque on gear 1 [N m].
+
+    Returns
+    -------
+    float
+        Secant single-pair stiffness [N/m].
+
+    Raises
+    ------
+    InputError
+        If not exactly one pair is loaded at the pitch point.
+
+    References
+    ----------
+    .. [1] ISO 6336-1:2006, *Calculation of load capacity of spur and helical
+       gears - Part 1*, method B (single stiffness c', the reference value it
+       is compared with).
+    """
     pair = model.pair
     theta = pair.gear1_rotation_for_contact_rad(pair.pitch_point_m)
     res = model.solve([theta], torque_nm)

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["FIELDS", "FAR_GAP_M", "MeshTable", "interpolate_curves"]
 
@@ -188,12 +189,36 @@ class MeshTable:
         )
 
 
-def interpolate_curves(table: MeshTable, tooth_rotation_rad, flank: int = 0, pair_curve: int = 0) -> np.ndarray:
+def interpolate_curves(
+    table: MeshTable, tooth_rotation_rad: ArrayLike, flank: int = 0, pair_curve: int = 0
+) -> np.ndarray:
     """All fields of a pair curve at tooth rotations u (array) by the table's one rule.
 
-    Returns an array (len(FIELDS), len(u)). Catmull-Rom cubic Hermite on the
-    uniform grid; outside the sampled window: stiffness 0, gap FAR_GAP_M and
-    the other fields held at the window's edge.
+    Catmull-Rom cubic Hermite on the uniform grid; outside the sampled window:
+    stiffness 0, gap FAR_GAP_M and the other fields held at the window's edge.
+
+    Parameters
+    ----------
+    table : MeshTable
+        The mesh table.
+    tooth_rotation_rad : float or array
+        Rotation u of the pair's gear-1 tooth [rad].
+    flank : int
+        0: working flank, 1: reverse flank.
+    pair_curve : int
+        Index of the pair curve (0 for healthy teeth).
+
+    Returns
+    -------
+    numpy.ndarray
+        (len(FIELDS), len(u)): the fields of :data:`FIELDS`, each in the unit
+        its name carries.
+
+    References
+    ----------
+    .. [1] E. Catmull & R. Rom, "A class of local interpolating splines", in
+       R. E. Barnhill & R. F. Riesenfeld (eds.), *Computer Aided Geometric
+       Design*, Academic Press 1974, 317-326.
     """
     u = np.atleast_1d(np.asarray(tooth_rotation_rad, dtype=float))
     data = table.curves[flank, pair_curve]
