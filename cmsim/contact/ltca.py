@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..geometry.pair import PairGeometry, pair_geometry
@@ -103,7 +104,7 @@ class ContactModel:
             self.compliance1 = self.faults.compliance(1, self.compliance1)
             self.compliance2 = self.faults.compliance(2, self.compliance2)
 
-    def geometry(self, gear1_rotation_rad, pitch_offset: int = 0) -> ContactGeometry:
+    def geometry(self, gear1_rotation_rad: ArrayLike, pitch_offset: int = 0) -> ContactGeometry:
         if self.faults is None:
             return candidate_contacts(self.pair, gear1_rotation_rad)
         return self.faults.geometry(gear1_rotation_rad, pitch_offset)
@@ -141,7 +142,7 @@ class ContactModel:
             g2.poisson_ratio,
         )
 
-    def solve(self, gear1_rotation_rad, torque_nm: float, pitch_offset: int = 0) -> LoadedContacts:
+    def solve(self, gear1_rotation_rad: ArrayLike, torque_nm: float, pitch_offset: int = 0) -> LoadedContacts:
         """Load sharing at every given rotation of gear 1 for a torque on gear 1 [N m].
 
         With faults, ``pitch_offset`` m says which teeth are in mesh: the

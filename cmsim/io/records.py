@@ -11,6 +11,7 @@ sees a partial file.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,26 @@ def write_records(
     return path
 
 
-def read_records(path, columns: list[str] | None = None) -> list[Record]:
-    """Read every record of a records file (optionally only some channels)."""
+def read_records(path: str | os.PathLike[str], columns: list[str] | None = None) -> list[Record]:
+    """Read every record of a records file (optionally only some channels).
+
+    Parameters
+    ----------
+    path : str or path-like
+        A records Parquet file (``cmsim simulate -o``, or a dataset's shard).
+    columns : list of str, optional
+        Channels to read; None: all.
+
+    Returns
+    -------
+    list of Record
+        One per row, samples in the unit of ``record.units`` at ``record.sample_rate_hz`` [Hz].
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read, or a channel is not in it.
+    """
     try:
         table = pq.read_table(path, columns=None if columns is None else ["record_id", *columns])
     except (OSError, pa.ArrowInvalid) as exc:

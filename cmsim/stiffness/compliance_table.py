@@ -26,6 +26,7 @@ candidate with one out of mesh is 0).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -81,7 +82,7 @@ class ComplianceTable:
         return arrays
 
     @classmethod
-    def from_arrays(cls, arrays, meta: dict | None = None) -> ComplianceTable:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray], meta: dict | None = None) -> ComplianceTable:
         mesh = MeshTable.from_arrays({k[5:]: v for k, v in arrays.items() if k.startswith("mesh_")}, meta)
         return cls(mesh=mesh, curves=np.asarray(arrays["compliance_curves"]), meta=dict(meta or {}))
 

@@ -18,6 +18,7 @@ exactly this rule.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -170,7 +171,7 @@ class MeshTable:
         }
 
     @classmethod
-    def from_arrays(cls, arrays, meta: dict | None = None) -> MeshTable:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray], meta: dict | None = None) -> MeshTable:
         s = arrays["scalars"]
         return cls(
             torque_nm=float(s[0]),
