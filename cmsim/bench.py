@@ -208,6 +208,7 @@ def bench_datasets(folder: Path) -> dict:
     from .engine.runner import generate
     from .engine.scenario import scenario_from_mapping
     from .features.extract import FeatureOptions, extract_features
+    from .units import rpm_to_hz
 
     def scenario(n_torques: int, repeats: int, duration: float, name: str):
         torques = [10.0 + 90.0 * i / max(1, n_torques - 1) for i in range(n_torques)]
@@ -236,13 +237,15 @@ def bench_datasets(folder: Path) -> dict:
         f"accel_{b}_m_s2": rng.standard_normal((n, t.size)) + np.sin(2 * np.pi * 466.67 * t)
         for b in ("1b1", "1b2", "2b1", "2b2")
     }
-    tacho = (np.mod(t * 1000 / 60, 1.0) < 0.02).astype(float)[None, :].repeat(n, axis=0)
+    tacho = (np.mod(rpm_to_hz(t * 1000), 1.0) < 0.02).astype(float)[None, :].repeat(n, axis=0)
     bearing = {
         c: {k: np.full(n, v) for k, v in (("ftf", 6.7), ("bpfo", 60.3), ("bpfi", 89.7), ("bsf", 41.0))} for c in signals
     }
     for c in bearing:
         bearing[c].update({f"{k}_slipped": v for k, v in list(bearing[c].items())})
-    args = dict(shaft_hz=np.full(n, 1000 / 60), teeth=28, bearing_hz=bearing, tacho=tacho, options=FeatureOptions())
+    args = dict(
+        shaft_hz=np.full(n, rpm_to_hz(1000.0)), teeth=28, bearing_hz=bearing, tacho=tacho, options=FeatureOptions()
+    )
     extract_features(signals, fs, **args)
     per_batch = min(_median_time(lambda: extract_features(signals, fs, **args), 1) for _ in range(3))
     memory = {}

@@ -45,6 +45,7 @@ from cmsim.transmission_checks import (
     tip_thickness_m,
     zero_backlash_center_distance_m,
 )
+from cmsim.units import deg_to_rad
 from cmsim.validation import FrozenMap, check_frozen_map, check_int, check_real, describe, format_number, range_error
 
 if TYPE_CHECKING:
@@ -311,7 +312,7 @@ class SpurGear:
     @property
     def pressure_angle_rad(self) -> float:
         """Reference pressure angle alpha [rad]."""
-        return math.radians(self.pressure_angle_deg)
+        return deg_to_rad(self.pressure_angle_deg)
 
     @property
     def pitch_radius_m(self) -> float:
@@ -470,7 +471,7 @@ class BallBearing:
     @property
     def contact_angle_rad(self) -> float:
         """Nominal contact angle [rad]."""
-        return math.radians(self.contact_angle_deg)
+        return deg_to_rad(self.contact_angle_deg)
 
 
 @dataclass(frozen=True)

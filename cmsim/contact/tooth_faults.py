@@ -9,7 +9,6 @@ tooth k + m).
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 
@@ -23,6 +22,7 @@ from ..faults.gear import (
     iso1328_tolerances_m,
 )
 from ..geometry.tooth import generate_tooth
+from ..units import deg_to_rad
 from .candidates import WORKING, ContactGeometry, candidate_contacts
 from .compliance import ToothwiseCompliance, compliance_for_gear
 
@@ -66,7 +66,7 @@ class ToothFaults:
         tooth = self.model.pair.tooth1 if gear == 1 else self.model.pair.tooth2
         g = getattr(self.model.transmission, f"gear{gear}")
         overrides = {
-            t: compliance_for_gear(tooth, g, self.model.plane, (c.depth_m, math.radians(c.angle_deg)))
+            t: compliance_for_gear(tooth, g, self.model.plane, (c.depth_m, deg_to_rad(c.angle_deg)))
             for t, c in cracks.items()
         }
         return ToothwiseCompliance(default, overrides)
@@ -95,7 +95,7 @@ class ToothFaults:
                 band = working & (phys[None, :] == f.tooth) & (np.abs(radius - f.radius_m) <= f.width_m / 2)
                 gap = np.where(band, gap + f.depth_m, gap)
             elif isinstance(f, Eccentricity):
-                angle = (theta1 if f.gear == 1 else theta2) + math.radians(f.phase_deg)
+                angle = (theta1 if f.gear == 1 else theta2) + deg_to_rad(f.phase_deg)
                 along_n = f.eccentricity_m * (np.cos(angle) * geo.normal[..., 0] + np.sin(angle) * geo.normal[..., 1])
                 gap = gap - along_n if f.gear == 1 else gap + along_n
             elif isinstance(f, ProfileErrors):

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import InputError
+from ..units import rpm_to_rad_s
 from ..validation import check_int, check_real
 
 __all__ = ["MESH_MODELS", "STEPS_PER_MESH_PERIOD", "RunOptions"]
@@ -231,7 +232,7 @@ class RunOptions:
     @property
     def speed_rad_s(self) -> float:
         """Input speed [rad/s]."""
-        return self.speed_rpm * 2.0 * math.pi / 60.0
+        return rpm_to_rad_s(self.speed_rpm)
 
     @property
     def samples(self) -> int:

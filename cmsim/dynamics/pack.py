@@ -10,6 +10,7 @@ import numpy as np
 from ..faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness, defect_depth_m, validate_bearing_faults
 from ..geometry.bearing import orders_of_bearing
 from ..stiffness.table import MeshTable
+from ..units import deg_to_rad, rpm_to_rad_s
 from . import _kernels as K
 from .assembly import LinearSystem, assemble
 from .dofs import BEARING_NODES, N_DOF, THETA_OUT, dof
@@ -101,7 +102,7 @@ def pack_bearing_faults(transmission, options: RunOptions) -> tuple[np.ndarray, 
         if isinstance(fault, RaceDefect):
             radius = 0.5 * (brg.outer_race_diameter_m if fault.race == "outer" else brg.inner_race_diameter_m)
             load_zone = fault.race == "outer" and fault.angle_deg is None
-            angle = math.nan if load_zone else math.radians(fault.angle_deg or 0.0)
+            angle = math.nan if load_zone else deg_to_rad(fault.angle_deg or 0.0)
             rate = 0.0 if fault.race == "outer" else shaft_speed
             depth = defect_depth_m(fault.width_m, fault.depth_m, brg.ball_diameter_m)
             terms[b].append((K.FK_RACE_DEFECT, int(load_zone), (angle, rate, 0.5 * fault.width_m / radius, depth)))
@@ -112,7 +113,7 @@ def pack_bearing_faults(transmission, options: RunOptions) -> tuple[np.ndarray, 
         elif isinstance(fault, Waviness):
             rate = 0.0 if fault.race == "outer" else shaft_speed
             terms[b].append(
-                (K.FK_WAVINESS, 0, (math.radians(fault.phase_deg), rate, float(fault.order), fault.amplitude_m))
+                (K.FK_WAVINESS, 0, (deg_to_rad(fault.phase_deg), rate, float(fault.order), fault.amplitude_m))
             )
     most = max(len(t) for t in terms)
     f_int = np.zeros((4, 1 + 2 * most), np.int64)
@@ -162,7 +163,7 @@ def pack_profiles(options: RunOptions) -> tuple[np.ndarray, np.ndarray]:
         else np.array([K.PK_CONSTANT, 0.0, options.torque_nm])
     )
     speed = (
-        options.speed_profile.packed(2.0 * math.pi / 60.0)
+        options.speed_profile.packed(rpm_to_rad_s(1.0))
         if options.speed_profile is not None
         else np.array([K.PK_CONSTANT, 0.0, options.speed_rad_s])
     )

@@ -21,6 +21,7 @@ from ..faults.gear import validate_gear_faults
 from ..geometry.pair import pair_geometry
 from ..stiffness.build import build_mesh_table
 from ..stiffness.table import MeshTable
+from ..units import rad_s_to_rpm, rpm_to_hz
 from . import _kernels as K
 from .dofs import BEARING_NODES, N_DOF, NODES, dof
 from .equilibrium import natural_frequencies_hz, static_equilibrium
@@ -162,7 +163,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
 
     add("time_s", t - t0, "s")
     add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
-    add("speed_rpm", np.broadcast_to(omega * 60.0 / (2.0 * math.pi), t.shape), "rpm")
+    add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
     add("gear1_angle_rad", angle + q[:, K.G1T], "rad")
     add("gear1_speed_rad_s", omega + qd[:, K.G1T], "rad/s")
     add("gear2_angle_rad", -packed.ratio * angle + q[:, K.G2T], "rad")
@@ -286,7 +287,7 @@ def simulate(
     wall = time.perf_counter()
     packed, y, highest_hz = prepare(transmission, options, table, get_table=get_table, get_compliance=get_compliance)
     fs = options.sample_rate_hz
-    sub = options.substeps_per_sample(highest_hz, transmission.gear1.teeth * options.highest_speed_rpm / 60.0)
+    sub = options.substeps_per_sample(highest_hz, rpm_to_hz(transmission.gear1.teeth * options.highest_speed_rpm))
     settle_samples = int(round(options.settle_s * fs)) + 1
     t0 = (settle_samples - 1) / fs
     channels: dict[str, np.ndarray] = {}

@@ -17,6 +17,7 @@ from ..features.extract import FeatureOptions, extract_features
 from ..geometry.bearing import orders_of_bearing
 from ..io.mesh_tables import table_getters
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
+from ..units import rpm_to_hz
 from .cases import Case
 from .faults import build_faults
 from .scenario import Scenario
@@ -92,7 +93,7 @@ def recorded_speed_rpm(scenario: Scenario, params: dict) -> float:
 
 def reference_frequencies(transmission, params: dict) -> dict[str, float]:
     """Shaft, mesh and bearing frequencies [Hz] of an operating point, nominal and slipped."""
-    shaft1 = params["speed_rpm"] / 60.0
+    shaft1 = rpm_to_hz(params["speed_rpm"])
     shaft2 = shaft1 * transmission.gear1.teeth / transmission.gear2.teeth
     out = {"shaft1_hz": shaft1, "shaft2_hz": shaft2, "gmf_hz": transmission.gear1.teeth * shaft1}
     for node in BEARING_NODES:
@@ -172,7 +173,7 @@ def tsa_revolutions(scenario: Scenario) -> tuple[float | None, int]:
         slowest = speed.low if speed.is_range else min(speed.values)
     z1, z2 = scenario.transmission.gear1.teeth, scenario.transmission.gear2.teeth
     shaft = 2 if z1 < z2 else 1
-    return scenario.duration_s * slowest * min(1.0, z1 / z2) / 60.0, shaft
+    return rpm_to_hz(scenario.duration_s * slowest * min(1.0, z1 / z2)), shaft
 
 
 def _missing_tachos(scenario: Scenario) -> list[str]:

@@ -43,6 +43,7 @@ import re
 from ..errors import InputError, did_you_mean
 from ..faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness
 from ..faults.gear import ChippedTip, Eccentricity, MissingTooth, ProfileErrors, RootCrack, ToothSpall
+from ..units import mm_to_m, um_to_m
 from ..validation import check_int, check_keys, check_real, describe, rescale_range_error
 
 __all__ = ["FAULT_TYPES", "build_faults", "fault_labels", "parse_faults", "severity_si"]
@@ -63,7 +64,7 @@ FAULT_TYPES = {
     "clearance": (("bearing", "extra_um"), {}, "extra_um"),
     "compound": (("parts",), {}, None),
 }
-_SCALE = {"_mm": 1e-3, "_um": 1e-6}
+_SCALE = {"_mm": mm_to_m(1.0), "_um": um_to_m(1.0)}
 _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
 _STRINGS = {"bearing", "race"}
 #: user keys checked here, in the user's unit (the others by the fault classes, in SI)

@@ -33,6 +33,7 @@ from __future__ import annotations
 import math
 
 from ..errors import InputError
+from ..units import rpm_to_hz, rpm_to_rad_s
 from .case_run import _shaft_of_channel, reference_frequencies, tsa_enabled
 from .scenario import Scenario, kept_channels
 
@@ -81,7 +82,7 @@ def inertial_torque_nm(scenario: Scenario) -> float:
     profile = scenario.profiles.get("speed_rpm")
     if profile is None:
         return 0.0
-    rate = profile.max_rate() * 2.0 * math.pi / 60.0  # rad/s^2 of shaft 1
+    rate = rpm_to_rad_s(profile.max_rate())  # rad/s^2 of shaft 1 (from rpm/s)
     if not math.isfinite(rate):
         return 0.0
     t = scenario.transmission
@@ -152,7 +153,7 @@ def _check_mesh_lines(scenario: Scenario, shafts: set[int], key: str, rpm: float
                 "features.sidebands",
                 f"{sidebands} sidebands reach 0 Hz below GMF1 of gear {shaft} ({teeth} teeth); allowed: <= {teeth - 1}",
             )
-        shaft_hz = rpm / 60.0 * (1.0 if shaft == 1 else t.gear1.teeth / t.gear2.teeth)
+        shaft_hz = rpm_to_hz(rpm) * (1.0 if shaft == 1 else t.gear1.teeth / t.gear2.teeth)
         lowest = (teeth - sidebands) * shaft_hz
         resolution = fs / round(scenario.duration_s * fs)
         if lowest < resolution * (1.0 - 1e-12):

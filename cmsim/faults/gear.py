@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
+from ..units import deg_to_rad, m_to_mm, um_to_m
 from ..validation import check_int, check_real, range_error
 
 __all__ = [
@@ -203,11 +204,11 @@ def iso1328_tolerances_m(module_m: float, pitch_diameter_m: float, grade: int) -
     >>> round(iso1328_tolerances_m(1e-3, 0.1, 5)["f_pt"] * 1e6, 9)
     5.5
     """
-    m, d = module_m * 1e3, pitch_diameter_m * 1e3
+    m, d = m_to_mm(module_m), m_to_mm(pitch_diameter_m)
     scale = 2.0 ** (0.5 * (grade - 5))
     return {
-        "f_pt": (0.3 * (m + 0.4 * math.sqrt(d)) + 4.0) * scale * 1e-6,
-        "f_halpha": (2.0 * math.sqrt(m) + 0.14 * math.sqrt(d) + 0.5) * scale * 1e-6,
+        "f_pt": um_to_m((0.3 * (m + 0.4 * math.sqrt(d)) + 4.0) * scale),
+        "f_halpha": um_to_m((2.0 * math.sqrt(m) + 0.14 * math.sqrt(d) + 0.5) * scale),
     }
 
 
@@ -229,7 +230,7 @@ def validate_gear_faults(faults, transmission) -> None:
             root_half = float(
                 np.interp(tooth.root_radius_m + 0.25 * gear.module_m, tooth.radius_m, tooth.points_m[:, 0])
             )
-            limit = 2.0 * root_half / math.sin(math.radians(f.angle_deg))
+            limit = 2.0 * root_half / math.sin(deg_to_rad(f.angle_deg))
             if not f.depth_m < limit:
                 raise range_error(
                     f"{where}.depth_m",

@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..units import deg_to_rad
+
 __all__ = ["BearingOrders", "bearing_orders", "orders_of_bearing"]
 
 
@@ -127,6 +129,6 @@ def orders_of_bearing(bearing, cage_slip: float = 0.0) -> BearingOrders:
         bearing.balls,
         bearing.ball_diameter_m,
         bearing.pitch_diameter_m,
-        math.radians(bearing.contact_angle_deg),
+        deg_to_rad(bearing.contact_angle_deg),
         cage_slip,
     )

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import math
-
+from ..units import rad_to_deg
 from .bearing import orders_of_bearing
 from .pair import PairGeometry, pair_geometry
 
@@ -48,7 +47,7 @@ def geometry_summary(transmission) -> tuple[dict, PairGeometry]:
     summary = {
         **gears,
         "center_distance_m": pair.center_distance_m,
-        "working_pressure_angle_deg": math.degrees(pair.working_pressure_angle_rad),
+        "working_pressure_angle_deg": rad_to_deg(pair.working_pressure_angle_rad),
         "base_pitch_m": pair.base_pitch_m,
         "contact_ratio": pair.contact_ratio,
         "contact_ratio_sharp_tips": pair.contact_ratio_sharp_tips,
