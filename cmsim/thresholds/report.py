@@ -145,7 +145,9 @@ def threshold_study(
         ``levels`` (per feature and bin: the level in the feature's unit, its
         confidence interval, the healthy count), ``rates`` (detection and
         false-alarm rates per fault class with Clopper-Pearson intervals),
-        ``gain`` (per-bin against pooled levels) and the ``paths`` written.
+        ``gain`` (detection with the per-bin levels minus detection with the
+        pooled level, per feature and fault class, with both false-alarm
+        rates) and the ``paths`` written.
 
     Raises
     ------
