@@ -60,7 +60,7 @@ KNOWN_EXCEPTIONS: dict[tuple[str, str], str] = {
     ("cmsim.io.integrity", "cmsim.engine.scenario"): (
         "load_dataset re-validates the manifest's stored scenario with the scenario parser"
     ),
-    ("cmsim.io.integrity", "cmsim.engine.case_run"): (
+    ("cmsim.io.integrity", "cmsim.engine.channels"): (
         "load_dataset checks the manifest's channels against the stored scenario's channel groups"
     ),
 }

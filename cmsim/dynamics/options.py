@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from ..errors import InputError
+from ..units import rpm_to_rad_s
 from ..validation import check_int, check_real, check_real_fields
 
 __all__ = ["MESH_MODELS", "REAL_BOUNDS", "STEPS_PER_MESH_PERIOD", "SWEPT_BOUNDS", "RunOptions"]
@@ -244,7 +245,7 @@ class RunOptions:
     @property
     def speed_rad_s(self) -> float:
         """Input speed [rad/s]."""
-        return self.speed_rpm * 2.0 * math.pi / 60.0
+        return rpm_to_rad_s(self.speed_rpm)
 
     @property
     def samples(self) -> int:
