@@ -32,7 +32,7 @@ _LAZY = {
     "Record": "cmsim.dynamics.record",
     "load_scenario": "cmsim.engine.scenario",
     "generate": "cmsim.engine.runner",
-    "load_dataset": "cmsim.io.dataset",
+    "load_dataset": "cmsim.engine.reader",
     "read_records": "cmsim.io.records",
     "threshold_study": "cmsim.thresholds",
 }

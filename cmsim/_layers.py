@@ -53,14 +53,3 @@ PHYSICS: tuple[str, ...] = (
     "transmission",
     "transmission_config",
 )
-
-#: imports against the order that are known and not yet inverted: (module, imported module) -> why.
-#: The layer test fails on any other, and on an entry here that no import needs any more.
-KNOWN_EXCEPTIONS: dict[tuple[str, str], str] = {
-    ("cmsim.io.integrity", "cmsim.engine.scenario"): (
-        "load_dataset re-validates the manifest's stored scenario with the scenario parser"
-    ),
-    ("cmsim.io.integrity", "cmsim.engine.channels"): (
-        "load_dataset checks the manifest's channels against the stored scenario's channel groups"
-    ),
-}

@@ -487,7 +487,7 @@ def generate(scenario_file, output, max_bytes, **settings):
 @_json_option("Print as JSON.")
 def info(dataset, as_json):
     """Summary of a dataset directory (checked against its manifest first, as every reading command does)."""
-    from .io.dataset import load_dataset
+    from .engine.reader import load_dataset
     from .io.layout import owned_entries
 
     ds = load_dataset(dataset)
@@ -525,7 +525,7 @@ def info(dataset, as_json):
 def verify(dataset):
     """Marker and foreign files, manifest schema, scenario hash, hashes and rows of every file, channels and
     sample rate of every shard, the same record ids everywhere, finite features and samples."""
-    from .io.dataset import verify_dataset
+    from .engine.verify import verify_dataset
 
     problems = verify_dataset(dataset)
     if problems:
@@ -554,7 +554,7 @@ def features_cmd(dataset):
 @click.option("--channel", default="bearing_1b1_force_loa_n", show_default=True, help="Channel to draw.")
 def plot(dataset, kind, output, channel):
     """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ..."""
-    from .io.dataset import load_dataset
+    from .engine.reader import load_dataset
     from .plots.dataset import plot_dataset
 
     out = _check_plot_path(output, "-o")
@@ -577,8 +577,9 @@ def export(dataset, fmt, output):
 
     The default file is named after the dataset when its name is a plain file name, else dataset.h5; an
     export inside the dataset directory is listed in its .work/exports.json."""
-    from .io.dataset import export_hdf5, load_dataset
-    from .io.export import default_export_path
+    from .engine.export import export_hdf5
+    from .engine.reader import load_dataset
+    from .engine.export import default_export_path
 
     ds = load_dataset(dataset)
     out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
@@ -598,7 +599,7 @@ def classify(dataset, heldout_torque_nm, as_json):
     """Random-forest accuracy on the last repeat of every point, and on a torque never trained on."""
     import dataclasses
 
-    from .io.dataset import load_dataset
+    from .engine.reader import load_dataset
     from .studies.classify import classify_faults
 
     result = classify_faults(load_dataset(dataset).features, heldout_torque_nm=heldout_torque_nm)
@@ -655,7 +656,7 @@ def _outside_dataset(option: str, path: str | None, dataset: str) -> None:
 def thresholds(dataset, features, by, method, k, percentile, min_records, output):
     """Load-dependent alarm levels with confidence intervals, detection and false-alarm rates, and their
     gain over one load-independent level."""
-    from .io.dataset import load_dataset
+    from .engine.reader import load_dataset
     from .io.report_folder import check_report_targets, record_report_files
     from .thresholds.figures import report_figures
     from .thresholds.report import threshold_study

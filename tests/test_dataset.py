@@ -16,7 +16,8 @@ import pytest
 
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
-from cmsim.io.dataset import load_dataset, verify_dataset
+from cmsim.engine.reader import load_dataset
+from cmsim.engine.verify import verify_dataset
 
 SMALL = {
     "name": "small",

@@ -25,7 +25,8 @@ from cmsim.cli import run
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.errors import DamagedDataset
-from cmsim.io.dataset import load_dataset, verify_dataset
+from cmsim.engine.reader import load_dataset
+from cmsim.engine.verify import verify_dataset
 
 SCENARIO = {
     "name": "integrity",
@@ -576,7 +577,7 @@ def test_an_export_in_the_dataset_is_listed_and_one_elsewhere_is_not(ds, tmp_pat
 
 @pytest.mark.slow
 def test_a_failed_export_leaves_no_listing(ds, monkeypatch, capsys):
-    from cmsim.io import export
+    from cmsim.engine import export
 
     def broken(*args, **kwargs):
         raise OSError(28, "No space left on device")

@@ -325,7 +325,7 @@ def test_scenario_selects_fe_and_the_manifest_records_it(tmp_path):
         generate(scenario_from_mapping({**base, "model": {"compliance": method}}), out, workers=1, progress=False)
         manifest = json.loads((out / "manifest.json").read_text())
         assert manifest["scenario"]["model"].get("compliance", "analytic") == method
-        from cmsim.io.dataset import load_dataset
+        from cmsim.engine.reader import load_dataset
 
         dte[method] = load_dataset(out).channel("dte_m")[1]
     # the FE table's static transmission error sets the record's mean DTE (within the dynamic ripple)

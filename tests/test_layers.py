@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from cmsim._layers import KNOWN_EXCEPTIONS, LAYERS, PHYSICS
+from cmsim._layers import LAYERS, PHYSICS
 
 PACKAGE_ROOT = Path(__file__).resolve().parent.parent / "cmsim"
 ABOVE_PHYSICS = ("io", "engine", "studies", "thresholds", "plots", "cli", "bench")
@@ -102,15 +102,7 @@ def check_layers(root: Path, layers=LAYERS, physics=PHYSICS) -> tuple[list[Viola
 def test_every_import_follows_the_layer_order() -> None:
     violations, unplaced = check_layers(PACKAGE_ROOT)
     assert not unplaced, f"units in no layer of cmsim/_layers.py: {unplaced}"
-    unknown = [v for v in violations if (v.module, v.imported) not in KNOWN_EXCEPTIONS]
-    assert not unknown, "imports against the layer order:\n" + "\n".join(map(str, unknown))
-
-
-def test_every_known_exception_is_still_needed() -> None:
-    violations, _ = check_layers(PACKAGE_ROOT)
-    found = {(v.module, v.imported) for v in violations}
-    assert sorted(set(KNOWN_EXCEPTIONS) - found) == []
-    assert all(v.module.split(".")[1] not in PHYSICS for v in violations)  # physics has no exception
+    assert not violations, "imports against the layer order:\n" + "\n".join(map(str, violations))
 
 
 def test_layers_name_each_unit_once_and_physics_below_the_rest() -> None:

@@ -18,7 +18,7 @@ from cmsim.cli import run
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario
 from cmsim.errors import DamagedDataset, EnvironmentFailure, InputError
-from cmsim.io.dataset import verify_dataset
+from cmsim.engine.verify import verify_dataset
 
 TINY = """name = "tiny"
 seed = 3

@@ -58,7 +58,7 @@ def test_levels_finite_per_bin_and_report_written(dataset, tmp_path):
 
 
 def test_bin_with_too_few_healthy_records_is_reported(dataset):
-    from cmsim.io.dataset import load_dataset
+    from cmsim.engine.reader import load_dataset
 
     table = load_dataset(dataset).features
     healthy = table[table["fault_type"] == "healthy"]
@@ -96,7 +96,7 @@ def test_dataset_without_healthy_records_is_refused(tmp_path):
 
 def test_a_bin_with_one_healthy_record_is_an_error(dataset):
     from cmsim.errors import InputError
-    from cmsim.io.dataset import load_dataset
+    from cmsim.engine.reader import load_dataset
     from cmsim.thresholds import threshold_study
 
     table = load_dataset(dataset).features

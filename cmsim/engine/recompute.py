@@ -9,7 +9,8 @@ import pandas as pd
 import pyarrow as pa
 
 from ..dynamics.record import Record
-from ..io.dataset import atomic_write_bytes, load_dataset, parquet_bytes
+from ..io.dataset import atomic_write_bytes, parquet_bytes
+from .reader import load_dataset
 from ..io.layout import FEATURES, MANIFEST
 from ..io.plainfile import sha256_bytes
 from .case_run import case_features
@@ -21,7 +22,7 @@ __all__ = ["recompute_features"]
 def recompute_features(path) -> int:
     """Rewrite features.parquet and the manifest's entry for it; returns the number of records.
 
-    The dataset is checked first (:func:`~cmsim.io.reader.load_dataset`) and every shard
+    The dataset is checked first (:func:`~cmsim.engine.reader.load_dataset`) and every shard
     again before its records are used, so a damaged dataset is refused before anything
     is written. Then features.parquet and, last, manifest.json are each replaced atomically.
     """

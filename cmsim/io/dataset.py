@@ -15,10 +15,11 @@ Every file is written to a temporary name in its folder and renamed into
 place; the manifest is written last, so a directory without one is
 incomplete. Temporary files left by a killed run are removed on the next.
 
-Reading is checked: :func:`load_dataset` (:mod:`cmsim.io.reader`) opens a
-dataset only after :mod:`cmsim.io.integrity` has checked it against its
-manifest, :func:`verify_dataset` (:mod:`cmsim.io.verify`) lists every
-problem, :func:`export_hdf5` (:mod:`cmsim.io.export`) writes the HDF5 file.
+Reading is checked, and sits in the engine because it re-validates the stored
+scenario: :func:`~cmsim.engine.reader.load_dataset` opens a dataset only after
+:mod:`cmsim.engine.integrity` has checked it against its manifest,
+:func:`~cmsim.engine.verify.verify_dataset` lists every problem,
+:func:`~cmsim.engine.export.export_hdf5` writes the HDF5 file.
 The manifest's schema is :mod:`cmsim.io.manifest`.
 """
 
@@ -34,26 +35,19 @@ import pyarrow.parquet as pq
 
 from .. import __version__
 from .atomic import atomic_path, atomic_write_bytes
-from .export import export_hdf5
 from .manifest import FORMAT_VERSION
-from .reader import Dataset, load_dataset
 from .records import write_records
-from .verify import verify_dataset
 
 __all__ = [
     "FORMAT_VERSION",
     "WORK",
-    "Dataset",
     "atomic_write_bytes",
     "atomic_write_parquet",
     "clean_temporaries",
-    "export_hdf5",
     "finalize_dataset",
-    "load_dataset",
     "parquet_bytes",
     "read_journal",
     "sha256_file",
-    "verify_dataset",
     "write_journal",
     "write_shard",
 ]

@@ -1,6 +1,6 @@
 """The checked reader: the one way every reading command (and library user) opens a dataset.
 
-:func:`load_dataset` runs :func:`~cmsim.io.integrity.inspect_dataset` first:
+:func:`load_dataset` runs :func:`~cmsim.engine.integrity.inspect_dataset` first:
 the manifest's schema and scenario, cases.parquet and features.parquet
 (hashed, then parsed from the hashed bytes), the SHA-256, footer, metadata and
 record ids of every records shard, and that the directory holds nothing
@@ -25,7 +25,7 @@ import pyarrow.parquet as pq
 
 from ..errors import DamagedDataset, InputError
 from .integrity import channel_values, inspect_dataset
-from .plainfile import FileProblem, read_plain_file, sha256_bytes
+from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
 
 __all__ = ["Dataset", "load_dataset"]
 
@@ -119,7 +119,7 @@ class Dataset:
 def load_dataset(path: str | os.PathLike[str] | Dataset) -> Dataset:
     """Open a dataset directory for reading, after checking every file against its manifest.
 
-    The checks are those of the module doc (:func:`~cmsim.io.integrity.inspect_dataset`);
+    The checks are those of the module doc (:func:`~cmsim.engine.integrity.inspect_dataset`);
     each records shard is hashed again when its records are read.
 
     Parameters

@@ -1,7 +1,7 @@
 """Every check of a dataset directory against what its manifest promises.
 
 :func:`inspect_dataset` is the one pass that both ``cmsim verify`` and the
-checked reader (:func:`cmsim.io.reader.load_dataset`) run. It checks, each
+checked reader (:func:`cmsim.engine.reader.load_dataset`) run. It checks, each
 problem one line:
 
 - the marker, and that the directory holds nothing cmsim did not write
@@ -43,9 +43,9 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
 from ..errors import InputError
-from . import layout
-from .manifest import REQUIRED_FILES, canonical_hash, parse_manifest
-from .plainfile import FileProblem, read_plain_file, sha256_bytes
+from ..io import layout
+from ..io.manifest import REQUIRED_FILES, canonical_hash, parse_manifest
+from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
 
 __all__ = ["CASES_COLUMNS", "Inspection", "channel_values", "inspect_dataset", "shown"]
 
@@ -198,8 +198,8 @@ def _check_unlisted_shards(root: Path, manifest: dict, problems: list[str]) -> N
 
 
 def _check_scenario(manifest: dict, bad: set[str], problems: list[str]) -> None:
-    from ..engine.channels import expand_channels
-    from ..engine.scenario import scenario_from_mapping
+    from .channels import expand_channels
+    from .scenario import scenario_from_mapping
 
     m = layout.MANIFEST
     if {"scenario", "scenario_hash"} & bad:

@@ -19,9 +19,9 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from . import layout
-from .atomic import atomic_path, atomic_write_bytes
-from .plainfile import FileProblem, read_plain_file
+from ..io import layout
+from ..io.atomic import atomic_path, atomic_write_bytes
+from ..io.plainfile import FileProblem, read_plain_file
 from .reader import load_dataset
 
 __all__ = ["FALLBACK_NAME", "default_export_path", "export_hdf5", "plain_export_name"]
@@ -86,8 +86,8 @@ def export_hdf5(path, out) -> Path:
 
     h5py and MATLAB (h5read) read it; string labels are stored as UTF-8
     variable-length strings, numbers as float64 / int64 columns under /cases.
-    ``path`` is a dataset directory (checked by :func:`~cmsim.io.reader.load_dataset`)
-    or an open :class:`~cmsim.io.reader.Dataset`.
+    ``path`` is a dataset directory (checked by :func:`~cmsim.engine.reader.load_dataset`)
+    or an open :class:`~cmsim.engine.reader.Dataset`.
     """
     import h5py
 

@@ -9,7 +9,7 @@ __all__ = ["verify_dataset"]
 
 
 def verify_dataset(path) -> list[str]:
-    """Every problem of the dataset directory ``path`` (:func:`cmsim.io.integrity.inspect_dataset`
+    """Every problem of the dataset directory ``path`` (:func:`cmsim.engine.integrity.inspect_dataset`
     with every record decoded); an empty list when the dataset is what its manifest promises."""
     try:
         return inspect_dataset(path, decode_records=True).problems
