@@ -577,9 +577,8 @@ def export(dataset, fmt, output):
 
     The default file is named after the dataset when its name is a plain file name, else dataset.h5; an
     export inside the dataset directory is listed in its .work/exports.json."""
-    from .engine.export import export_hdf5
+    from .engine.export import default_export_path, export_hdf5
     from .engine.reader import load_dataset
-    from .engine.export import default_export_path
 
     ds = load_dataset(dataset)
     out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
@@ -795,7 +794,8 @@ def run(argv: list[str] | None = None) -> int:
         if os.environ.get("CMSIM_TRACEBACK") == "1":
             traceback.print_exc(file=sys.stderr)
         click.echo(
-            f"cmsim: internal error: {type(exc).__name__}: {_one_line(exc)} (set CMSIM_TRACEBACK=1 to see the traceback)",
+            f"cmsim: internal error: {type(exc).__name__}: {_one_line(exc)} "
+            "(set CMSIM_TRACEBACK=1 to see the traceback)",
             err=True,
         )
         return 1

@@ -428,7 +428,8 @@ class BallBearing:
                 "outer_race_diameter_m",
                 f"{d_o!r} gives a diametral clearance of {format_number(clearance)} m (outer {d_o!r} m - inner "
                 f"{d_i!r} m - 2 x ball {ball!r} m), more than 1 % of the ball diameter; allowed: >= "
-                f"{format_number(d_i + 2.0 * ball)} and <= {format_number(d_i + (2.0 + MAX_CLEARANCE_PER_BALL_DIAMETER) * ball)}",
+                f"{format_number(d_i + 2.0 * ball)} and <= "
+                f"{format_number(d_i + (2.0 + MAX_CLEARANCE_PER_BALL_DIAMETER) * ball)}",
             )
         d_m = self.pitch_diameter_m
         if not ball < d_m * math.sin(math.pi / self.balls):
@@ -719,4 +720,3 @@ def paper_transmission() -> Transmission:
 
 #: Named transmissions usable as ``preset = "<name>"`` in TOML.
 PRESETS: dict[str, Callable[[], Transmission]] = {"paper": paper_transmission}
-

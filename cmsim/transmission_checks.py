@@ -520,7 +520,7 @@ def _check_decay_rates(t) -> None:
     limit = MAX_DECAY_RATE_PER_FREQUENCY * omega_max
 
     def rate(values) -> float:
-        return _decay_rate(mass, stiffness, sum(v * unit for v, (_, _, unit) in zip(values, dampers)))
+        return _decay_rate(mass, stiffness, sum(v * unit for v, (_, _, unit) in zip(values, dampers, strict=True)))
 
     values = [value for _, value, _ in dampers]
     found = rate(values)

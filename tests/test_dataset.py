@@ -14,9 +14,9 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from cmsim.engine.reader import load_dataset
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
-from cmsim.engine.reader import load_dataset
 from cmsim.engine.verify import verify_dataset
 
 SMALL = {

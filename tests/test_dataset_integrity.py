@@ -22,11 +22,11 @@ import pyarrow.parquet as pq
 import pytest
 
 from cmsim.cli import run
+from cmsim.engine.reader import load_dataset
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import scenario_from_mapping
-from cmsim.errors import DamagedDataset
-from cmsim.engine.reader import load_dataset
 from cmsim.engine.verify import verify_dataset
+from cmsim.errors import DamagedDataset
 
 SCENARIO = {
     "name": "integrity",

@@ -8,6 +8,7 @@ import sys
 
 import numpy as np
 import pytest
+from cli_helpers import cmsim
 
 from cmsim.dynamics import _kernels as K
 from cmsim.dynamics.options import RunOptions
@@ -15,8 +16,6 @@ from cmsim.dynamics.simulate import prepare, simulate
 from cmsim.errors import InputError
 from cmsim.io.records import read_records
 from cmsim.stiffness import FIELDS, interpolate_curves
-
-from cli_helpers import cmsim
 
 STATES = """
 import json, sys

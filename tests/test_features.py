@@ -98,7 +98,7 @@ def test_line_amplitudes_on_and_off_the_bin_grid(offset_bins):
     t = np.arange(n) / fs
     freqs = np.array([210.0, 1333.0, 3000.0]) + offset_bins
     amps = np.array([1.5, 0.02, 4.0])
-    x = sum(a * np.cos(2 * np.pi * f * t + 0.3 * i) for i, (a, f) in enumerate(zip(amps, freqs)))
+    x = sum(a * np.cos(2 * np.pi * f * t + 0.3 * i) for i, (a, f) in enumerate(zip(amps, freqs, strict=True)))
     got = line_amplitudes(x, fs, freqs)
     np.testing.assert_allclose(got, amps, rtol=2e-3)  # flat-top: < 0.12 % scalloping
     assert np.isnan(line_amplitudes(x, fs, [5000.0])[0])  # above Nyquist
@@ -109,7 +109,7 @@ def _mesh_signal(fs, n, gmf, shaft, harm, lower, upper, noise=0.0, seed=0):
     t = np.arange(n) / fs
     rng = np.random.default_rng(seed)
     x = np.zeros((len(gmf), n))
-    for r, (g, s) in enumerate(zip(gmf, shaft)):
+    for r, (g, s) in enumerate(zip(gmf, shaft, strict=True)):
         for k in range(harm.shape[0]):
             x[r] += harm[k] * np.sin(2 * np.pi * (k + 1) * g * t + rng.uniform(0, 2 * np.pi))
             for j in range(lower.shape[1]):

@@ -34,8 +34,8 @@ import pytest
 
 from cmsim.cli import run
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
-from cmsim.errors import InputError
 from cmsim.engine.verify import verify_dataset
+from cmsim.errors import InputError
 
 pytestmark = pytest.mark.slow  # hundreds of runs through the command-line entry point
 

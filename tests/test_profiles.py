@@ -10,9 +10,9 @@ import math
 
 import numpy as np
 import pytest
+from cli_helpers import cmsim
 from scipy.integrate import quad
 
-from cli_helpers import cmsim
 from cmsim.dynamics import profiles as P
 from cmsim.engine.profiles import parse_profile, profile_from_mapping
 from cmsim.engine.scenario import scenario_from_mapping

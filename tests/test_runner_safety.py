@@ -17,8 +17,8 @@ import pytest
 from cmsim.cli import run
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario
-from cmsim.errors import DamagedDataset, EnvironmentFailure, InputError
 from cmsim.engine.verify import verify_dataset
+from cmsim.errors import DamagedDataset, EnvironmentFailure, InputError
 
 TINY = """name = "tiny"
 seed = 3

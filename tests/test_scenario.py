@@ -77,9 +77,7 @@ def test_splits_keep_repeats_together_and_hold_out_a_torque():
     assert {c.split for c in cases if c.params["torque_nm"] == 50.0} == {"test"}
     assert {c.split for c in cases if c.params["torque_nm"] == 10.0} == {"train"}
     many = scenario_from_mapping(
-        with_(
-            sweep__torque_nm=[float(t) for t in range(1, 401)], split={"method": "random", "test_fraction": 0.25}
-        )
+        with_(sweep__torque_nm=[float(t) for t in range(1, 401)], split={"method": "random", "test_fraction": 0.25})
     )
     cases = expand_cases(many)
     by_group = {}

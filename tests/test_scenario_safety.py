@@ -18,8 +18,8 @@ import pytest
 
 from cmsim.cli import run
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
-from cmsim.errors import InputError
 from cmsim.engine.verify import verify_dataset
+from cmsim.errors import InputError
 
 TINY = {
     "name": "tiny",

@@ -95,8 +95,8 @@ def test_dataset_without_healthy_records_is_refused(tmp_path):
 
 
 def test_a_bin_with_one_healthy_record_is_an_error(dataset):
-    from cmsim.errors import InputError
     from cmsim.engine.reader import load_dataset
+    from cmsim.errors import InputError
     from cmsim.thresholds import threshold_study
 
     table = load_dataset(dataset).features

@@ -166,7 +166,10 @@ def test_working_center_distance_from_profile_shifts(paper: Transmission) -> Non
     alpha = math.radians(20.0)
     a_w = t.working_center_distance_m
     alpha_w = math.acos(88.9e-3 * math.cos(alpha) / a_w)
-    inv = lambda a: math.tan(a) - a
+
+    def inv(a: float) -> float:
+        return math.tan(a) - a
+
     assert inv(alpha_w) == pytest.approx(inv(alpha) + 2 * math.tan(alpha) * 0.8 / 56, rel=1e-12)
     assert a_w > 88.9e-3
     explicit = dataclasses.replace(paper, center_distance_m=89.0e-3)

@@ -149,7 +149,7 @@ def _left_pair(tooth1, tooth2, a, theta1, phi2, alpha_w):
     def take(gap, ok, normal, p1, p2, k1, k2, s1, s2):
         better = ok & (gap < best["gap"])
         best["gap"] = np.where(better, gap, best["gap"])
-        for f, v in zip(fields, (normal, p1, p2, k1, k2, s1, s2)):
+        for f, v in zip(fields, (normal, p1, p2, k1, k2, s1, s2), strict=True):
             v = np.broadcast_to(v, best[f].shape)
             best[f] = np.where(better[..., None] if best[f].ndim > len(shape) else better, v, best[f])
 

@@ -14,9 +14,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InputError
+from ..faults.gear import RootCrack
 from ..geometry.pair import PairGeometry, pair_geometry
 from .candidates import ContactGeometry, candidate_contacts
-from ..faults.gear import RootCrack
 from .compliance import PLANE_STRAIN, PLANE_STRESS, compliance_for_gear
 from .fe_compliance import FECompliance, FEInfluence, FESettings, gear_fe_influence, same_gear_body
 from .hertz import LocalContactLaw

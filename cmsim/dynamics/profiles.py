@@ -273,7 +273,7 @@ class Table(OperatingProfile):
             raise InputError("", f"{where}expected two columns of equal length: time_s and value")
         if len(t) < 2:
             raise InputError("", f"{where}{len(t)} point(s); allowed: at least 2 (time_s, value) points")
-        for i, (a, b) in enumerate(zip(t, v)):
+        for i, (a, b) in enumerate(zip(t, v, strict=True)):
             if not (math.isfinite(a) and math.isfinite(b)):
                 raise InputError("", f"{where}point {i + 1} ({a!r}, {b!r}) is not finite; allowed: finite numbers")
             if a < 0.0:

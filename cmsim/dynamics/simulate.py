@@ -25,10 +25,10 @@ from ..units import rad_s_to_rpm, rpm_to_hz
 from . import _kernels as K
 from .dofs import BEARING_NODES, N_DOF, NODES, dof
 from .equilibrium import natural_frequencies_hz, static_equilibrium
-from .reference import integrate_reference
 from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
 from .record import Record
+from .reference import integrate_reference
 
 if TYPE_CHECKING:
     from ..stiffness.compliance_table import ComplianceTable
@@ -320,7 +320,7 @@ def simulate_prepared(
         values, block_units = channels_from_output(block, packed, options, t0, first)
         if not channels:
             units.update(block_units)
-            for name, v in values.items():
+            for name in values:
                 channels[name] = np.empty(options.samples, np.float64 if name == "time_s" else np.float32)
         for name, v in values.items():
             channels[name][first : first + len(v)] = v

@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..nodes import BEARING_NODES
 from ..dynamics.options import RunOptions
 from ..dynamics.record import Record
 from ..dynamics.simulate import simulate
 from ..features.extract import FeatureOptions, extract_features
 from ..geometry.bearing import orders_of_bearing
 from ..io.mesh_tables import table_getters
+from ..nodes import BEARING_NODES
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from ..units import rpm_to_hz
 from ..validation import field_default

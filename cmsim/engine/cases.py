@@ -68,7 +68,7 @@ def _points(scenario: Scenario) -> list[dict]:
     names = [a.name for a in scenario.axes]
     if scenario.sweep_mode == "grid":
         combos = itertools.product(*(a.values for a in scenario.axes))
-        rows = [dict(zip(names, c)) for c in combos]
+        rows = [dict(zip(names, c, strict=True)) for c in combos]
     else:
         rng = np.random.default_rng([scenario.seed, 0x5EED])
         n, d = scenario.samples, len(scenario.axes)

@@ -140,7 +140,7 @@ def _write_hdf5(h5py, ds, out: Path) -> None:
         for ids, arrays in ds.iter_records():
             rows = [index[r] for r in ids]
             for name, values in arrays.items():
-                for row, v in zip(rows, values):
+                for row, v in zip(rows, values, strict=True):
                     chans[name][row] = v
         grp = h5.create_group("cases")
         for col in cases.columns:

@@ -24,8 +24,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import DamagedDataset, InputError
-from .integrity import channel_values, inspect_dataset
 from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
+from .integrity import channel_values, inspect_dataset
 
 __all__ = ["Dataset", "load_dataset"]
 

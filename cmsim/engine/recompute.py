@@ -10,10 +10,10 @@ import pyarrow as pa
 
 from ..dynamics.record import Record
 from ..io.dataset import atomic_write_bytes, parquet_bytes
-from .reader import load_dataset
 from ..io.layout import FEATURES, MANIFEST
 from ..io.plainfile import sha256_bytes
 from .case_run import case_features
+from .reader import load_dataset
 from .scenario import scenario_from_mapping
 
 __all__ = ["recompute_features"]

@@ -301,7 +301,8 @@ def validate_bearing_faults(faults, transmission, field: str = "bearing_faults")
                 raise range_error(
                     f"{where}.width_m",
                     fault.width_m,
-                    f"is a defect wider than the spacing of the balls on the {fault.race} race of bearing {fault.bearing} "
+                    f"is a defect wider than the spacing of the balls on the {fault.race} race of bearing "
+                    f"{fault.bearing} "
                     f"(pi x race diameter / {z} balls)",
                     gt=0.0,
                     lt=spacing,

@@ -45,7 +45,8 @@ def records_table(records: list[Record], record_ids: list[str]) -> pa.Table:
         b"cmsim.units": json.dumps(records[0].units).encode(),
         # what produced each record, without its wall time: the same inputs give the same bytes
         b"cmsim.meta": json.dumps(
-            dict(zip(record_ids, ({k: v for k, v in r.meta.items() if k != "wall_s"} for r in records))), sort_keys=True
+            dict(zip(record_ids, ({k: v for k, v in r.meta.items() if k != "wall_s"} for r in records), strict=True)),
+            sort_keys=True,
         ).encode(),
     }
     table = pa.table(columns)

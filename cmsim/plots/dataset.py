@@ -19,7 +19,7 @@ def mean_spectra_by_torque(ds, channel: str, max_order: float = 12.0):
     sums, counts, orders = {}, {}, None
     harmonics = {}
     for ids, arrays in ds.iter_records([channel]):
-        for rid, x in zip(ids, arrays[channel]):
+        for rid, x in zip(ids, arrays[channel], strict=True):
             gmf = float(cases.loc[rid, "gmf_hz"])
             shaft = float(cases.loc[rid, "shaft1_hz"])
             torque = float(cases.loc[rid, "torque_nm"])
@@ -51,7 +51,7 @@ def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
     if kind == "spectrum":
         fig, ax = new_figure(figsize=(9, 1.2 + 0.6 * len(torques)))
         peak = spectra.max()
-        for i, (t, spec) in enumerate(zip(torques, spectra)):
+        for i, (t, spec) in enumerate(zip(torques, spectra, strict=True)):
             ax.plot(orders, i + 0.9 * spec / peak, lw=0.7)
             ax.text(orders[-1], i + 0.05, f"{t:g} N m", ha="right", fontsize=8)
         ax.set_yticks([])

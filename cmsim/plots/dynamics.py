@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..nodes import BEARING_NODES
 from ..dynamics.record import Record
 from ..features.spectrum import amplitude_spectrum
+from ..nodes import BEARING_NODES
 from ._common import new_figure, save_figure
 
 __all__ = ["plot_record"]
@@ -40,7 +40,7 @@ def plot_record(
 
     fig, axes = new_figure(2, 2, figsize=(9, 9))
     circle = np.linspace(0, 2 * np.pi, 200)
-    for ax, node in zip(axes.ravel(), BEARING_NODES):
+    for ax, node in zip(axes.ravel(), BEARING_NODES, strict=True):
         c = radial_play_m[node] * 1e6
         ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label="clearance")
         ax.plot(record[f"{node}_x_m"] * 1e6, record[f"{node}_y_m"] * 1e6, lw=0.6, label="orbit")

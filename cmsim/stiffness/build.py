@@ -167,7 +167,7 @@ def build_mesh_table(
         if curves is None:
             curves = np.full((2, periods, len(FIELDS), samples), np.nan)
         # slot i at position k is the tooth rotation u = theta_k + i * pitch, of pair (i - m) mod periods
-        for j, (i, flank) in enumerate(zip(geo.tooth1, geo.flank)):
+        for j, (i, flank) in enumerate(zip(geo.tooth1, geo.flank, strict=True)):
             k = np.arange(positions) + int(i) * positions - first
             curves[0 if flank == WORKING else 1, (int(i) - m) % periods][:, k] = values[:, j, :].T
         ste.append(res.rotation_rad * pair.tooth1.base_radius_m)

@@ -134,7 +134,9 @@ def build_compliance_table(
             curves = np.full((2, periods, len(FIELDS), samples), np.nan)
             ccurves = np.zeros((2, periods, 2 + 2 * span, samples))
             valid_c = np.zeros((2, periods, samples), bool)
-        curve_of = [(0 if fl == WORKING else 1, (int(i) - m) % periods) for i, fl in zip(geo.tooth1, geo.flank)]
+        curve_of = [
+            (0 if fl == WORKING else 1, (int(i) - m) % periods) for i, fl in zip(geo.tooth1, geo.flank, strict=True)
+        ]
         sample_of = [np.arange(positions) + int(i) * positions - first for i in geo.tooth1]
         for j, (flank, c) in enumerate(curve_of):
             curves[flank, c][:, sample_of[j]] = values[:, j, :].T

@@ -34,7 +34,7 @@ def compare_summaries(summaries: dict[str, list[dict]]) -> dict:
     first = summaries[methods[0]]
     rows = []
     for m in methods[1:]:
-        for ref, s in zip(first, summaries[m]):
+        for ref, s in zip(first, summaries[m], strict=True):
             rows.append(
                 {
                     "method": m,

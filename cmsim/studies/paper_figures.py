@@ -78,9 +78,9 @@ def _figure4(study, path: Path) -> Path:
     o = study.options
     fig, axes = new_figure(2, 2, figsize=(9.5, 9.5))
     colours = _torque_colours(o.torques_nm)
-    for ax, node in zip(axes.ravel(), BEARING_NODES):
+    for ax, node in zip(axes.ravel(), BEARING_NODES, strict=True):
         _clearance(ax, study.radial_play_m[node])
-        for t, colour in zip(o.torques_nm, colours):
+        for t, colour in zip(o.torques_nm, colours, strict=True):
             xy = study[f"sweep:{t:g}"].orbit_xy_m[node] * 1e6
             ax.plot(xy[0], xy[1], color=colour, lw=0.5, label=f"{t:g} N m")
         last = study[f"sweep:{o.torques_nm[-1]:g}"]
@@ -106,7 +106,7 @@ def _figure5(study, path: Path) -> Path:
     orbits = [study[f"friction:{f:g}"].orbit_xy_m[node].astype(float) * 1e6 for f in o.frictions]
     centre = orbits[0].mean(axis=1)
     half = 0.6 * max(np.ptp(xy, axis=1).max() for xy in orbits)
-    for ax, f, xy in zip(axes[0], o.frictions, orbits):
+    for ax, f, xy in zip(axes[0], o.frictions, orbits, strict=True):
         _clearance(ax, study.radial_play_m[node])
         ax.plot(xy[0], xy[1], lw=0.25, color="tab:blue", label="orbit")
         ax.set_xlim(centre[0] - half, centre[0] + half)
@@ -125,7 +125,7 @@ def _figure6(study, path: Path) -> Path:
     fig, axes = new_figure(
         1, len(o.mesh_force_torques_nm), figsize=(6 * len(o.mesh_force_torques_nm), 4.2), squeeze=False
     )
-    for ax, t in zip(axes[0], o.mesh_force_torques_nm):
+    for ax, t in zip(axes[0], o.mesh_force_torques_nm, strict=True):
         r, q = study[f"mesh:{t:g}"], study[f"quasi_static:{t:g}"]
         start = np.floor(r.pair_position[0])
         span = (r.pair_position[0] - start, r.pair_position[0] - start + PAIR_CYCLES)
@@ -156,7 +156,7 @@ def _figure7(study, path: Path) -> Path:
     max_order = 8.0
     fig, (top, bottom) = new_figure(2, 1, figsize=(9, 3.0 + 0.45 * len(torques) + 3.5), height_ratios=[1.4, 1.0])
     peak = max(float(r.spectrum_n[r.spectrum_orders <= max_order].max()) for r in runs)
-    for i, (t, r, colour) in enumerate(zip(torques, runs, _torque_colours(torques))):
+    for i, (t, r, colour) in enumerate(zip(torques, runs, _torque_colours(torques), strict=True)):
         keep = r.spectrum_orders <= max_order
         top.plot(r.spectrum_orders[keep], i + 0.95 * r.spectrum_n[keep] / peak, lw=0.7, color=colour)
         top.text(max_order, i + 0.08, f"{t:g} N m", ha="right", fontsize=8)

@@ -59,7 +59,9 @@ def _bin_table(df: pd.DataFrame, by: str | None, bins) -> list[tuple[str, str, f
             distinct = np.unique(values[np.isfinite(values)])
             if distinct.size == 0:
                 raise InputError("by", f"column {by!r} has no finite value; allowed: a numeric operating-point column")
-            table = [(lab, "value", float(v), float(v)) for lab, v in zip(_value_labels(distinct), distinct)]
+            table = [
+                (lab, "value", float(v), float(v)) for lab, v in zip(_value_labels(distinct), distinct, strict=True)
+            ]
         else:
             edges = ck.check_edges(bins)
             for i, (low, high) in enumerate(itertools.pairwise(edges)):
@@ -159,7 +161,7 @@ def alarm_levels(
     for feature in features:
         x = df[feature].to_numpy(dtype=float)
         finite = np.isfinite(x)
-        for (name, kind, low, high), mask in zip(table, masks):
+        for (name, kind, low, high), mask in zip(table, masks, strict=True):
             sample = x[mask & finite]
             n = int(sample.size)
             row = {

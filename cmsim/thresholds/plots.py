@@ -95,7 +95,7 @@ def plot_feature_levels(
             binned["level_ci_low"].to_numpy(dtype=float), binned["level_ci_high"].to_numpy(dtype=float), y_range
         )
         if (binned["bin_kind"] == "range").all():
-            for low, high, v, a, b in zip(binned["bin_low"], binned["bin_high"], lev, ci_low, ci_high):
+            for low, high, v, a, b in zip(binned["bin_low"], binned["bin_high"], lev, ci_low, ci_high, strict=True):
                 ax.plot([low, high], [v, v], color="C0", lw=2, zorder=4)
                 ax.fill_between([low, high], [a, a], [b, b], color="C0", alpha=0.2, lw=0, zorder=1)
             ax.plot([], [], color="C0", lw=2, label=f"per-bin level ({method})")
@@ -113,7 +113,7 @@ def plot_feature_levels(
                 label=f"{float(binned['confidence'].iloc[0]):.0%} CI" if "confidence" in binned else "CI",
             )
         few = binned[~np.isfinite(lev)]
-        for kind, low, high in zip(few["bin_kind"], few["bin_low"], few["bin_high"]):
+        for kind, low, high in zip(few["bin_kind"], few["bin_low"], few["bin_high"], strict=True):
             if kind == "range":
                 ax.axvspan(low, high, color="C3", alpha=0.08, lw=0, zorder=0)
             else:
@@ -162,7 +162,7 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
 
     cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
     image = None
-    for ax, feature in zip(axes.ravel(), features):
+    for ax, feature in zip(axes.ravel(), features, strict=False):
         r = rates[rates["feature"] == feature]
         per = r[(r["level_kind"] == PER_BIN) & (r["bin"] != ck.ALL_BIN)]
         order = per.drop_duplicates("bin").sort_values("bin_low")["bin"].tolist()
@@ -171,7 +171,8 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
         grid = np.full((len(classes), len(columns)), np.nan)
         present = np.zeros_like(grid, dtype=bool)
         lookup = {
-            (c, b, kind): v for c, b, kind, v in zip(r["fault_class"], r["bin"], r["level_kind"], r["detection_rate"])
+            (c, b, kind): v
+            for c, b, kind, v in zip(r["fault_class"], r["bin"], r["level_kind"], r["detection_rate"], strict=True)
         }
         for i, cls in enumerate(classes):
             for j, (b, kind) in enumerate(columns):
@@ -180,10 +181,10 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
                     grid[i, j] = lookup[(cls, b, kind)]
         shown = np.ma.masked_invalid(grid)
         image = ax.imshow(shown, cmap=cmap, vmin=0, vmax=1, aspect="auto")
-        for i, j in zip(*np.nonzero(~present)):
+        for i, j in zip(*np.nonzero(~present), strict=True):
             ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="white", zorder=2))
         if grid.size <= 400:
-            for i, j in zip(*np.nonzero(np.isfinite(grid))):
+            for i, j in zip(*np.nonzero(np.isfinite(grid)), strict=True):
                 ax.text(
                     j,
                     i,

@@ -180,10 +180,10 @@ def detection_rates(
         bin_masks = [
             ck.bin_mask(values, b.bin_kind, b.bin_low, b.bin_high, last_high) & finite for b in bins.itertuples()
         ]
-        for cls, cmask in zip(classes, class_masks):
-            base = dict(feature=feature, **dict(zip(columns, cls)), fault_class=" / ".join(cls))
+        for cls, cmask in zip(classes, class_masks, strict=True):
+            base = dict(feature=feature, **dict(zip(columns, cls, strict=True)), fault_class=" / ".join(cls))
             pooled = [0, 0, 0, 0]  # faulty n, detected, healthy n, false alarms over bins with a level
-            for b, bmask in zip(bins.itertuples(), bin_masks):
+            for b, bmask in zip(bins.itertuples(), bin_masks, strict=True):
                 n, det = _counts(x, cmask & bmask, float(b.level))
                 if n == 0:
                     continue
@@ -285,7 +285,7 @@ def level_gain(rates: pd.DataFrame) -> pd.DataFrame:
         both = per.index[per["n_detected"].notna().to_numpy() & one["n_detected"].reindex(per.index).notna().to_numpy()]
         n = int(per.loc[both, "n"].sum())
         nh = int(per.loc[both, "n_healthy"].sum())
-        row = dict(zip(keys, key), n_bins=len(both), n=n, n_healthy=nh)
+        row = dict(zip(keys, key, strict=True), n_bins=len(both), n=n, n_healthy=nh)
 
         def ratio(num, den):
             return float(num) / den if den else math.nan
