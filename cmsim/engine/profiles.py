@@ -67,7 +67,7 @@ def parse_profile(text: str, path: str = "profile", folder=None) -> OperatingPro
         need = ",".join(n.upper() for n in names)
         raise InputError(path, f"{clip_text(text)} has {len(parts)} number(s); allowed: {kind}:{need}")
     kwargs = {}
-    for name, part in zip(names, parts, strict=True):
+    for name, part in zip(names, parts, strict=False):  # trailing arguments are optional
         try:
             kwargs[name] = float(part)
         except ValueError:
