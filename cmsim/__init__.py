@@ -26,6 +26,7 @@ _LAZY = {
     "build_mesh_table": "cmsim.stiffness",
     "MeshTable": "cmsim.stiffness",
     "build_compliance_table": "cmsim.stiffness.compliance_table",
+    "mesh_table": "cmsim.io.mesh_tables",
     "RunOptions": "cmsim.dynamics.options",
     "parse_profile": "cmsim.engine.profiles",
     "simulate": "cmsim.dynamics.simulate",
@@ -33,6 +34,8 @@ _LAZY = {
     "load_scenario": "cmsim.engine.scenario",
     "generate": "cmsim.engine.runner",
     "load_dataset": "cmsim.engine.reader",
+    "verify_dataset": "cmsim.engine.verify",
+    "export_hdf5": "cmsim.engine.export",
     "read_records": "cmsim.io.records",
     "threshold_study": "cmsim.thresholds",
 }

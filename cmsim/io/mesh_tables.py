@@ -10,7 +10,7 @@ import dataclasses
 import os
 from typing import TYPE_CHECKING
 
-from ..contact.fe_compliance import FE_MODEL_VERSION, FESettings
+from ..contact.fe_compliance import FE_MODEL_VERSION, FEInfluence, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
 from ..transmission_config import transmission_to_mapping
 from .fe_cache import pair_influences
@@ -76,7 +76,7 @@ def mesh_table(
     fe: FESettings | None = None,
     cache: bool = True,
     folder: str | os.PathLike[str] | None = None,
-    influence=None,
+    influence: tuple[FEInfluence, FEInfluence] | None = None,
 ) -> tuple[MeshTable, bool]:
     """The mesh table of the loaded tooth contact analysis at one torque, from the disk cache when it holds it.
 
@@ -140,8 +140,7 @@ def mesh_table(
     Examples
     --------
     >>> import cmsim
-    >>> from cmsim.io.mesh_tables import mesh_table
-    >>> table, hit = mesh_table(cmsim.paper_transmission(), 50.0, positions=16, cache=False)
+    >>> table, hit = cmsim.mesh_table(cmsim.paper_transmission(), 50.0, positions=16, cache=False)
     >>> table.torque_nm, table.positions_per_pitch, hit
     (50.0, 16, False)
     """
@@ -195,7 +194,7 @@ def compliance_table(
     fe: FESettings | None = None,
     cache: bool = True,
     folder=None,
-    influence=None,
+    influence: tuple[FEInfluence, FEInfluence] | None = None,
 ):
     """The compliance table of the original mesh model, from the cache when a valid entry exists.
 
