@@ -330,7 +330,12 @@ def _echo_mesh_summary(s: dict, prefix: str = "") -> None:
     "Mesh force from the table at one torque, or from the load sharing solved at every step.",
 )
 @click.option("--duration-s", type=float, required=True, help="Recorded duration [s] (after the settle time).")
-@_field_option("--friction", float, "Mesh friction coefficient.")
+@click.option(
+    "--friction",
+    type=float,
+    default=None,
+    help="Mesh friction coefficient (default: the transmission's friction_coefficient).",
+)
 @_field_option("--cage-slip", float, "Std of each ball's sliding against the cage, fraction of the ball spacing.")
 @click.option("--mesh-torque-nm", type=float, default=None, help="Torque of the mesh table (default: the run's).")
 @_field_option("--seed", int, "Seed of the random draws.")

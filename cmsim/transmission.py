@@ -552,6 +552,8 @@ class Transmission:
         Default 0.004.
     friction_coefficient : float
         Coulomb friction coefficient of the tooth contact, 0 to 0.5. Default 0.
+        The friction of every run of this transmission unless the run gives
+        its own (:meth:`cmsim.dynamics.options.RunOptions.friction_of`).
     backlash_m : float
         Circumferential backlash on the reference pitch circle [m], >= 0 and
         < a quarter of the circular pitch pi m. It is realised as a thinning of

@@ -56,8 +56,9 @@ class RunOptions:
         (:mod:`cmsim.dynamics._kernels`), conventionally the profile's largest.
     duration_s : float
         Recorded duration [s], after the settle time.
-    friction : float
-        Coulomb friction coefficient of the mesh, in [0, 0.5].
+    friction : float or None
+        Coulomb friction coefficient of the mesh, in [0, 0.5]; None: the
+        transmission's ``friction_coefficient`` (:meth:`friction_of`).
     cage_slip : float
         Standard deviation of each ball's random sliding against the cage, as a
         fraction of the ball spacing 2 pi / Z, in [0, 0.25]; 0 is exact kinematics.
@@ -141,7 +142,7 @@ class RunOptions:
     torque_nm: float
     speed_rpm: float
     duration_s: float
-    friction: float = 0.0
+    friction: float | None = None
     cage_slip: float = 0.0
     mesh_torque_nm: float | None = None
     sample_rate_hz: float = 75_000.0
@@ -165,7 +166,7 @@ class RunOptions:
     profile_tables: int = 5
 
     def __post_init__(self):
-        check_real_fields(self, REAL_BOUNDS)
+        check_real_fields(self, {k: v for k, v in REAL_BOUNDS.items() if k != "friction" or self.friction is not None})
         if self.samples < 1:
             raise InputError(
                 "duration_s",
@@ -246,6 +247,11 @@ class RunOptions:
     def speed_rad_s(self) -> float:
         """Input speed [rad/s]."""
         return rpm_to_rad_s(self.speed_rpm)
+
+    def friction_of(self, transmission) -> float:
+        """The mesh friction coefficient of the run: ``friction``, else the transmission's
+        ``friction_coefficient`` (the default of every run and scenario; a run's value overrides it)."""
+        return transmission.friction_coefficient if self.friction is None else self.friction
 
     @property
     def samples(self) -> int:

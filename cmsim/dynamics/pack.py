@@ -276,7 +276,7 @@ def pack_parameters(
     m_real[K.M_DU] = table.step_rad
     m_real[K.M_PITCH] = table.pitch_rad
     m_real[K.M_RATIO] = ratio
-    m_real[K.M_FRICTION] = options.friction
+    m_real[K.M_FRICTION] = options.friction_of(transmission)
     m_real[K.M_V0] = options.friction_threshold_m_s
     m_real[K.M_SQUEEZE] = 12.0 * math.pi * transmission.oil_viscosity_pa_s * face
     m_real[K.M_HMIN] = options.film_thickness_min_m

@@ -385,7 +385,7 @@ def simulate_prepared(
         ),
         "torque_nm": options.torque_nm,
         "speed_rpm": options.speed_rpm,
-        "friction": options.friction,
+        "friction": options.friction_of(transmission),
         "cage_slip": options.cage_slip,
         "cage_slip_mean": options.cage_slip_mean,
         "mesh_torque_nm": packed.table.torque_nm if options.mesh_model == "precalculated" else None,

@@ -23,7 +23,8 @@ from .scenario import AXES, Scenario
 
 __all__ = ["Case", "expand_cases", "point_id", "DEFAULTS"]
 
-#: value of an axis that the sweep does not list: the run's default
+#: value of an axis that the sweep does not list: the run's default (friction: None, the transmission's
+#: friction_coefficient, resolved by :func:`expand_cases` so that the cases table holds the value used)
 DEFAULTS = {
     name: field_default(RunOptions, name) for name in ("friction", "cage_slip", "cage_slip_mean", "mesh_torque_nm")
 }
@@ -89,6 +90,8 @@ def _points(scenario: Scenario) -> list[dict]:
     for row in rows:
         for fault in scenario.faults:
             params = {name: row.get(name, DEFAULTS.get(name)) for name in AXES}
+            if params["friction"] is None:
+                params["friction"] = scenario.transmission.friction_coefficient
             for name in ("torque_nm", "speed_rpm"):
                 if name in scenario.profiles:  # the nominal value of a profile: its largest
                     params[name] = float(scenario.profiles[name].maximum())

@@ -254,7 +254,7 @@ def _check_static(scenario: Scenario, torque_nm: float) -> None:
     speed = _largest(scenario, "speed_rpm")[1]
     friction = _largest(scenario, "friction")
     try:
-        state = static_state(t, torque_nm, max(speed, 1e-6), friction[1] if friction else 0.0)
+        state = static_state(t, torque_nm, max(speed, 1e-6), friction[1] if friction else t.friction_coefficient)
     except InputError as err:
         raise InputError(key, f"at {_user(torque_nm)} N m {err.reason}") from None
     excess = max(
