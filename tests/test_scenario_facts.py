@@ -56,7 +56,7 @@ def test_the_record_section_refuses_what_a_run_refuses(key):
         (
             "simulate",
             RunOptions,
-            ["friction", "cage_slip", "seed", "sample_rate_hz", "settle_s", "method", "mesh_model"],
+            ["cage_slip", "seed", "sample_rate_hz", "settle_s", "method", "mesh_model"],
         ),
         ("mesh", RunOptions, ["positions"]),
         ("paper", PaperOptions, ["duration_s", "settle_s"]),
@@ -69,6 +69,8 @@ def test_the_cli_options_show_and_use_the_defaults_of_their_dataclass(command, o
         expected = _defaults(owner)[name]
         assert options[name].get_default(ctx) == expected
         assert options[name].get_help_extra(ctx)["default"] == str(expected)
+    if command == "simulate":  # None: the transmission's friction_coefficient, as RunOptions
+        assert options["friction"].get_default(ctx) is None is _defaults(owner)["friction"]
     if command == "mesh":
         assert options["fe_density"].get_default(ctx) == _defaults(FESettings)["density"]
 
