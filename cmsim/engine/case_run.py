@@ -20,7 +20,7 @@ from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from ..units import rpm_to_hz
 from ..validation import field_default
 from .cases import Case
-from .channels import expand_channels
+from .channels import expand_channels, kept_channels
 from .faults import build_faults
 from .scenario import Scenario
 
@@ -145,8 +145,6 @@ def tsa_revolutions(scenario: Scenario) -> tuple[float | None, int]:
 
 def _missing_tachos(scenario: Scenario) -> list[str]:
     """The tacho channels the TSA of the feature channels needs and the record does not keep."""
-    from .channels import kept_channels
-
     kept = kept_channels(scenario.channels)
     needed = {f"tacho{_shaft_of_channel(c)}" for c in kept_channels(scenario.features["channels"])}
     return sorted(needed - set(kept))

@@ -46,6 +46,8 @@ from ..errors import InputError
 from ..io import layout
 from ..io.manifest import REQUIRED_FILES, canonical_hash, parse_manifest
 from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
+from .channels import expand_channels
+from .scenario import scenario_from_mapping
 
 __all__ = ["CASES_COLUMNS", "Inspection", "channel_values", "inspect_dataset", "shown"]
 
@@ -198,9 +200,6 @@ def _check_unlisted_shards(root: Path, manifest: dict, problems: list[str]) -> N
 
 
 def _check_scenario(manifest: dict, bad: set[str], problems: list[str]) -> None:
-    from .channels import expand_channels
-    from .scenario import scenario_from_mapping
-
     m = layout.MANIFEST
     if {"scenario", "scenario_hash"} & bad:
         return
