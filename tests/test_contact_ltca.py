@@ -238,3 +238,76 @@ def test_load_sharing_ratio_sums_to_one_and_single_contact_takes_all(table100):
     single = table100.pairs_loaded == 1
     assert single.any()
     np.testing.assert_allclose(ratio[single].max(axis=1), 1.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["analytic", pytest.param("fe", marks=pytest.mark.slow)])
+def test_tangent_pair_stiffness_is_the_derivative_of_the_load_sharing(paper, method):
+    """The table's tangent k_j against the LTCA itself: at a fixed position a torque step dT turns
+    gear 1 by d phi and changes each loaded pair's force by dF_j = k_j r_j d phi (central
+    differences of the non-linear load sharing, whose active set does not change)."""
+    model = ContactModel(paper, method=method) if method == "analytic" else _fe_model(paper)
+    pair = model.pair
+    start = pair.gear1_rotation_for_contact_rad(pair.start_of_contact_m)
+    theta = start + np.array([0.1, 0.3, 0.8]) * 2 * math.pi / 28  # double, double, single contact
+    torque, step = 80.0, 0.01
+    res = model.solve(theta, torque)
+    up, down = model.solve(theta, torque + step), model.solve(theta, torque - step)
+    d_phi = (up.rotation_rad - down.rotation_rad)[:, None]
+    d_force = up.force_n - down.force_n
+    loaded = res.force_n > 0
+    assert loaded.sum(axis=1).tolist() == [2, 2, 1]
+    predicted = res.tangent_stiffness_n_per_m * res.geometry.lever1_m * d_phi
+    np.testing.assert_allclose(predicted[loaded], d_force[loaded], rtol=1e-5)
+    # the Hertzian tangent is stiffer than the secant: d delta_H / dF = delta_H / F - beta
+    assert np.all(res.tangent_stiffness_n_per_m[loaded] > res.stiffness_n_per_m[loaded])
+
+
+def _fe_model(paper):
+    from cmsim.io.fe_cache import pair_influences
+
+    return ContactModel(paper, method="fe", influence=pair_influences(paper, "plane_strain", None))
+
+
+def test_table_forces_are_the_static_forces_under_the_tangent_law(table100):
+    """k (approach - g_e) returns the LTCA's static force on every loaded pair; g_e = g where unloaded."""
+    offsets, k = table100.pair_values("stiffness_n_per_m")
+    _, force = table100.pair_values("force_n")
+    _, gap = table100.pair_values("gap_m")
+    _, elastic = table100.pair_values("elastic_gap_m")
+    lever = table100.pair_values("lever1_m")[1]
+    approach = lever * table100.rotation_rad[:, None]
+    loaded = force > 0
+    np.testing.assert_allclose((k * (approach - elastic))[loaded], force[loaded], rtol=1e-9)
+    # the analytic teeth do not couple: an unloaded working pair comes into contact at its gap
+    near = ~loaded & (gap < 1e-3)
+    np.testing.assert_allclose(elastic[near], gap[near], rtol=0, atol=1e-15)
+    # g_e - g = F (1/k_secant - 1/k_tangent) > 0: the Hertzian tangent is stiffer than the secant
+    assert np.all(elastic[loaded] > gap[loaded])
+
+
+@pytest.mark.parametrize("method", ["analytic", pytest.param("fe", marks=pytest.mark.slow)])
+def test_elastic_gap_of_an_unloaded_pair_is_where_the_load_sharing_brings_it_into_contact(paper, method):
+    """An entering pair unloaded at T carries load from T* on: the LTCA's approach at T* against
+    the linearised law's g_e at T < T*. With the FE compliance its loaded neighbour pushes its
+    tooth away (onset beyond the unloaded gap) and the prediction's error falls as (T* - T)^2;
+    the analytic teeth do not couple, so there g_e is the unloaded gap."""
+    model = ContactModel(paper) if method == "analytic" else _fe_model(paper)
+    pair = model.pair
+    theta = [pair.gear1_rotation_for_contact_rad(pair.start_of_contact_m) + 0.9 * 2 * math.pi / 28]
+    res = model.solve(theta, 50.0)
+    gap = res.geometry.gap_m[0]
+    j = int(np.where(np.isfinite(gap) & (gap < 1e-3))[0][0])  # the next pair, 20 um short of contact
+    assert res.force_n[0, j] == 0.0 and 10e-6 < gap[j] < 40e-6
+    low, high = 50.0, 1000.0
+    for _ in range(60):  # T*, by bisection on the LTCA
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if model.solve(theta, mid).force_n[0, j] > 0 else (mid, high)
+    onset = model.solve(theta, low).approach_m[0, j]
+    errors = [abs(model.solve(theta, f * low).elastic_gap_m[0, j] / onset - 1.0) for f in (0.8, 0.9)]
+    if method == "analytic":
+        assert onset == pytest.approx(gap[j], rel=1e-9)
+        assert max(errors) < 1e-12
+    else:
+        assert onset > gap[j] + 2e-6
+        assert errors[1] < 1e-3
+        assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.25)  # second order in T* - T

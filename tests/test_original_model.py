@@ -75,40 +75,33 @@ def runs_100nm(paper):
     base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.3, settle_s=0.1)
     return {
         "original": _figures(simulate(paper, RunOptions(**base, mesh_model="original"))),
-        "precalculated": _figures(simulate(paper, RunOptions(**base))),
         "table_10nm": _figures(simulate(paper, RunOptions(**base, mesh_torque_nm=10.0))),
     }
 
 
+@pytest.mark.parametrize("torque", [20.0, 50.0, 100.0])
+@pytest.mark.parametrize("method", ["analytic", "fe"])
 @pytest.mark.slow
-def test_original_and_precalculated_models_agree_with_the_fe_compliance(paper):
-    """With the FE compliance, whose coupling between teeth goes through the kernel's solve: the DTE
-    and the first two GMF harmonics agree within 3 %. (The higher harmonics do not: a table of
-    per-pair secant stiffnesses cannot carry the dynamic coupling between the loaded teeth; see README.)"""
+def test_original_and_precalculated_models_agree_at_constant_torque(paper, method, torque):
+    """The table at the run's torque reproduces the original model in dynamics: DTE RMS within 1 %
+    and each of the first five GMF harmonics of bearing 1b1's force (line of action) within 3 %,
+    for both compliance models (with the FE one the loaded teeth deflect each other, which the
+    table's tangent pair stiffness carries; :func:`cmsim.contact.ltca.tangent_pair_stiffness`)."""
     from cmsim.io.mesh_tables import table_getters
 
-    base = dict(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.3, settle_s=0.1)
-    get_table, get_compliance = table_getters(paper, positions=128, method="fe")
-    original = _figures(
+    base = dict(torque_nm=torque, speed_rpm=1000.0, duration_s=0.3, settle_s=0.1)
+    get_table, get_compliance = table_getters(paper, positions=128, method=method)
+    dte_o, harm_o = _figures(
         simulate(paper, RunOptions(**base, mesh_model="original"), get_table=get_table, get_compliance=get_compliance)
     )
-    precalculated = _figures(simulate(paper, RunOptions(**base), get_table=get_table, get_compliance=get_compliance))
-    assert original[0] == pytest.approx(precalculated[0], rel=0.03)
-    np.testing.assert_allclose(original[1][:2], precalculated[1][:2], rtol=0.03)
+    dte_p, harm_p = _figures(simulate(paper, RunOptions(**base), get_table=get_table, get_compliance=get_compliance))
+    assert dte_p == pytest.approx(dte_o, rel=0.01)
+    np.testing.assert_allclose(harm_p, harm_o, rtol=0.03)
 
 
 def test_every_contact_solve_of_a_run_converges(paper):
     record = simulate(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, mesh_model="original"))
     assert record.meta["contact_solve_failures"] == 0
-
-
-@pytest.mark.slow
-def test_original_and_precalculated_models_agree_at_constant_torque(runs_100nm):
-    """DTE RMS and the first five GMF harmonics of bearing 1b1 (line of action) within 3 %."""
-    dte_o, harm_o = runs_100nm["original"]
-    dte_p, harm_p = runs_100nm["precalculated"]
-    assert dte_o == pytest.approx(dte_p, rel=0.03)
-    np.testing.assert_allclose(harm_o, harm_p, rtol=0.03)
 
 
 @pytest.mark.slow

@@ -23,7 +23,7 @@ from .hertz import LocalContactLaw
 from .load_sharing import solve_load_sharing
 from .tooth_faults import ToothFaults
 
-__all__ = ["METHODS", "ContactModel", "LoadedContacts"]
+__all__ = ["METHODS", "ContactModel", "LoadedContacts", "linearised_pair_law"]
 
 #: global compliance models
 METHODS = ("analytic", "fe")
@@ -49,6 +49,11 @@ class LoadedContacts:
     approach_m: np.ndarray  # r1_j * rotation: rigid approach at each contact
     stiffness_n_per_m: np.ndarray  # secant F / (approach - g) of loaded pairs, 0 elsewhere
     torque_error: np.ndarray  # (positions,)
+    #: the linearised law k max(approach - g_e, 0) of each pair about the solution
+    #: (:func:`linearised_pair_law`): tangent stiffness of the loaded pairs (0 elsewhere) and
+    #: elastic gap (the unloaded gap beyond the load-sharing candidates); None: not computed
+    tangent_stiffness_n_per_m: np.ndarray | None = None
+    elastic_gap_m: np.ndarray | None = None
 
 
 class ContactModel:
@@ -176,6 +181,8 @@ class ContactModel:
         npos, npairs = geo.gap_m.shape
         force = np.zeros((npos, npairs))
         stiffness = np.zeros((npos, npairs))
+        tangent = np.zeros((npos, npairs))
+        elastic = geo.gap_m.copy()
         rotation = np.zeros(npos)
         err = np.zeros(npos)
         for k in range(npos):
@@ -193,5 +200,83 @@ class ContactModel:
             deform = geo.lever1_m[k, use] * sol.rotation_rad - geo.gap_m[k, use]
             loaded = sol.force_n > 0
             stiffness[k, use] = np.where(loaded, sol.force_n / np.where(loaded, deform, 1.0), 0.0)
+            lever, gap = geo.lever1_m[k, use], geo.gap_m[k, use]
+            tangent[k, use], elastic[k, use] = linearised_pair_law(
+                c, sol.force_n, alpha[k, use], law.beta * factor, lever, gap, sol.rotation_rad
+            )
         approach = geo.lever1_m * rotation[:, None]
-        return LoadedContacts(geo, float(torque_nm), force, rotation, approach, stiffness, err)
+        return LoadedContacts(geo, float(torque_nm), force, rotation, approach, stiffness, err, tangent, elastic)
+
+
+def linearised_pair_law(compliance, force_n, hertz_alpha, hertz_beta, lever1_m, gap_m, rotation_rad):
+    """Each pair's force about a load-sharing solution as k_j max(approach_j - g_e,j, 0) [N/m, m].
+
+    About a solution of the load sharing (:mod:`cmsim.contact.load_sharing`),
+    a small rotation d phi of gear 1 changes the approach of pair j by
+    r_j d phi and the forces of the loaded pairs A by
+    dF_A = (C_AA + H')^-1 r_A d phi, with C the global compliance (both
+    gears, the coupling between teeth included) and H' = diag(d delta_H / dF)
+    = diag(alpha - beta (ln F + 1)) the tangent of the Weber-Banaschek
+    approach delta_H = F (alpha - beta ln F). So
+
+    - a loaded pair's tangent stiffness under the common approach is
+      k_j = [(C_AA + H')^-1 r_A]_j / r_j, and its elastic gap
+      g_e,j = r_j phi - F_j / k_j returns its force at the solution;
+    - an unloaded pair's separation s_j = g_j + (C F)_j - r_j phi (its tooth
+      pushed away by its loaded neighbours: the FE compliance couples teeth)
+      closes at the rate r_j (1 - a_j) with a_j = [C_jA (C_AA + H')^-1 r_A] / r_j,
+      so it comes into contact at the approach g_e,j = r_j phi + s_j / (1 - a_j)
+      (g_e,j = g_j without coupling).
+
+    Where every involute contact has the same r_j (the gears' motion along
+    the line of action), this is the exact linearisation of the coupled,
+    non-linear contacts that a table of independent pairs can hold.
+
+    Parameters
+    ----------
+    compliance : array (n, n)
+        Global influence coefficients of the n candidates, both gears [m/N].
+    force_n : array (n,)
+        Their forces at the solution [N] (0: unloaded).
+    hertz_alpha, hertz_beta : array (n,)
+        Coefficients of their local approach [m/N].
+    lever1_m : array (n,)
+        Their lever arms on gear 1 [m].
+    gap_m : array (n,)
+        Their unloaded separations [m].
+    rotation_rad : float
+        The solution's rigid rotation of gear 1 [rad].
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        k_j [N/m] of the loaded pairs (0 where unloaded) and g_e,j [m] of all (n,).
+
+    References
+    ----------
+    .. [1] C. Weber & K. Banaschek, *Formänderung und Profilrücknahme bei
+       gerad- und schrägverzahnten Rädern*, Vieweg 1953 (the local approach).
+    .. [2] The seed paper, sections 3-4: the quasi-static model whose
+       forces the pre-calculated table stands for.
+    """
+    c = np.asarray(compliance, dtype=float)
+    f = np.asarray(force_n, dtype=float)
+    r = np.asarray(lever1_m, dtype=float)
+    g = np.asarray(gap_m, dtype=float)
+    approach = r * rotation_rad
+    on = np.where(f > 0)[0]
+    off = np.where(f <= 0)[0]
+    k = np.zeros_like(f)
+    elastic = g.copy()
+    if len(on):
+        alpha = np.broadcast_to(np.asarray(hertz_alpha, dtype=float), f.shape)[on]
+        beta = np.broadcast_to(np.asarray(hertz_beta, dtype=float), f.shape)[on]
+        h = alpha - beta * (np.log(f[on]) + 1.0)
+        rate = np.linalg.solve(c[np.ix_(on, on)] + np.diag(h), r[on])  # dF_A / d phi
+        k[on] = rate / r[on]
+        elastic[on] = approach[on] - f[on] / k[on]
+        if len(off):
+            separation = g[off] + c[np.ix_(off, on)] @ f[on] - approach[off]
+            closing = 1.0 - (c[np.ix_(off, on)] @ rate) / np.where(r[off] != 0, r[off], np.inf)
+            elastic[off] = approach[off] + separation / np.maximum(closing, 0.05)
+    return k, elastic

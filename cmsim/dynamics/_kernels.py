@@ -53,8 +53,9 @@ packed by :func:`cmsim.dynamics.pack.pack_parameters`:
   taken from the nominal motion Phi(t), whose angular acceleration enters as
   the inertial term -J alpha(t) on the rotations.
 
-Force laws: the seed's mesh force k max(delta - g, 0) along each pair's normal
-(pre-calculated model), or the load sharing of the original model: the forces
+Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
+(pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
+:mod:`cmsim.stiffness.table`), or the load sharing of the original model: the forces
 F_j >= 0 of all candidate contacts with
 delta_j - g_j - (C F)_j - F_j (alpha_j - beta_j ln F_j) = 0 where F_j > 0 and
 <= 0 where F_j = 0 (:func:`solve_contacts`, seed section 3),
@@ -109,7 +110,9 @@ def contact_normal_force(q, qd, c, m_real, original=False):
     """Penetration, normal approach rate, elastic force k max(pen, 0) and squeeze-film force of one slot.
 
     ``c`` is the slot's cache row. pen = approach - gap, the approach from the
-    deviations (gear 1 relative to its kinematic position); the squeeze film
+    deviations (gear 1 relative to its kinematic position); the elastic force
+    is k max(pen - shift, 0), shift = g_e - g the table's elastic gap over
+    the gap (:mod:`cmsim.stiffness.table`); the squeeze film
     (seed eq. 2) uses the film thickness -pen, held at the threshold h_min
     in contact. :func:`mesh_forces` writes the same law out in its loop (a
     call there costs a tenth of a run); the energy audit calls this. With
@@ -123,7 +126,7 @@ def contact_normal_force(q, qd, c, m_real, original=False):
     if original:
         f_el = c[C_FORCE]
     else:
-        f_el = c[C_K] * pen if pen > 0.0 else 0.0
+        f_el = c[C_K] * (pen - c[C_SHIFT]) if pen > c[C_SHIFT] else 0.0
     if -pen > m_real[M_HMIN]:  # separated by a film thicker than the threshold
         ratio_h = c[C_REFF] / (-2.0 * pen)
         f_sq = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h) * vn
@@ -165,7 +168,8 @@ def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, ome
             if original:
                 f_el = mesh_cache[flank, j, C_FORCE]
             else:
-                f_el = mesh_cache[flank, j, C_K] * pen if pen > 0.0 else 0.0
+                shift = mesh_cache[flank, j, C_SHIFT]
+                f_el = mesh_cache[flank, j, C_K] * (pen - shift) if pen > shift else 0.0
             if -pen > hmin:  # separated by a film thicker than the threshold
                 ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
                 f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
@@ -233,7 +237,8 @@ def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
 def potential_energy(q, p, balls_cs, mesh_cache):
     """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth [J].
 
-    The teeth: k pen^2 / 2 (pre-calculated model) or :func:`contact_energy` (original model).
+    The teeth: k (pen - shift)^2 / 2 where positive, pen - shift = approach - g_e (pre-calculated
+    model), or :func:`contact_energy` (original model).
     """
     b_int, b_real, m_int = p[8], p[9], p[11]
     energy = 0.0
@@ -252,7 +257,7 @@ def potential_energy(q, p, balls_cs, mesh_cache):
             c = mesh_cache[flank, j]
             if c[C_VALID] == 0.0:
                 continue
-            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP]
+            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP] - c[C_SHIFT]
             if pen > 0.0:
                 energy += 0.5 * c[C_K] * pen * pen
     return energy

@@ -36,10 +36,10 @@ MODEL_PRECALCULATED, MODEL_ORIGINAL = 0, 1
 # compliance-curve fields: alpha, beta, then the couplings (module doc)
 CC_ALPHA, CC_BETA, CC_FIRST = 0, 1, 2
 # curve field indices (cmsim.stiffness.table.FIELDS)
-F_K, F_GAP, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y, F_RHO1, F_RHO2 = range(12)
-N_FIELDS_USED = 12
+F_K, F_GAP, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y, F_RHO1, F_RHO2, F_EGAP = range(13)
+N_FIELDS_USED = 13
 #: added by the packer: 1 where the gap at samples k-1..k+2 all exceed FAR_SKIP_M
-F_FAR = 12
+F_FAR = 13
 
 # slot cache layout (time terms of one pair slot)
 C_VALID, C_TOOTH, C_GAP, C_REFF, C_FIRST = 0, 1, 2, 3, 4
@@ -53,8 +53,10 @@ C_FORCE, C_PITCH, C_ALPHA, C_BETA = C_SQMAX + 1, C_SQMAX + 2, C_SQMAX + 3, C_SQM
 # time terms of the operating point, kept in row [0, 0] of a cache: omega(t) [rad/s], T(t) [N m],
 # d omega / dt [rad/s^2] of the nominal motion
 C_OMEGA, C_TORQUE, C_ACCEL = C_SQMAX + 5, C_SQMAX + 6, C_SQMAX + 7
+# pre-calculated model: elastic gap minus gap, g_e - g (the elastic force is k max(pen - shift, 0))
+C_SHIFT = C_SQMAX + 8
 # then the row of global compliances to the 2 slots candidates (flank f' * slots + slot j')
-C_ROW = C_SQMAX + 8
+C_ROW = C_SQMAX + 9
 C_SIZE = C_ROW
 #: displacement tolerance of the contact solve [m]
 CONTACT_TOL_M = 1e-15

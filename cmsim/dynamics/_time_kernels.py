@@ -203,10 +203,18 @@ def fault_terms(t, p, balls_cs):
 
 
 @njit(cache=True, inline="always")
+def _between_tables(low, high, field, km1, k, kp2, w0, w1, w2, w3, tw):
+    """A field's Catmull-Rom value on two torque tables' curves, interpolated linearly between them (weight tw)."""
+    a = w0 * low[km1, field] + w1 * low[k, field] + w2 * low[k + 1, field] + w3 * low[kp2, field]
+    b = w0 * high[km1, field] + w1 * high[k, field] + w2 * high[k + 1, field] + w3 * high[kp2, field]
+    return (1.0 - tw) * a + tw * b
+
+
+@njit(cache=True, inline="always")
 def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
     """The loop of :func:`mesh_terms` over the slots at rotation theta: Catmull-Rom fields of
-    each slot's pair curve, the stiffness between two torque tables (ta, weight tw) when
-    ``tables`` > 1, and the original model's local law and compliance row."""
+    each slot's pair curve, the stiffness and elastic gap between two torque tables (ta, weight
+    tw) when ``tables`` > 1, and the original model's local law and compliance row."""
     m_int, m_real, curves = p[11], p[12], p[13]
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
@@ -258,12 +266,13 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
             for f in range(N_CACHED):
                 fi = CACHED_FIELDS[f]
                 c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
+            egap = w0 * r0[F_EGAP] + w1 * r1[F_EGAP] + w2 * r2[F_EGAP] + w3 * r3[F_EGAP]
             if tables > 1:
-                other = curves[ta + 1, flank, pair if ncurves > 1 else 0]
                 low = curves[ta, flank, pair if ncurves > 1 else 0]
-                k_low = w0 * low[km1, F_K] + w1 * low[k, F_K] + w2 * low[k + 1, F_K] + w3 * low[kp2, F_K]
-                k_high = w0 * other[km1, F_K] + w1 * other[k, F_K] + w2 * other[k + 1, F_K] + w3 * other[kp2, F_K]
-                c[C_K] = (1.0 - tw) * k_low + tw * k_high
+                high = curves[ta + 1, flank, pair if ncurves > 1 else 0]
+                c[C_K] = _between_tables(low, high, F_K, km1, k, kp2, w0, w1, w2, w3, tw)
+                egap = _between_tables(low, high, F_EGAP, km1, k, kp2, w0, w1, w2, w3, tw)
+            c[C_SHIFT] = egap - gap
             if original:
                 cd = p[14][flank, pair if ncurves > 1 else 0]
                 s0 = cd[km1]
@@ -294,7 +303,8 @@ def mesh_terms(t, p, mesh_cache):
     """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
 
     With several tables (a varying torque, pre-calculated model) the
-    stiffness is interpolated linearly between the two tables around T(t).
+    stiffness and the elastic gap are interpolated linearly between the two
+    tables around T(t).
     With the original model also the local law and the row of global
     compliances of each slot; the forces of the previous solve stay as the
     next one's warm start, moved with their pairs when the slots turn a pitch.

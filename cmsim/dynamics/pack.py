@@ -299,7 +299,8 @@ def pack_parameters(
         grid = np.array([t for t, _ in tables], dtype=float)
         stack = np.repeat(curves[None], len(tables), axis=0)
         for i, (_, tab) in enumerate(tables):
-            stack[i, ..., K.F_K] = tab.curves[:, :, 0, :]
+            stack[i, ..., K.F_K] = tab.curves[:, :, K.F_K, :]
+            stack[i, ..., K.F_EGAP] = tab.curves[:, :, K.F_EGAP, :]
         curves = stack
     else:
         curves = curves[None]

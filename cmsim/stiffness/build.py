@@ -17,14 +17,18 @@ from .table import FAR_GAP_M, FIELDS, MeshTable
 __all__ = ["MODEL_VERSION", "build_mesh_table", "single_pair_stiffness", "table_fields"]
 
 #: bump when a change alters the numbers of a table (invalidates the cache)
-MODEL_VERSION = "ltca-3"
+MODEL_VERSION = "ltca-4"
 
 #: an unloaded pair gets the secant stiffness at this fraction of the full single-pair load
 ONSET_LOAD_FRACTION = 0.01
 
 
 def table_fields(res: LoadedContacts, speed_ratio: float, center_distance_m: float) -> np.ndarray:
-    """The FIELDS of every candidate at every position: array (positions, pairs, len(FIELDS))."""
+    """The FIELDS of every candidate at every position: array (positions, pairs, len(FIELDS)).
+
+    The stiffness column is the LTCA's tangent pair stiffness where it was computed, else its
+    secant one (0 at no load); the elastic gap keeps the static force under the stiffness column.
+    """
     geo = res.geometry
     n, p1, p2 = geo.normal, geo.point1_m, geo.point2_m
     t = np.stack([-n[..., 1], n[..., 0]], axis=-1)
@@ -33,8 +37,10 @@ def table_fields(res: LoadedContacts, speed_ratio: float, center_distance_m: flo
     v2 = -speed_ratio * np.stack([-rel2[..., 1], rel2[..., 0]], axis=-1)
     sliding = ((v1 - v2) * t).sum(-1)
     rolling = 0.5 * ((v1 + v2) * t).sum(-1)
+    elastic_gap = geo.gap_m if res.elastic_gap_m is None else res.elastic_gap_m
+    tangent = res.tangent_stiffness_n_per_m
     cols = [
-        res.stiffness_n_per_m,
+        res.stiffness_n_per_m if tangent is None else tangent,
         geo.gap_m,
         n[..., 0],
         n[..., 1],
@@ -46,6 +52,7 @@ def table_fields(res: LoadedContacts, speed_ratio: float, center_distance_m: flo
         p2[..., 1],
         geo.curvature1_m,
         geo.curvature2_m,
+        elastic_gap,
         sliding,
         rolling,
         res.force_n,
@@ -61,7 +68,7 @@ def _fill_out_of_mesh(curve: np.ndarray) -> np.ndarray:
     good = np.where(~bad)[0]
     if len(good) == 0:  # a pair that never touches (a missing tooth)
         out = np.zeros_like(curve)
-        out[FIELDS.index("gap_m")] = FAR_GAP_M
+        out[FIELDS.index("gap_m")] = out[FIELDS.index("elastic_gap_m")] = FAR_GAP_M
         out[FIELDS.index("normal_x")] = 1.0
         out[FIELDS.index("curvature1_m")] = out[FIELDS.index("curvature2_m")] = 1.0
         return out
@@ -69,7 +76,7 @@ def _fill_out_of_mesh(curve: np.ndarray) -> np.ndarray:
     for i, name in enumerate(FIELDS):
         if name in ("stiffness_n_per_m", "force_n"):
             curve[i, bad] = 0.0
-        elif name == "gap_m":
+        elif name in ("gap_m", "elastic_gap_m"):
             curve[i, bad] = FAR_GAP_M
         else:
             curve[i, bad] = np.interp(index[bad], good, curve[i, good])

@@ -41,7 +41,7 @@ from .table import FAR_GAP_M, FIELDS, MeshTable
 __all__ = ["ComplianceTable", "build_compliance_table", "COMPLIANCE_VERSION"]
 
 #: bump when a change alters the numbers of a compliance table (invalidates the cache)
-COMPLIANCE_VERSION = "compliance-1"
+COMPLIANCE_VERSION = "compliance-2"
 
 
 @dataclass(frozen=True, eq=False)

@@ -9,6 +9,17 @@ in which the pair can touch. Every pair of identical teeth follows the same
 curve, shifted by its tooth's angular pitch; per-tooth tables (faults) give
 each gear-1 tooth its own curve (``pair_curves`` > 1) in the same structure.
 
+The force law the table stands for is linear about the static solution:
+a pair's normal force is k max(approach - g_e, 0), with k its tangent
+stiffness under the common approach of the loaded pairs (the Hertzian
+tangent and, with the FE compliance, the coupling of the loaded teeth
+through the gear bodies; :func:`cmsim.contact.ltca.tangent_pair_stiffness})
+and g_e = approach - F / k the elastic gap that returns the static force F
+at the static approach. Pairs unloaded at the table's torque keep their
+unloaded gap and an onset secant stiffness. So the table gives the static
+forces of the LTCA at its torque, and their first-order change with the
+gears' relative motion, as the original model does.
+
 One interpolation rule, :func:`interpolate_curves`: cubic Hermite
 (Catmull-Rom) on the uniform grid, C1-continuous so that the forces carry no
 spurious spectral lines at the grid frequency; outside the window a pair is
@@ -28,7 +39,7 @@ __all__ = ["FIELDS", "FAR_GAP_M", "MeshTable", "interpolate_curves"]
 
 #: per-sample fields of a pair curve, in this order
 FIELDS = (
-    "stiffness_n_per_m",  # secant k = F / (approach - g); onset secant where unloaded
+    "stiffness_n_per_m",  # tangent k under the loaded pairs' common approach; onset secant where unloaded
     "gap_m",  # unloaded separation g along the common normal
     "normal_x",  # unit common normal, from gear 1 into gear 2 (world frame)
     "normal_y",
@@ -40,6 +51,7 @@ FIELDS = (
     "point2_y_m",
     "curvature1_m",  # radii of curvature of the two flanks at the contact
     "curvature2_m",
+    "elastic_gap_m",  # g_e: force k max(approach - g_e, 0); approach - F / k where loaded, else g
     "sliding_factor_m",  # (v1 - v2) . t per unit gear-1 speed, t = n rotated +90 deg
     "rolling_factor_m",  # (v1 + v2) . t / 2 per unit gear-1 speed
     "force_n",  # static normal force at the table's torque
@@ -196,7 +208,7 @@ def interpolate_curves(
     """All fields of a pair curve at tooth rotations u (array) by the table's one rule.
 
     Catmull-Rom cubic Hermite on the uniform grid; outside the sampled window:
-    stiffness 0, gap FAR_GAP_M and the other fields held at the window's edge.
+    stiffness 0, gaps FAR_GAP_M and the other fields held at the window's edge.
 
     Parameters
     ----------
@@ -236,5 +248,6 @@ def interpolate_curves(
     out = (2 * t3 - 3 * t2 + 1) * p1 + (t3 - 2 * t2 + t) * m1 + (-2 * t3 + 3 * t2) * p2 + (t3 - t2) * m2
     out[_INDEX["stiffness_n_per_m"], ~inside] = 0.0
     out[_INDEX["gap_m"], ~inside] = FAR_GAP_M
+    out[_INDEX["elastic_gap_m"], ~inside] = FAR_GAP_M
     out[_INDEX["force_n"], ~inside] = 0.0
     return out
