@@ -327,3 +327,25 @@ def test_failed_case_reported_and_keep_going(tmp_path, capsys, diverging_at_80):
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["records"] == 1 and len(manifest["failures"]) == 1
     assert verify_dataset(out) == []
+
+
+@pytest.mark.slow
+def test_a_resume_recomputes_the_shards_of_other_table_versions(one_worker, tmp_path):
+    """A dataset never mixes records of two table versions: a journal entry of an earlier version is
+    not kept by a resume; the result is byte-identical to an uninterrupted run of this version."""
+    import shutil
+
+    from cmsim.io.mesh_tables import TABLE_VERSIONS
+
+    copy = tmp_path / "copy"
+    shutil.copytree(one_worker, copy)
+    journal = sorted((copy / ".work").glob("shard-*.json"))[0]
+    entry = json.loads(journal.read_text())
+    assert entry["table_versions"] == TABLE_VERSIONS
+    entry["table_versions"] = {**TABLE_VERSIONS, "mesh_table": "ltca-3"}
+    journal.write_text(json.dumps(entry))
+    result = generate(small(), copy, workers=1, progress=False, records_per_shard=2)
+    assert result.skipped_shards == result.shards - 1
+    assert json.loads(journal.read_text())["table_versions"] == TABLE_VERSIONS
+    assert tree_bytes(copy) == tree_bytes(one_worker)
+    assert json.loads((copy / "manifest.json").read_text())["table_versions"] == TABLE_VERSIONS

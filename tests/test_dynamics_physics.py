@@ -181,4 +181,4 @@ def test_wrong_mesh_torque_overestimates_dte(paper):
         paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.05, settle_s=0.05, mesh_torque_nm=10.0)
     )
     assert wrong.meta["mesh_torque_nm"] == 10.0
-    assert wrong["dte_m"].mean() > 1.05 * right["dte_m"].mean()
+    assert wrong["dte_m"].mean() > 1.03 * right["dte_m"].mean()

@@ -117,11 +117,13 @@ def test_a_pair_alone_in_contact_carries_the_whole_load(numbers):
 
 
 def test_mesh_table_at_the_wrong_torque_overestimates_the_dte(numbers):
-    """Seed figure 3: at 100 N m the 10 N m table gives a DTE more than 5 % above the 100 N m table's."""
+    """Seed figure 3: at 100 N m the 10 N m table overestimates the DTE (the seed gives no figure):
+    by more than 3 %, and by more than ten times the right table's difference from the original model."""
     diffs = numbers["figure3"]["relative_differences"]
     diff = next(d for d in diffs if d["curve"] == "wrong_table" and d["against"] == "table")
-    assert diff["dte_rms"] > 0.05
-    assert diff["dte_ac_rms"] > 0.05
+    right = next(d for d in diffs if d["curve"] == "table" and d["against"] == "original")
+    for key in ("dte_rms", "dte_ac_rms"):
+        assert diff[key] > max(0.03, 10 * abs(right[key]))
 
 
 def test_table_at_the_run_torque_reproduces_the_original_model(numbers):

@@ -30,6 +30,7 @@ import pandas as pd
 from ..dynamics.options import RunOptions
 from ..errors import EnvironmentFailure, InputError
 from ..io.dataset import finalize_dataset, read_journal, write_journal, write_shard
+from ..io.mesh_tables import TABLE_VERSIONS
 from ..io.ownership import claim_directory, release_claim
 from ..validation import field_default
 from .case_run import (
@@ -143,6 +144,7 @@ def run_shard(scenario: Scenario, root: str, index: int, cases: list[Case], keep
         entry["channels"] = channels
         entry["units"] = units
         entry["samples"] = records[0].samples if records else None
+        entry["table_versions"] = TABLE_VERSIONS
         write_journal(out, index, entry)
     except (EnvironmentFailure, OSError, MemoryError) as exc:
         raise EnvironmentFailure(_shard_label(index, cases), _machine_failure(exc)) from None
@@ -303,8 +305,10 @@ def _run_and_finalize(
     for k, shard in enumerate(shards):
         entry = read_journal(root, k)
         expected = sorted(c.record_id for c in shard)
+        # a shard of other tables (an earlier cmsim's physics) is recomputed: no dataset mixes them
         if (
             entry is not None
+            and entry.get("table_versions") == TABLE_VERSIONS
             and sorted(entry["record_ids"] + [f["record_id"] for f in entry.get("failures", [])]) == expected
         ):
             entries[k] = entry

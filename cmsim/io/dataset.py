@@ -138,6 +138,8 @@ def finalize_dataset(
 ) -> dict:
     """Write cases.parquet, features.parquet and, last, manifest.json (in a directory claimed by
     :func:`cmsim.io.ownership.claim_directory`, which wrote the marker first)."""
+    from .mesh_tables import TABLE_VERSIONS  # the tables' code, only where a dataset is written
+
     done = {rid for e in entries for rid in e["record_ids"]}
     cases_frame = cases_frame[cases_frame["record_id"].isin(done)].sort_values("record_id").reset_index(drop=True)
     atomic_write_parquet(root / "cases.parquet", pa.Table.from_pandas(cases_frame, preserve_index=False))
@@ -153,6 +155,7 @@ def finalize_dataset(
     manifest = {
         "format_version": FORMAT_VERSION,
         "cmsim_version": __version__,
+        "table_versions": TABLE_VERSIONS,
         "name": scenario.name,
         "scenario": scenario.resolved,
         "scenario_hash": scenario.hash,

@@ -12,14 +12,29 @@ from typing import TYPE_CHECKING
 
 from ..contact.fe_compliance import FE_MODEL_VERSION, FEInfluence, FESettings
 from ..stiffness import MODEL_VERSION, MeshTable, build_mesh_table
+from ..stiffness.compliance_table import COMPLIANCE_VERSION
 from ..transmission_config import transmission_to_mapping
 from .fe_cache import pair_influences
 from .table_cache import cached_table
 
+#: the versions of the tables a record is computed from; a dataset's shards all carry the same
+TABLE_VERSIONS = {
+    "mesh_table": MODEL_VERSION,
+    "compliance_table": COMPLIANCE_VERSION,
+    "fe_influence": FE_MODEL_VERSION,
+}
+
 if TYPE_CHECKING:
     from ..transmission import Transmission
 
-__all__ = ["compliance_table", "compliance_table_inputs", "mesh_table", "mesh_table_inputs", "table_getters"]
+__all__ = [
+    "TABLE_VERSIONS",
+    "compliance_table",
+    "compliance_table_inputs",
+    "mesh_table",
+    "mesh_table_inputs",
+    "table_getters",
+]
 
 
 def mesh_table_inputs(
@@ -174,8 +189,6 @@ def compliance_table_inputs(
     fe: FESettings | None = None,
 ) -> dict:
     """Everything a compliance table (original mesh model) depends on, as a JSON-able dict."""
-    from ..stiffness.compliance_table import COMPLIANCE_VERSION
-
     inputs = mesh_table_inputs(transmission, 1.0, positions, method, plane, spacing_m, faults, fe)
     del inputs["torque_nm"]  # a compliance table holds no torque
     inputs["table"] = "compliance"

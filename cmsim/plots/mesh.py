@@ -43,7 +43,7 @@ def plot_mesh_tables(tables: list[MeshTable], path: Path, periods: int = 3) -> P
     ax_ste.set_ylabel("static transmission error [um]")
     ax_ste.set_title("loaded tooth contact analysis")
     ax_f.set_ylabel("pair force / (T / r_b1)")
-    ax_k.set_ylabel("pair stiffness (secant) [N/um]")
+    ax_k.set_ylabel("pair stiffness (tangent) [N/um]")
     ax_k.set_xlabel("rotation of gear 1 from the start of a pair's contact [deg]")
     for ax in (ax_ste, ax_f, ax_k):
         ax.grid(alpha=0.3)
