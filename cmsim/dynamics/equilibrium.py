@@ -20,7 +20,14 @@ from . import _kernels as K
 from .dofs import BEARING_NODES, N_DOF, dof
 from .pack import Packed
 
-__all__ = ["static_equilibrium", "net_forces", "linearized_stiffness", "natural_frequencies_hz"]
+__all__ = [
+    "static_equilibrium",
+    "net_forces",
+    "linearized_stiffness",
+    "natural_frequencies_hz",
+    "mesh_vector",
+    "undamped_modes",
+]
 
 
 def net_forces(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -29,6 +36,39 @@ def net_forces(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.ndarray:
     dydt = np.empty(2 * N_DOF)
     K.rhs(t, y, dydt, packed.params)
     return dydt[N_DOF:] / packed.params[0]
+
+
+def mesh_vector(packed: Packed) -> np.ndarray:
+    """The mesh's relative displacement along the line of action per unit deviation of each dof, d (19,).
+
+    d . q = (u1 - u2) . n + r_b1 theta1 + r_b2 theta2 [m], n the unit line of
+    action from gear 1 into gear 2, u the gear centres' translations, theta
+    the rotation deviations (gear 2's counted so that a positive one closes
+    the working flanks): the approach of the working flanks, the ``dte_m``
+    channel without its gap (:func:`cmsim.dynamics.simulate.channels_from_output`).
+
+    Parameters
+    ----------
+    packed : Packed
+        The kernel arrays of a run (line of action, base radii).
+
+    Returns
+    -------
+    numpy.ndarray
+        (19,) [m/m, m/rad].
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 2: the mesh deflection along the line of action.
+    """
+    d = packed.line_of_action
+    g = np.zeros(N_DOF)
+    g[[K.G1X, K.G1Y]] = d
+    g[K.G1T] = packed.base_radius1_m
+    g[[K.G2X, K.G2Y]] = -d
+    g[K.G2T] = packed.base_radius2_m
+    return g
 
 
 def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: float) -> np.ndarray:
@@ -45,12 +85,7 @@ def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: floa
         for comp in ("x", "y"):
             i = dof(node, comp)
             k[i, i] += bearing_stiffness
-    d = packed.line_of_action
-    g = np.zeros(N_DOF)
-    g[[K.G1X, K.G1Y]] = d
-    g[K.G1T] = packed.base_radius1_m
-    g[[K.G2X, K.G2Y]] = -d
-    g[K.G2T] = packed.base_radius2_m
+    g = mesh_vector(packed)
     k += mesh_stiffness * np.outer(g, g)
     q = np.linalg.solve(k, packed.params[7])
     b_int, b_real = packed.params[8], packed.params[9]
@@ -85,20 +120,20 @@ def _scales() -> np.ndarray:
     return scale
 
 
-def _newton(packed: Packed, q: np.ndarray, tol_n: float, iterations: int = 60) -> np.ndarray:
+def _newton(packed: Packed, q: np.ndarray, tol_n: float, iterations: int = 60, t: float = 0.0) -> np.ndarray:
     """Damped Newton with a backtracking line search on the force residual (tangent by differences)."""
     scale = _scales()
-    r = net_forces(packed, q)
+    r = net_forces(packed, q, t)
     for _ in range(iterations):
         if np.max(np.abs(r)) <= tol_n:
             break
-        jac = -linearized_stiffness(packed, q) * scale[None, :]
+        jac = -linearized_stiffness(packed, q, t) * scale[None, :]
         step = np.linalg.lstsq(jac, -r, rcond=1e-14)[0] * scale
         norm = np.linalg.norm(r)
         t = 1.0
         while t > 1e-6:
             trial = q + t * step
-            rt = net_forces(packed, trial)
+            rt = net_forces(packed, trial, t)
             if np.linalg.norm(rt) < (1.0 - 1e-4 * t) * norm:
                 q, r = trial, rt
                 break
@@ -108,13 +143,14 @@ def _newton(packed: Packed, q: np.ndarray, tol_n: float, iterations: int = 60) -
     return q
 
 
-def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
-    """Deviations q [m, rad] of static equilibrium at t = 0.
+def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6, t: float = 0.0) -> np.ndarray:
+    """Deviations q [m, rad] of static equilibrium at time t [s] (default 0: the start of a run).
 
     A Powell hybrid solve from the linear estimate; if it stalls (a bearing at
     the edge of its clearance makes the tangent nearly singular), a damped
     Newton polish, then a continuation that starts at four times the load and
-    walks down to it.
+    walks down to it. At t > 0 the mesh and the balls stand where the imposed
+    rotation has carried them (another position in the mesh cycle).
 
     Raises
     ------
@@ -128,7 +164,7 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
 
     def solve(q_start):
         sol = root(
-            lambda z: net_forces(packed, z * scale) / 1e3,
+            lambda z: net_forces(packed, z * scale, t) / 1e3,
             q_start / scale,
             method="hybr",
             options={"xtol": 1e-13, "maxfev": 20000},
@@ -136,12 +172,12 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
         q = sol.x * scale
         if not np.all(np.isfinite(q)):
             return q_start
-        if np.max(np.abs(net_forces(packed, q))) > tol:
-            q = _newton(packed, q, tol)
+        if np.max(np.abs(net_forces(packed, q, t))) > tol:
+            q = _newton(packed, q, tol, t=t)
         return q
 
     def ok(q):
-        return np.all(np.isfinite(q)) and np.max(np.abs(net_forces(packed, q))) <= tol
+        return np.all(np.isfinite(q)) and np.max(np.abs(net_forces(packed, q, t))) <= tol
 
     q = solve(_linear_guess(packed, k_mesh, 2e8))
     if not ok(q):
@@ -155,7 +191,7 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6) -> np.ndarray:
             f_ext[:] = original
         q = solve(q)
     if not ok(q):
-        err = np.max(np.abs(net_forces(packed, q)))
+        err = np.max(np.abs(net_forces(packed, q, t)))
         raise InputError("equilibrium", f"the static equilibrium did not converge (residual {err:.3g} N)")
     return q
 
@@ -171,11 +207,38 @@ def linearized_stiffness(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.nd
     return jac
 
 
+def undamped_modes(stiffness: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Squared circular frequencies and mass-normalised mode shapes of K phi = omega^2 M phi, M diagonal.
+
+    The symmetric part of K is taken (friction makes the tangent slightly
+    unsymmetric); the problem is solved as the symmetric M^-1/2 K M^-1/2.
+
+    Parameters
+    ----------
+    stiffness : numpy.ndarray
+        (n, n) stiffness [SI].
+    mass : numpy.ndarray
+        (n,) masses [kg] and inertias [kg m^2].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        omega^2 (n,) [rad^2/s^2], ascending (negative for an unstable
+        tangent), and the shapes (n, n) as columns with phi^T M phi = 1.
+
+    References
+    ----------
+    .. [1] M. Geradin & D. Rixen, *Mechanical Vibrations: Theory and
+       Application to Structural Dynamics*, 3rd ed., Wiley 2015, section 2.3
+       (the generalised eigenproblem of an undamped system).
+    """
+    k = 0.5 * (stiffness + stiffness.T)
+    root = np.sqrt(mass)
+    w2, vec = np.linalg.eigh(k / np.outer(root, root))
+    return w2, vec / root[:, None]
+
+
 def natural_frequencies_hz(packed: Packed, q: np.ndarray) -> np.ndarray:
     """Undamped natural frequencies [Hz] of the system linearised at q, ascending."""
-    k = linearized_stiffness(packed, q)
-    k = 0.5 * (k + k.T)  # friction makes the tangent slightly unsymmetric
-    m = packed.linear.mass
-    scaled = k / np.sqrt(np.outer(m, m))
-    w2 = np.linalg.eigvalsh(scaled)
+    w2, _ = undamped_modes(linearized_stiffness(packed, q), packed.linear.mass)
     return np.sqrt(np.clip(w2, 0.0, None)) / (2.0 * np.pi)
