@@ -440,6 +440,103 @@ def simulate(
         click.echo(f"record written to {out_path}")
 
 
+@cli.command(short_help="Modes of the drivetrain linearised at a torque: frequencies, damping, mesh energy.")
+@click.option("--torque-nm", type=float, default=100.0, show_default=True, help="Load torque on the output [N m].")
+@click.option(
+    "--mesh-stiffness",
+    type=click.Choice(["mean", "min", "max"]),
+    default="mean",
+    show_default=True,
+    help="Mesh averaged over its cycle, or the system frozen at its least or greatest mesh stiffness.",
+)
+@click.option(
+    "--friction",
+    type=float,
+    default=None,
+    help="Mesh friction coefficient (default: the transmission's friction_coefficient).",
+)
+@_compliance_option("--compliance", help_text="Global tooth compliance of the mesh: analytic or plane finite elements.")
+@_transmission_option
+@_json_option()
+@_plot_option("plot_path", "Draw the modes (or with --campbell the Campbell diagram) to this PNG.")
+@click.option("--campbell", is_flag=True, help="Draw a Campbell diagram (needs --plot and --speed-rpm).")
+@click.option("--speed-rpm", "speed_range", type=str, default=None, metavar="MIN:MAX", help="Input speeds [rpm].")
+def modes(
+    torque_nm, mesh_stiffness, friction, compliance, transmission_file, as_json, plot_path, campbell, speed_range
+):
+    """Natural frequencies, damping ratios, mode shapes and each mode's share of the mesh strain energy."""
+    out = _check_plot_path(plot_path)
+    if not (torque_nm == torque_nm and 0.0 < torque_nm < float("inf")):
+        raise InputError("--torque-nm", f"{torque_nm} is not allowed; allowed: a finite torque > 0")
+    speeds = None
+    if campbell:
+        if speed_range is None:
+            raise InputError("--campbell", "needs --speed-rpm MIN:MAX")
+        if out is None:
+            raise InputError("--campbell", "needs --plot PNG to draw the diagram in")
+        speeds = _speed_range(speed_range)
+    elif speed_range is not None:
+        raise InputError("--speed-rpm", "is only for --campbell")
+    from .dynamics.modes import modal_analysis
+    from .dynamics.options import RunOptions
+    from .io.mesh_tables import table_getters
+
+    options = RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
+    transmission = _load_transmission(transmission_file)
+    get_table, get_compliance = table_getters(transmission, positions=options.positions, method=compliance)
+    result = modal_analysis(
+        transmission,
+        torque_nm,
+        mesh_stiffness=mesh_stiffness,
+        options=options,
+        get_table=get_table,
+        get_compliance=get_compliance,
+    )
+    if out is not None:
+        if speeds is not None:
+            from .plots.modes import plot_campbell
+
+            plot_campbell(result, transmission, speeds, out)
+        else:
+            from .plots.modes import plot_modes
+
+            plot_modes(result, out)
+    if as_json:
+        _emit_json(result.to_dict())
+        return
+    low, mean, high = result.mesh_stiffness_range_n_per_m
+    click.echo(
+        f"{result.torque_nm:g} N m: mesh stiffness {result.mesh_stiffness} {result.mesh_stiffness_n_per_m / 1e6:.2f} "
+        f"N/um (over the cycle {low / 1e6:.2f} to {high / 1e6:.2f}, mean {mean / 1e6:.2f}); {len(result.modes)} modes, "
+        f"{result.rigid_body_modes or 'no'} rigid-body mode{'' if result.rigid_body_modes == 1 else 's'}"
+    )
+    click.echo(f"{'mode':>4}  {'f [Hz]':>9}  {'zeta':>7}  {'mesh':>6}  dominant dofs (kinetic energy)")
+    for i, m in enumerate(result.modes, start=1):
+        mark = "  <- mesh mode" if m is result.mesh_mode else ""
+        dominant = ", ".join(f"{name} {m.kinetic_energy_share[name]:.0%}" for name in m.dominant_dofs())
+        click.echo(
+            f"{i:>4}  {m.frequency_hz:9.1f}  {m.damping_ratio:7.4f}  {m.mesh_energy_share:6.1%}  {dominant}{mark}"
+        )
+    click.echo(f"mesh mode {result.mesh_mode_hz:.1f} Hz ({result.mesh_mode.mesh_energy_share:.1%} mesh strain energy)")
+    if out is not None:
+        click.echo(f"plot written to {out}")
+
+
+def _speed_range(text: str) -> tuple[float, float]:
+    """``MIN:MAX`` input speeds [rpm]: two finite numbers, 0 <= MIN < MAX <= 1e5."""
+    allowed = "allowed: MIN:MAX in rpm with 0 <= MIN < MAX <= 100000, e.g. 500:6000"
+    parts = text.split(":")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        low, high = (float(p) for p in parts)
+    except ValueError:
+        raise InputError("--speed-rpm", f"'{text}' is not MIN:MAX; {allowed}") from None
+    if not (low == low and high == high) or low < 0.0 or not low < high or high > 1e5:
+        raise InputError("--speed-rpm", f"'{text}' is out of range; {allowed}")
+    return low, high
+
+
 @cli.command(short_help="Generate a labelled dataset from a scenario file (resumable).")
 @click.argument("scenario_file", metavar="SCENARIO")
 @click.option("-o", "--output", required=True, help="Dataset directory.")
