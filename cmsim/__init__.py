@@ -30,6 +30,7 @@ _LAZY = {
     "RunOptions": "cmsim.dynamics.options",
     "parse_profile": "cmsim.engine.profiles",
     "simulate": "cmsim.dynamics.simulate",
+    "modal_analysis": "cmsim.dynamics.modes",
     "Record": "cmsim.dynamics.record",
     "load_scenario": "cmsim.engine.scenario",
     "generate": "cmsim.engine.runner",

@@ -10,7 +10,15 @@ import pytest
 
 import cmsim
 
-ENTRY_POINTS = ("simulate", "generate", "load_scenario", "load_dataset", "mesh_table", "threshold_study")
+ENTRY_POINTS = (
+    "simulate",
+    "modal_analysis",
+    "generate",
+    "load_scenario",
+    "load_dataset",
+    "mesh_table",
+    "threshold_study",
+)
 SECTIONS = ("Parameters\n----------", "Returns\n-------", "References\n----------", "Examples\n--------")
 
 

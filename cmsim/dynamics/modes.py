@@ -411,10 +411,12 @@ def modal_analysis(
 
     Examples
     --------
+    The paper's transmission at 100 N m (building the mesh table takes about 10 s):
+
     >>> import cmsim
-    >>> from cmsim.dynamics.modes import modal_analysis
-    >>> result = modal_analysis(cmsim.paper_transmission(), 100.0)  # doctest: +SKIP
-    >>> round(result.mesh_mode_hz, -2), result.rigid_body_modes  # doctest: +SKIP
+    >>> result = cmsim.modal_analysis(cmsim.paper_transmission(), 100.0)  # doctest: +SKIP
+    >>> round(result.mesh_mode_hz), result.rigid_body_modes, len(result.modes)  # doctest: +SKIP
+    (6160, 0, 19)
     """
     from .simulate import prepare
 
