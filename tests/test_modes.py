@@ -93,7 +93,8 @@ def test_two_inertia_torsional_frequency(paper, which):
 
 
 def test_bearing_node_on_its_hertz_tangent_stiffness(paper):
-    """The two modes of bearing node 1b2 equal sqrt(eig(K_t + k_s) / m) / (2 pi) within 0.01 %.
+    """The two modes of bearing node 1b2 equal sqrt(eig(K_t + k_s) / m) / (2 pi) within 0.01 %, and their
+    damping ratios c / (2 m omega).
 
     Built: the paper's transmission with gears of 1e6 kg (they stand still)
     and shaft segments of 1e6 N/m in flexion (the least allowed), at 10 N m,
@@ -140,8 +141,13 @@ def test_bearing_node_on_its_hertz_tangent_stiffness(paper):
     )[:2]
     for m in by_node:
         assert m.kinetic_energy_share[f"{node}_x"] + m.kinetic_energy_share[f"{node}_y"] > 0.99
-    found = sorted(m.frequency_hz for m in by_node)
-    assert found == pytest.approx(expected, rel=1e-4)
+    by_node.sort(key=lambda m: m.frequency_hz)
+    assert [m.frequency_hz for m in by_node] == pytest.approx(expected, rel=1e-4)
+    # the node's dampers (bearing to the housing, shaft segment to the fixed gear) act alike in x and y:
+    # each mode's damping ratio is c / (2 m omega)
+    c = brg.damping_n_s_per_m + t.shafts["1R1_1b2"].flexion_damping_n_s_per_m
+    for m, f in zip(by_node, expected, strict=True):
+        assert m.damping_ratio == pytest.approx(c / (2.0 * brg.node_mass_kg * 2.0 * math.pi * f), rel=1e-3)
 
 
 def test_paper_modes_and_mesh_mode_above_the_two_inertia_formula(paper):
