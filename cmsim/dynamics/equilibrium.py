@@ -232,13 +232,17 @@ def undamped_modes(stiffness: np.ndarray, mass: np.ndarray) -> tuple[np.ndarray,
        Application to Structural Dynamics*, 3rd ed., Wiley 2015, section 2.3
        (the generalised eigenproblem of an undamped system).
     """
+    w2, vec = np.linalg.eigh(_mass_scaled(stiffness, mass))
+    return w2, vec / np.sqrt(mass)[:, None]
+
+
+def _mass_scaled(stiffness: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """M^-1/2 sym(K) M^-1/2 for a diagonal M (friction makes the tangent slightly unsymmetric)."""
     k = 0.5 * (stiffness + stiffness.T)
-    root = np.sqrt(mass)
-    w2, vec = np.linalg.eigh(k / np.outer(root, root))
-    return w2, vec / root[:, None]
+    return k / np.sqrt(np.outer(mass, mass))
 
 
 def natural_frequencies_hz(packed: Packed, q: np.ndarray) -> np.ndarray:
     """Undamped natural frequencies [Hz] of the system linearised at q, ascending."""
-    w2, _ = undamped_modes(linearized_stiffness(packed, q), packed.linear.mass)
+    w2 = np.linalg.eigvalsh(_mass_scaled(linearized_stiffness(packed, q), packed.linear.mass))
     return np.sqrt(np.clip(w2, 0.0, None)) / (2.0 * np.pi)
