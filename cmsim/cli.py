@@ -552,20 +552,29 @@ def features_cmd(dataset):
     click.echo(f"features of {n} records written to {Path(dataset) / 'features.parquet'}")
 
 
-@cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit.")
+@cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit, resonance.")
 @click.argument("dataset")
-@click.option("--kind", type=click.Choice(["spectrum", "harmonics", "waterfall", "orbit"]), required=True)
+@click.option("--kind", type=click.Choice(["spectrum", "harmonics", "waterfall", "orbit", "resonance"]), required=True)
 @click.option("-o", "--output", required=True, help="PNG file (outside the dataset directory).")
-@click.option("--channel", default="bearing_1b1_force_loa_n", show_default=True, help="Channel to draw.")
+@click.option(
+    "--channel",
+    default="bearing_1b1_force_loa_n",
+    show_default=True,
+    help="Channel to draw (spectrum, harmonics, waterfall).",
+)
 def plot(dataset, kind, output, channel):
-    """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ..."""
+    """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ...
+
+    resonance: DTE fluctuation RMS, dynamic factor and contact loss against GMF of a speed sweep, with
+    the natural frequencies (mesh mode, its 1/2 and 1/3) marked."""
     from .engine.reader import load_dataset
-    from .plots.dataset import plot_dataset
 
     out = _check_plot_path(output, "-o")
     _outside_dataset("-o", output, dataset)
     ds = load_dataset(dataset)
-    if channel not in ds.channels:
+    from .plots.dataset import plot_dataset
+
+    if kind != "resonance" and channel not in ds.channels:
         from .errors import did_you_mean
 
         raise InputError("--channel", f"'{channel}' is not in the dataset{did_you_mean(channel, ds.channels)}")

@@ -2,6 +2,7 @@
 
 from .envelope import envelope_line_amplitudes, envelope_signal, envelope_spectrum
 from .extract import BEARING_KEYS, FeatureOptions, extract_features, feature_definitions
+from .resonance import contact_loss_fraction, dte_fluctuation_rms, dynamic_factor, resonance_figures
 from .spectrum import amplitude_spectrum, gear_mesh_amplitudes, harmonic_amplitudes, line_amplitudes
 from .statistics import waveform_statistics
 from .tsa import gear_metrics, rising_edges, time_synchronous_average, tsa_components
@@ -10,6 +11,9 @@ __all__ = [
     "BEARING_KEYS",
     "FeatureOptions",
     "amplitude_spectrum",
+    "contact_loss_fraction",
+    "dte_fluctuation_rms",
+    "dynamic_factor",
     "envelope_line_amplitudes",
     "envelope_signal",
     "envelope_spectrum",
@@ -19,6 +23,7 @@ __all__ = [
     "gear_metrics",
     "harmonic_amplitudes",
     "line_amplitudes",
+    "resonance_figures",
     "rising_edges",
     "time_synchronous_average",
     "tsa_components",

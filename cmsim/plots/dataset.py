@@ -44,8 +44,17 @@ def mean_spectra_by_torque(ds, channel: str, max_order: float = 12.0):
 
 
 def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
+    """Draw the figure ``kind`` of dataset ``ds`` to ``path`` (PNG); ``channel`` is the one the spectra use."""
     if kind == "orbit":
         return _orbits(ds, path)
+    if kind == "resonance":
+        import copy
+
+        from ..engine.scenario import scenario_from_mapping
+        from .resonance import plot_resonance
+
+        scenario = scenario_from_mapping(copy.deepcopy(ds.manifest["scenario"]))
+        return plot_resonance(ds, path, scenario.transmission)
     torques, orders, spectra, harmonics = mean_spectra_by_torque(ds, channel)
     unit = dict((c["name"], c["unit"]) for c in ds.manifest["channels"])[channel]
     if kind == "spectrum":
@@ -76,7 +85,9 @@ def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
         ax.set_title(f"first five GMF harmonics of {channel}")
         ax.legend(fontsize=8)
     else:
-        raise InputError("--kind", f"'{kind}' is not allowed; allowed: spectrum, harmonics, waterfall, orbit")
+        raise InputError(
+            "--kind", f"'{kind}' is not allowed; allowed: spectrum, harmonics, waterfall, orbit, resonance"
+        )
     ax.grid(alpha=0.3)
     return save_figure(fig, path)
 

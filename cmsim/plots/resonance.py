@@ -1,0 +1,137 @@
+"""The resonance curve of a speed sweep: DTE fluctuation, dynamic factor and contact loss against GMF.
+
+One curve per (torque, friction) of the dataset, the natural frequencies of
+the linearised system at that torque as vertical lines: the mesh mode (the
+mode holding the largest share of the mesh strain energy) labelled, its 1/2
+and 1/3 (where the second and third GMF harmonics excite it) dashed and
+dotted, the other modes thin grey.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError
+from ..features.resonance import resonance_figures
+from ._common import new_figure, save_figure
+
+__all__ = ["plot_resonance", "resonance_table", "system_modes"]
+
+#: the channels the curve is computed from ([record].channels groups dte and mesh_forces)
+NEEDED = ("dte_m", "mesh_force_n")
+
+
+def resonance_table(ds, transmission) -> pd.DataFrame:
+    """One row per record: operating point, GMF [Hz] and the three resonance figures.
+
+    Columns: ``record_id``, ``torque_nm``, ``friction``, ``speed_rpm``,
+    ``gmf_hz``, ``dte_fluctuation_rms_m`` [m], ``dynamic_factor`` [1],
+    ``contact_loss_fraction`` [1] (:func:`cmsim.features.resonance.resonance_figures`;
+    T1 = torque_nm x z1 / z2, r_b of gear 1), sorted by torque, friction and GMF.
+    """
+    lacking = [c for c in NEEDED if c not in ds.channels]
+    if lacking:
+        raise InputError(
+            "--kind",
+            f"resonance needs the channels {', '.join(lacking)}: add the groups 'dte' and 'mesh_forces' "
+            "to the scenario's record.channels",
+        )
+    cases = ds.cases.set_index("record_id")
+    if "torque_profile" in cases and (cases["torque_profile"] != "constant").any():
+        raise InputError("--kind", "resonance needs records at constant torque; the dataset has a torque profile")
+    ratio = transmission.gear1.teeth / transmission.gear2.teeth
+    r_b = transmission.gear1.base_radius_m
+    rows = []
+    for ids, arrays in ds.iter_records(list(NEEDED)):
+        sub = cases.loc[ids]
+        fig = resonance_figures(arrays["dte_m"], arrays["mesh_force_n"], sub["torque_nm"].to_numpy() * ratio, r_b)
+        rows.append(
+            pd.DataFrame(
+                {
+                    "record_id": ids,
+                    "torque_nm": sub["torque_nm"].to_numpy(float),
+                    "friction": sub["friction"].to_numpy(float),
+                    "speed_rpm": sub["speed_rpm"].to_numpy(float),
+                    "gmf_hz": sub["gmf_hz"].to_numpy(float),
+                    **fig,
+                }
+            )
+        )
+    table = pd.concat(rows, ignore_index=True)
+    return table.sort_values(["torque_nm", "friction", "gmf_hz"], ignore_index=True)
+
+
+def system_modes(transmission, torque_nm: float, friction: float) -> tuple[np.ndarray, float]:
+    """Natural frequencies [Hz] of the system linearised about its static equilibrium, and the mesh mode [Hz].
+
+    ``torque_nm`` is the load torque; the mesh mode is the mode with the
+    largest mesh strain energy k_m (g . phi)^2 / 2 for unit modal mass, g the
+    gradient of the mesh deflection along the line of action in the 19 dofs.
+    """
+    from ..dynamics.dofs import N_DOF, dof
+    from ..dynamics.equilibrium import linearized_stiffness
+    from ..dynamics.options import RunOptions
+    from ..dynamics.simulate import prepare
+
+    packed, y0, _ = prepare(
+        transmission, RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
+    )
+    k = linearized_stiffness(packed, y0[:N_DOF])
+    k = 0.5 * (k + k.T)
+    m = packed.linear.mass
+    w2, v = np.linalg.eigh(k / np.sqrt(np.outer(m, m)))
+    shapes = v / np.sqrt(m)[:, None]  # unit modal mass
+    d = packed.line_of_action
+    g = np.zeros(N_DOF)
+    g[[dof("1R1", "x"), dof("1R1", "y")]] = d
+    g[[dof("2R1", "x"), dof("2R1", "y")]] = -d
+    g[dof("1R1", "theta")] = packed.base_radius2_m * packed.ratio
+    g[dof("2R1", "theta")] = packed.base_radius2_m
+    freqs = np.sqrt(np.clip(w2, 0.0, None)) / (2.0 * np.pi)
+    mesh_energy = (g @ shapes) ** 2  # times k_m / 2, the same for every mode
+    return freqs, float(freqs[int(np.argmax(mesh_energy))])
+
+
+def plot_resonance(ds, path: Path, transmission, modes=system_modes) -> Path:
+    """Draw the resonance curve of a speed-sweep dataset to ``path`` (PNG).
+
+    Three panels against GMF [Hz]: the RMS of the DTE fluctuation [um], the
+    dynamic factor [1] and the contact-loss fraction [%]; one curve per
+    (torque, friction); the natural frequencies of ``modes(transmission,
+    torque_nm, friction)`` within the GMF range as vertical lines (the mesh
+    mode labelled, its 1/2 and 1/3 as subharmonic excitations).
+    """
+    table = resonance_table(ds, transmission)
+    groups = list(table.groupby(["torque_nm", "friction"], sort=True))
+    several_frictions = table["friction"].nunique() > 1
+    fig, axes = new_figure(3, 1, figsize=(9, 9), sharex=True)
+    lo, hi = table["gmf_hz"].min(), table["gmf_hz"].max()
+    for i, ((torque, friction), g) in enumerate(groups):
+        color = f"C{i % 10}"
+        label = f"{torque:g} N m" + (f", friction {friction:g}" if several_frictions else "")
+        axes[0].plot(g["gmf_hz"], g["dte_fluctuation_rms_m"] * 1e6, "o-", ms=2.5, lw=1.0, color=color, label=label)
+        axes[1].plot(g["gmf_hz"], g["dynamic_factor"], "o-", ms=2.5, lw=1.0, color=color)
+        axes[2].plot(g["gmf_hz"], g["contact_loss_fraction"] * 100.0, "o-", ms=2.5, lw=1.0, color=color)
+        freqs, mesh_hz = modes(transmission, float(torque), float(friction))
+        for j, ax in enumerate(axes):
+            for f in freqs:
+                if lo <= f <= hi and not np.isclose(f, mesh_hz):
+                    ax.axvline(f, color="0.6", lw=0.5, zorder=0)
+            for div, ls, name in ((1, "-", f"mesh mode {mesh_hz:.0f} Hz"), (2, "--", "/ 2"), (3, ":", "/ 3")):
+                if lo <= mesh_hz / div <= hi:
+                    ax.axvline(
+                        mesh_hz / div, color=color, lw=1.2, ls=ls, zorder=1, label=f"{label}: {name}" if j == 2 else None
+                    )
+    axes[0].set_ylabel("DTE fluctuation RMS [um]")
+    axes[1].set_ylabel("dynamic factor F_max / (T1 / r_b1) [1]")
+    axes[2].set_ylabel("contact loss [% of time]")
+    axes[2].set_xlabel("gear-mesh frequency GMF [Hz]")
+    axes[0].set_title("resonance curve (grey: natural frequencies of the linearised system)")
+    axes[0].legend(fontsize=8, loc="upper left")
+    axes[2].legend(fontsize=7, loc="upper right", title="mesh mode and its subharmonic excitations", title_fontsize=7)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return save_figure(fig, path)
