@@ -278,9 +278,14 @@ SHIPPED = sorted(p.stem for p in Path("scenarios").glob("*.toml"))
 
 
 def test_the_shipped_scenarios_are_all_listed():
-    assert {"quickstart", "paper_torque_sweep", "healthy_load_sweep", "fault_library", "threshold_study"} <= set(
-        SHIPPED
-    )
+    assert {
+        "quickstart",
+        "paper_torque_sweep",
+        "healthy_load_sweep",
+        "fault_library",
+        "threshold_study",
+        "resonance_sweep",
+    } <= set(SHIPPED)
 
 
 @pytest.mark.slow
@@ -290,9 +295,10 @@ def test_every_shipped_scenario_runs_shortened(tmp_path, name):
     data = json.loads(json.dumps(s.resolved))
     data["record"]["duration_s"] = 0.03
     data["record"]["settle_s"] = 0.01
-    for axis in ("torque_nm", "friction", "cage_slip"):
+    for axis in ("torque_nm", "speed_rpm", "friction", "cage_slip"):
         if isinstance(data["sweep"].get(axis), list):
-            data["sweep"][axis] = data["sweep"][axis][:1] if axis != "torque_nm" else data["sweep"][axis][:2]
+            keep = 2 if axis in ("torque_nm", "speed_rpm") else 1
+            data["sweep"][axis] = data["sweep"][axis][:keep]
     data["sweep"]["repeats"] = 1
     data["faults"] = data["faults"][:2]  # healthy and the first fault
     for fault in data["faults"]:

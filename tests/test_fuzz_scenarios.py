@@ -40,7 +40,7 @@ from cmsim.errors import InputError
 pytestmark = pytest.mark.slow  # hundreds of runs through the command-line entry point
 
 SCENARIOS = sorted(Path("scenarios").glob("*.toml"))
-#: mutations per shipped scenario run through the CLI entry point (seven scenarios: 504 in all), besides
+#: mutations per shipped scenario run through the CLI entry point (eight scenarios: 576 in all), besides
 #: the transmission-changing ones beyond TRANSMISSION_RUNS that are only loaded
 MUTATIONS = 72
 #: transmission-changing mutations per scenario that are run, not only loaded

@@ -101,7 +101,14 @@ def test_random_and_lhs_sampling_cover_the_ranges():
 
 
 def test_shipped_scenarios_parse():
-    for name in ("quickstart", "paper_torque_sweep", "healthy_load_sweep", "fault_library", "threshold_study"):
+    for name in (
+        "quickstart",
+        "paper_torque_sweep",
+        "healthy_load_sweep",
+        "fault_library",
+        "threshold_study",
+        "resonance_sweep",
+    ):
         s = load_scenario(f"scenarios/{name}.toml")
         assert s.name == name and expand_cases(s)
 

@@ -122,9 +122,8 @@ def plot_resonance(ds, path: Path, transmission, modes=system_modes) -> Path:
                     ax.axvline(f, color="0.6", lw=0.5, zorder=0)
             for div, ls, name in ((1, "-", f"mesh mode {mesh_hz:.0f} Hz"), (2, "--", "/ 2"), (3, ":", "/ 3")):
                 if lo <= mesh_hz / div <= hi:
-                    ax.axvline(
-                        mesh_hz / div, color=color, lw=1.2, ls=ls, zorder=1, label=f"{label}: {name}" if j == 2 else None
-                    )
+                    tag = f"{label}: {name}" if j == len(axes) - 1 else None
+                    ax.axvline(mesh_hz / div, color=color, lw=1.2, ls=ls, zorder=1, label=tag)
     axes[0].set_ylabel("DTE fluctuation RMS [um]")
     axes[1].set_ylabel("dynamic factor F_max / (T1 / r_b1) [1]")
     axes[2].set_ylabel("contact loss [% of time]")
