@@ -113,7 +113,7 @@ def test_the_mesh_mode_is_the_peak_of_the_dte_response_of_the_sweep():
 # -- cmsim plot --kind resonance ----------------------------------------------------------------------------
 
 
-def _tiny(tmp_path, channels) -> Path:
+def _tiny(tmp_path, channels, profile=None) -> Path:
     data = {
         "name": "tiny_resonance",
         "seed": 3,
@@ -122,7 +122,10 @@ def _tiny(tmp_path, channels) -> Path:
         "split": {"method": "none"},
         "sensors": {"noise": False},
     }
-    out = tmp_path / "-".join(channels)
+    if profile:
+        data["profile"] = profile
+        del data["sweep"]["torque_nm"]
+    out = tmp_path / ("-".join(channels) + ("-profile" if profile else ""))
     generate(scenario_from_mapping(data), out, workers=1, progress=False)
     return out
 
@@ -135,8 +138,10 @@ def test_cli_plot_resonance_writes_a_png_and_refuses_bad_input(tmp_path, capsys)
     assert png.read_bytes()[:4] == b"\x89PNG"
     capsys.readouterr()
     without = _tiny(tmp_path, ["housing_accel"])
+    step = _tiny(tmp_path, ["dte", "mesh_forces"], {"torque_nm": "step:50,100,0.01"})
     for argv, words in (
         (["plot", str(without), "--kind", "resonance", "-o", str(tmp_path / "x.png")], ["dte_m", "mesh_forces"]),
+        (["plot", str(step), "--kind", "resonance", "-o", str(tmp_path / "x.png")], ["constant torque"]),
         (["plot", str(ds), "--kind", "resonance", "-o", str(tmp_path / "x.jpg")], ["-o", ".png"]),
         (["plot", str(tmp_path / "nope"), "--kind", "resonance", "-o", str(tmp_path / "x.png")], ["nope"]),
     ):

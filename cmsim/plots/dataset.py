@@ -48,13 +48,9 @@ def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
     if kind == "orbit":
         return _orbits(ds, path)
     if kind == "resonance":
-        import copy
-
-        from ..engine.scenario import scenario_from_mapping
         from .resonance import plot_resonance
 
-        scenario = scenario_from_mapping(copy.deepcopy(ds.manifest["scenario"]))
-        return plot_resonance(ds, path, scenario.transmission)
+        return plot_resonance(ds, path)
     torques, orders, spectra, harmonics = mean_spectra_by_torque(ds, channel)
     unit = dict((c["name"], c["unit"]) for c in ds.manifest["channels"])[channel]
     if kind == "spectrum":

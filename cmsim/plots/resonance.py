@@ -18,19 +18,48 @@ from ..errors import InputError
 from ..features.resonance import resonance_figures
 from ._common import new_figure, save_figure
 
-__all__ = ["plot_resonance", "resonance_table", "system_modes"]
+__all__ = ["dataset_transmission", "plot_resonance", "resonance_table", "system_modes"]
 
 #: the channels the curve is computed from ([record].channels groups dte and mesh_forces)
 NEEDED = ("dte_m", "mesh_force_n")
 
 
-def resonance_table(ds, transmission) -> pd.DataFrame:
-    """One row per record: operating point, GMF [Hz] and the three resonance figures.
+def dataset_transmission(ds):
+    """The transmission of a dataset: the one of the scenario its manifest stores."""
+    import copy
 
-    Columns: ``record_id``, ``torque_nm``, ``friction``, ``speed_rpm``,
-    ``gmf_hz``, ``dte_fluctuation_rms_m`` [m], ``dynamic_factor`` [1],
-    ``contact_loss_fraction`` [1] (:func:`cmsim.features.resonance.resonance_figures`;
-    T1 = torque_nm x z1 / z2, r_b of gear 1), sorted by torque, friction and GMF.
+    from ..engine.scenario import scenario_from_mapping
+
+    return scenario_from_mapping(copy.deepcopy(ds.manifest["scenario"])).transmission
+
+
+def resonance_table(ds, transmission=None) -> pd.DataFrame:
+    """The resonance figures of every record of a dataset, with its operating point.
+
+    Parameters
+    ----------
+    ds : Dataset
+        A dataset opened by :func:`cmsim.load_dataset`, keeping the channels
+        ``dte_m`` and ``mesh_force_n``, at constant torque and speed.
+    transmission : Transmission, optional
+        The machine (for z1 / z2 and the base radius of gear 1); default the
+        dataset's own.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per record, sorted by torque, friction and GMF: ``record_id``,
+        ``torque_nm`` [N m], ``friction``, ``speed_rpm`` [rpm], ``gmf_hz``
+        [Hz], ``dte_fluctuation_rms_m`` [m], ``dynamic_factor`` [1] and
+        ``contact_loss_fraction`` [1]
+        (:func:`cmsim.features.resonance.resonance_figures`, with T1 =
+        torque_nm x z1 / z2).
+
+    Raises
+    ------
+    InputError
+        ("--kind") when a channel is missing or a record has a torque or
+        speed profile.
     """
     lacking = [c for c in NEEDED if c not in ds.channels]
     if lacking:
@@ -40,8 +69,10 @@ def resonance_table(ds, transmission) -> pd.DataFrame:
             "to the scenario's record.channels",
         )
     cases = ds.cases.set_index("record_id")
-    if "torque_profile" in cases and (cases["torque_profile"] != "constant").any():
-        raise InputError("--kind", "resonance needs records at constant torque; the dataset has a torque profile")
+    for key in ("torque_profile", "speed_profile"):
+        if key in cases and (cases[key] != "constant").any():
+            raise InputError("--kind", f"resonance needs records at constant torque and speed; the dataset has a {key}")
+    transmission = dataset_transmission(ds) if transmission is None else transmission
     ratio = transmission.gear1.teeth / transmission.gear2.teeth
     r_b = transmission.gear1.base_radius_m
     rows = []
@@ -95,15 +126,31 @@ def system_modes(transmission, torque_nm: float, friction: float) -> tuple[np.nd
     return freqs, float(freqs[int(np.argmax(mesh_energy))])
 
 
-def plot_resonance(ds, path: Path, transmission, modes=system_modes) -> Path:
-    """Draw the resonance curve of a speed-sweep dataset to ``path`` (PNG).
+def plot_resonance(ds, path: Path, transmission=None, modes=system_modes) -> Path:
+    """Draw the resonance curve of a speed-sweep dataset.
 
-    Three panels against GMF [Hz]: the RMS of the DTE fluctuation [um], the
-    dynamic factor [1] and the contact-loss fraction [%]; one curve per
-    (torque, friction); the natural frequencies of ``modes(transmission,
-    torque_nm, friction)`` within the GMF range as vertical lines (the mesh
-    mode labelled, its 1/2 and 1/3 as subharmonic excitations).
+    Parameters
+    ----------
+    ds : Dataset
+        The dataset (see :func:`resonance_table`).
+    path : Path
+        PNG file to write.
+    transmission : Transmission, optional
+        The machine; default the dataset's own.
+    modes : callable
+        ``modes(transmission, torque_nm, friction)`` -> (natural frequencies
+        [Hz], mesh-mode frequency [Hz]); default :func:`system_modes`.
+
+    Returns
+    -------
+    Path
+        ``path``. Three panels against GMF [Hz]: the RMS of the DTE
+        fluctuation [um], the dynamic factor [1] and the contact-loss share
+        [%]; one curve per (torque, friction); the natural frequencies within
+        the GMF range as vertical lines (the mesh mode in the legend, its 1/2
+        and 1/3 as subharmonic excitations).
     """
+    transmission = dataset_transmission(ds) if transmission is None else transmission
     table = resonance_table(ds, transmission)
     groups = list(table.groupby(["torque_nm", "friction"], sort=True))
     several_frictions = table["friction"].nunique() > 1
