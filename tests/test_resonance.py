@@ -13,20 +13,20 @@ import pytest
 
 import cmsim
 from cmsim.cli import run
+from cmsim.dynamics.modes import modal_analysis
 from cmsim.dynamics.options import RunOptions
 from cmsim.dynamics.simulate import simulate
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
 from cmsim.errors import InputError
 from cmsim.features.resonance import contact_loss_fraction, dte_fluctuation_rms, dynamic_factor, resonance_figures
-from cmsim.plots.resonance import system_modes
 
 SCENARIO = Path("scenarios") / "resonance_sweep.toml"
 
 
 def _mesh_mode_hz(transmission, torque_nm: float) -> float:
     """The mode of the linearised system with the largest share of the mesh strain energy [Hz]."""
-    return system_modes(transmission, torque_nm, transmission.friction_coefficient)[1]
+    return modal_analysis(transmission, torque_nm).mesh_mode_hz
 
 
 # -- the figures of a record, against closed forms ----------------------------------------------------------

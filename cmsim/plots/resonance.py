@@ -96,34 +96,18 @@ def resonance_table(ds, transmission=None) -> pd.DataFrame:
 
 
 def system_modes(transmission, torque_nm: float, friction: float) -> tuple[np.ndarray, float]:
-    """Natural frequencies [Hz] of the system linearised about its static equilibrium, and the mesh mode [Hz].
+    """Natural frequencies [Hz] and the mesh mode [Hz] of the transmission at a load torque and friction.
 
-    ``torque_nm`` is the load torque; the mesh mode is the mode with the
-    largest mesh strain energy k_m (g . phi)^2 / 2 for unit modal mass, g the
-    gradient of the mesh deflection along the line of action in the 19 dofs.
+    The modes of the system linearised about its static equilibrium with the
+    mesh averaged over its cycle (:func:`cmsim.dynamics.modes.modal_analysis`);
+    the mesh mode is the one with the largest share of the mesh strain energy.
     """
-    from ..dynamics.dofs import N_DOF, dof
-    from ..dynamics.equilibrium import linearized_stiffness
+    from ..dynamics.modes import modal_analysis
     from ..dynamics.options import RunOptions
-    from ..dynamics.simulate import prepare
 
-    packed, y0, _ = prepare(
-        transmission, RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
-    )
-    k = linearized_stiffness(packed, y0[:N_DOF])
-    k = 0.5 * (k + k.T)
-    m = packed.linear.mass
-    w2, v = np.linalg.eigh(k / np.sqrt(np.outer(m, m)))
-    shapes = v / np.sqrt(m)[:, None]  # unit modal mass
-    d = packed.line_of_action
-    g = np.zeros(N_DOF)
-    g[[dof("1R1", "x"), dof("1R1", "y")]] = d
-    g[[dof("2R1", "x"), dof("2R1", "y")]] = -d
-    g[dof("1R1", "theta")] = packed.base_radius2_m * packed.ratio
-    g[dof("2R1", "theta")] = packed.base_radius2_m
-    freqs = np.sqrt(np.clip(w2, 0.0, None)) / (2.0 * np.pi)
-    mesh_energy = (g @ shapes) ** 2  # times k_m / 2, the same for every mode
-    return freqs, float(freqs[int(np.argmax(mesh_energy))])
+    options = RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
+    analysis = modal_analysis(transmission, torque_nm, options=options)
+    return np.array([m.frequency_hz for m in analysis.modes]), float(analysis.mesh_mode_hz)
 
 
 def plot_resonance(ds, path: Path, transmission=None, modes=system_modes) -> Path:
