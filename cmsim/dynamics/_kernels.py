@@ -235,12 +235,14 @@ def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
 
 @njit(cache=True)
 def potential_energy(q, p, balls_cs, mesh_cache):
-    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included), and of the teeth [J].
+    """Elastic energy of the balls and of the teeth at q [J]: :func:`bearing_energy` + :func:`mesh_energy`."""
+    return bearing_energy(q, p, balls_cs) + mesh_energy(q, p, mesh_cache)
 
-    The teeth: k (pen - shift)^2 / 2 where positive, pen - shift = approach - g_e (pre-calculated
-    model), or :func:`contact_energy` (original model).
-    """
-    b_int, b_real, m_int = p[8], p[9], p[11]
+
+@njit(cache=True)
+def bearing_energy(q, p, balls_cs):
+    """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included) [J]."""
+    b_int, b_real = p[8], p[9]
     energy = 0.0
     for b in range(b_int.shape[0]):
         ix = b_int[b, 0]
@@ -248,8 +250,20 @@ def potential_energy(q, p, balls_cs, mesh_cache):
             d = q[ix] * balls_cs[b, j, 0] + q[ix + 1] * balls_cs[b, j, 1] - b_real[b, 1] - balls_cs[b, j, B_E]
             if d > 0.0:
                 energy += 0.4 * b_real[b, 0] * d * d * math.sqrt(d)
+    return energy
+
+
+@njit(cache=True)
+def mesh_energy(q, p, mesh_cache):
+    """Elastic energy of the teeth at q [J], from the slot fields in mesh_cache.
+
+    k (pen - shift)^2 / 2 per slot where positive, pen - shift = approach - g_e (pre-calculated
+    model: k the tangent pair stiffness, g_e the elastic gap), or :func:`contact_energy` (original model).
+    """
+    m_int = p[11]
     if m_int[I_MODEL] == MODEL_ORIGINAL:
-        return energy + contact_energy(q, m_int, p[12], mesh_cache, p[18])
+        return contact_energy(q, m_int, p[12], mesh_cache, p[18])
+    energy = 0.0
     dx = q[G1X] - q[G2X]
     dy = q[G1Y] - q[G2Y]
     for flank in range(2):
@@ -308,25 +322,104 @@ def mechanical_energy(y, p, balls_cs, mesh_cache):
     return energy
 
 
+@njit(cache=True, inline="always")
+def _warm_start(mesh_cache, work_mesh):
+    """Copy the original model's solved forces and their pitch count (the next solve's warm start)."""
+    work_mesh[:, :, C_FORCE] = mesh_cache[:, :, C_FORCE]
+    work_mesh[0, 0, C_PITCH] = mesh_cache[0, 0, C_PITCH]
+
+
 @njit(cache=True)
 def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
-    """Power the imposed kinematics (cage rotation, mesh-table phase) put into the model [W].
+    """Power the imposed kinematics (cage rotation, mesh-table phase, table torque) put into the model [W].
 
     dE/dt = P_in - P_out - P_dissipated + P_parametric holds for the total
-    mechanical energy E: the explicit time derivative of the elastic energy at
-    fixed q (central difference) plus :func:`rigid_normal_power`. With a
-    varying speed the kinetic energy is that of the total motion, so the
+    mechanical energy E wherever the imposed motion is smooth, with
+    P_parametric the explicit time derivative of the elastic energy U at fixed
+    q plus :func:`rigid_normal_power`. The derivative is taken term by term,
+    each by a central difference in its own variable, so that none straddles
+    a switch:
+
+    - the balls: dU_b/dt through the ball angles, slip and fault terms
+      (continuous in t; the difference is taken in t, +- 1e-7 / omega_ref);
+    - the mesh, angle part: dU_m/dtheta at the table weight of T(t) times the
+      imposed speed omega(t), the difference taken in the rotation theta of
+      gear 1 (+- 1e-7 rad) of the Catmull-Rom fields (C1 in theta);
+    - the mesh, torque part (pre-calculated model with several tables):
+      dU_m/dw at fixed theta times dw/dT dT/dt, w the weight between the two
+      tables around T(t) (every field the blend of the tables produces, not
+      only the stiffness), dT/dt the profile's rate (0 at a step, and 0
+      outside the tables' range where the weight is held).
+
+    A jump of T (a step without rise time) changes U at fixed q by a finite
+    amount: that discrete work is :func:`torque_jump_work`, not a power. With
+    a varying speed the kinetic energy is that of the total motion, so the
     nominal acceleration's power is part of P_in, P_out and the elastic terms.
     """
     q = y[:N_DOF]
-    eps = 1e-7 / max(p[12][M_OMEGA], 1e-9)
-    work_mesh[:, :, C_FORCE] = mesh_cache[:, :, C_FORCE]
-    work_mesh[0, 0, C_PITCH] = mesh_cache[0, 0, C_PITCH]
-    time_terms(t + eps, p, work_balls, work_mesh)
-    up = potential_energy(q, p, work_balls, work_mesh)
-    time_terms(t - eps, p, work_balls, work_mesh)
-    down = potential_energy(q, p, work_balls, work_mesh)
-    return (up - down) / (2.0 * eps) + rigid_normal_power(q, y[N_DOF:], p, mesh_cache)
+    m_int, m_real = p[11], p[12]
+    theta, omega, _, load = operating_point(t, p)
+    # the balls: their angles and fault terms at t +- eps
+    eps = 1e-7 / max(m_real[M_OMEGA], 1e-9)
+    faulty = False
+    for b in range(p[8].shape[0]):
+        if p[8][b, BI_FAULTS] > 0:
+            faulty = True
+    ball_terms(kinematic_time(t + eps, p), p, work_balls)
+    if faulty:
+        fault_terms(kinematic_time(t + eps, p), p, work_balls)
+    up = bearing_energy(q, p, work_balls)
+    ball_terms(kinematic_time(t - eps, p), p, work_balls)
+    if faulty:
+        fault_terms(kinematic_time(t - eps, p), p, work_balls)
+    power = (up - bearing_energy(q, p, work_balls)) / (2.0 * eps)
+    # the mesh, angle part: dU/dtheta omega at the table weight of T(t)
+    ta, tw = table_weight(p, load)
+    dtheta = 1e-7
+    _warm_start(mesh_cache, work_mesh)
+    mesh_fields(p, work_mesh, theta + dtheta, ta, tw)
+    up = mesh_energy(q, p, work_mesh)
+    _warm_start(mesh_cache, work_mesh)
+    mesh_fields(p, work_mesh, theta - dtheta, ta, tw)
+    power += (up - mesh_energy(q, p, work_mesh)) / (2.0 * dtheta) * omega
+    # the mesh, torque part: dU/dw dw/dT dT/dt between the tables around T(t)
+    if m_int[I_TABLES] > 1 and m_int[I_MODEL] == MODEL_PRECALCULATED:
+        grid = p[17]
+        rate = profile_rate(p[15], t)
+        if rate != 0.0 and grid[0] <= load <= grid[m_int[I_TABLES] - 1]:
+            dw = 1e-6
+            mesh_fields(p, work_mesh, theta, ta, tw + dw)
+            up = mesh_energy(q, p, work_mesh)
+            mesh_fields(p, work_mesh, theta, ta, tw - dw)
+            du_dw = (up - mesh_energy(q, p, work_mesh)) / (2.0 * dw)
+            power += du_dw * rate / (grid[ta + 1] - grid[ta])
+    return power + rigid_normal_power(q, y[N_DOF:], p, mesh_cache)
+
+
+@njit(cache=True)
+def torque_jump_work(t, y, p, mesh_cache, work_mesh, before, after):
+    """Work [J] the imposed jump of the load torque from ``before`` to ``after`` [N m] at time t does.
+
+    With the pre-calculated model the tables are blended at the load torque,
+    so a jump of the torque changes every blended field (the stiffness, and
+    whatever else differs between the tables) at fixed q: the elastic energy
+    jumps by Delta U = U(q, theta(t), after) - U(q, theta(t), before), work
+    the imposed change of the operating point does on the model at that
+    instant (the limit of the parametric power int dU/dT dT/dt dt as the rise
+    time goes to 0). Zero for the original model, whose energy does not
+    depend on the table torque, and for one table.
+    """
+    m_int = p[11]
+    if m_int[I_TABLES] == 1 or m_int[I_MODEL] == MODEL_ORIGINAL:
+        return 0.0
+    q = y[:N_DOF]
+    theta, _, _, _ = operating_point(t, p)
+    ta, tw = table_weight(p, after)
+    mesh_fields(p, work_mesh, theta, ta, tw)
+    high = mesh_energy(q, p, work_mesh)
+    ta, tw = table_weight(p, before)
+    mesh_fields(p, work_mesh, theta, ta, tw)
+    return high - mesh_energy(q, p, work_mesh)
 
 
 @njit(cache=True)
@@ -430,6 +523,7 @@ def write_row(y, p, out, housing, mdiag, mesh_cache):
     out[D_POWER + 2] = diss
     out[D_POWER + 3] = 0.0
     out[D_ENERGY] = 0.0
+    out[D_JUMP] = 0.0
 
 
 @njit(cache=True)
@@ -463,6 +557,67 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
 
 
 @njit(cache=True)
+def _exact_terms(t, p, balls_cs, mesh_cache, faulty, left, left_load):
+    """Ball angles, fault terms and mesh terms at t, each from its own formula (no rotation of a
+    previous stage); with ``left`` the load torque is ``left_load`` (the value before a jump at t)."""
+    tau = kinematic_time(t, p)
+    ball_terms(tau, p, balls_cs)
+    if faulty:
+        fault_terms(tau, p, balls_cs)
+    if left:
+        mesh_terms_at(t, p, mesh_cache, left_load)
+    else:
+        mesh_terms(t, p, mesh_cache)
+
+
+@njit(cache=True)
+def _rk4_piece(
+    y,
+    k1,
+    t,
+    h,
+    p,
+    b_now,
+    m_now,
+    b_mid,
+    m_mid,
+    b_end,
+    m_end,
+    k2,
+    k3,
+    k4,
+    tmp,
+    housing,
+    mdiag,
+    first_done,
+    faulty,
+    left,
+    left_load,
+):
+    """One RK4 step of length h from t with the general right-hand side (:func:`rhs_cached`).
+
+    The stage terms at t + h/2 and t + h are evaluated exactly; with ``left`` the stage at t + h
+    takes the load torque ``left_load``. k1 is computed here unless ``first_done``.
+    """
+    n = y.shape[0]
+    _exact_terms(t + 0.5 * h, p, b_mid, m_mid, faulty, False, 0.0)
+    _exact_terms(t + h, p, b_end, m_end, faulty, left, left_load)
+    if not first_done:
+        rhs_cached(y, k1, p, b_now, m_now, housing, mdiag, False)
+    for i in range(n):
+        tmp[i] = y[i] + 0.5 * h * k1[i]
+    rhs_cached(tmp, k2, p, b_mid, m_mid, housing, mdiag, False)
+    for i in range(n):
+        tmp[i] = y[i] + 0.5 * h * k2[i]
+    rhs_cached(tmp, k3, p, b_mid, m_mid, housing, mdiag, False)
+    for i in range(n):
+        tmp[i] = y[i] + h * k3[i]
+    rhs_cached(tmp, k4, p, b_end, m_end, housing, mdiag, False)
+    for i in range(n):
+        y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True)
 def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, fast):
     """Classical RK4 with ``substeps`` equal steps per sample interval.
 
@@ -474,6 +629,15 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     stage time (t, t + h/2, t + h) and shared by the stages. With ``record``
     the diagnostics of each sample are written to out[k]. Returns (-1, t) on
     success or (k, t) with the sample at which the solution diverged.
+
+    A step of the load torque without rise time (:func:`torque_jump`) is
+    never straddled: the step that holds the switch time t_j is split into
+    an RK4 step to t_j, whose last stage takes the torque before the jump,
+    and one from t_j with the torque after it, so that each sees a smooth
+    right-hand side. With the energy audit (``record`` 2) the work of the
+    jump at fixed q (:func:`torque_jump_work`, at the state at t_j) goes to
+    column D_JUMP of the first sample after it (the jump of an interval
+    that ends a call is in its last row, the one the next call starts from).
     """
     n = y.shape[0]
     k1 = np.empty(n)
@@ -496,11 +660,82 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     steady = p[11][I_SPEED_VARIES] == 0
     interval_end = -1.0
     now, mid, end = 0, 1, 2
+    t_jump, t_before, t_after = torque_jump(p)
+    pending = 0.0  # the work of a jump since the last sample written
     time_terms(t0, p, balls_cs[now], mesh_cache[now])
     for s in range(n_samples - 1):
         base = t0 + s * sample_dt
         for sub in range(substeps):
             t = base + sub * h
+            if t < t_jump <= t + h:  # the switch is in this step: two pieces, one on each side
+                first = record > 0 and sub == 0
+                rhs_cached(y, k1, p, balls_cs[now], mesh_cache[now], housing, mdiag, first)
+                if first:
+                    write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
+                    if record == 2:
+                        out[s, D_POWER + 3] = parametric_power(
+                            base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
+                        )
+                        out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+                        out[s, D_JUMP] = pending
+                        pending = 0.0
+                h1 = t_jump - t
+                _rk4_piece(
+                    y,
+                    k1,
+                    t,
+                    h1,
+                    p,
+                    balls_cs[now],
+                    mesh_cache[now],
+                    balls_cs[mid],
+                    mesh_cache[mid],
+                    balls_cs[end],
+                    mesh_cache[end],
+                    k2,
+                    k3,
+                    k4,
+                    tmp,
+                    housing,
+                    mdiag,
+                    True,
+                    faulty,
+                    True,
+                    t_before,
+                )
+                _exact_terms(t_jump, p, balls_cs[now], mesh_cache[now], faulty, False, 0.0)
+                if record == 2:
+                    _warm_start(mesh_cache[end], audit_mesh[0])
+                    pending += torque_jump_work(t_jump, y, p, mesh_cache[now], audit_mesh[0], t_before, t_after)
+                h2 = t + h - t_jump
+                if h2 > 0.0:
+                    _rk4_piece(
+                        y,
+                        k1,
+                        t_jump,
+                        h2,
+                        p,
+                        balls_cs[now],
+                        mesh_cache[now],
+                        balls_cs[mid],
+                        mesh_cache[mid],
+                        balls_cs[end],
+                        mesh_cache[end],
+                        k2,
+                        k3,
+                        k4,
+                        tmp,
+                        housing,
+                        mdiag,
+                        False,
+                        faulty,
+                        False,
+                        0.0,
+                    )
+                else:
+                    _exact_terms(t + h, p, balls_cs[end], mesh_cache[end], faulty, False, 0.0)
+                now, end = end, now
+                continue
             if not steady:  # the kinematic angles are not linear in t: evaluated at the stage times
                 tau_mid = kinematic_time(t + 0.5 * h, p)
                 tau_end = kinematic_time(t + h, p)
@@ -541,6 +776,8 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
                         base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
                     )
                     out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+                    out[s, D_JUMP] = pending
+                    pending = 0.0
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k1[i]
             if fast:
@@ -572,4 +809,5 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
                 last, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
             )
             out[n_samples - 1, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+            out[n_samples - 1, D_JUMP] = pending
     return -1, t0 + (n_samples - 1) * sample_dt

@@ -71,4 +71,6 @@ D_BEARING = 2 * N_DOF  # 4 x (fx, fy) on the housing
 D_MESH = D_BEARING + 8  # the first 5 mesh diagnostics
 D_POWER = D_MESH + 5  # input, output, dissipated, parametric (only with the energy audit)
 D_ENERGY = D_POWER + 4  # total mechanical energy (only with the energy audit)
-D_PAIRS = D_ENERGY + 1  # working force per pair channel (slots)
+# the work of the imposed jumps (a torque step without rise time) since the previous sample (energy audit)
+D_JUMP = D_ENERGY + 1
+D_PAIRS = D_JUMP + 1  # working force per pair channel (slots)

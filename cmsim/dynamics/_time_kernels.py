@@ -14,7 +14,15 @@ from numba import njit
 
 from ._contact_kernels import shift_warm_start
 from ._layout import *  # noqa: F403
-from ._profile_kernels import PK_CONSTANT, profile_integral, profile_rate, profile_value  # noqa: F401
+from ._profile_kernels import (  # noqa: F401
+    PK_CONSTANT,
+    PK_RAMP,
+    PK_RUNUP,
+    PR_FIRST,
+    profile_integral,
+    profile_rate,
+    profile_value,
+)
 
 # ruff: noqa: F405  (the layout constants)
 
@@ -317,11 +325,38 @@ def mesh_terms(t, p, mesh_cache):
         load = m_real[M_TLOAD]
     else:
         theta, omega, accel, load = operating_point(t, p)
+    _mesh_terms_of(p, mesh_cache, theta, omega, accel, load)
+
+
+@njit(cache=True)
+def mesh_terms_at(t, p, mesh_cache, load):
+    """:func:`mesh_terms` at time t [s] with the load torque ``load`` [N m] instead of T(t).
+
+    The one-sided value at a torque step: the integrator's stage at the end of
+    the step before a switch takes the torque before it (:func:`torque_jump`).
+    """
+    theta, omega, accel, _ = operating_point(t, p)
+    _mesh_terms_of(p, mesh_cache, theta, omega, accel, load)
+
+
+@njit(cache=True, inline="always")
+def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
     mesh_cache[0, 0, C_OMEGA] = omega
     mesh_cache[0, 0, C_TORQUE] = load
     mesh_cache[0, 0, C_ACCEL] = accel
-    original = m_int[I_MODEL] == MODEL_ORIGINAL
-    tables = m_int[I_TABLES]
+    ta, tw = table_weight(p, load)
+    _slot_fields(p, mesh_cache, theta, p[11][I_MODEL] == MODEL_ORIGINAL, p[11][I_TABLES], ta, tw)
+
+
+@njit(cache=True)
+def table_weight(p, load):
+    """The torque tables around the load torque ``load`` [N m]: (index ta of the lower one, weight tw in [0, 1]).
+
+    The fields of the tables ta and ta + 1 are blended as (1 - tw) low + tw high
+    (:func:`_slot_fields`); tw is linear in the torque between two table torques
+    and held at 0 or 1 outside the tables' range. (0, 0.0) with one table.
+    """
+    tables = p[11][I_TABLES]
     ta = 0
     tw = 0.0
     if tables > 1:
@@ -330,7 +365,39 @@ def mesh_terms(t, p, mesh_cache):
             ta += 1
         tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
         tw = 0.0 if tw < 0.0 else (1.0 if tw > 1.0 else tw)
-    _slot_fields(p, mesh_cache, theta, original, tables, ta, tw)
+    return ta, tw
+
+
+@njit(cache=True)
+def mesh_fields(p, mesh_cache, theta, ta, tw):
+    """The slot fields of :func:`mesh_terms` at rotation ``theta`` [rad] of gear 1 and table weight (ta, tw).
+
+    The operating point in row [0, 0] is left as it is. tw may lie slightly
+    outside [0, 1] (the blend is then extrapolated linearly): the energy audit
+    differentiates the fields in the weight at fixed rotation.
+    """
+    m_int = p[11]
+    _slot_fields(p, mesh_cache, theta, m_int[I_MODEL] == MODEL_ORIGINAL, m_int[I_TABLES], ta, tw)
+
+
+@njit(cache=True)
+def torque_jump(p):
+    """(time [s], torque before, torque after [N m]) of the load torque's jump, or (-1, 0, 0) when it has none.
+
+    A step or run-up of the load-torque profile whose rise takes no time
+    (:class:`cmsim.dynamics.profiles.Step` with ``rise_s = 0``) jumps at its
+    time; every other profile is continuous. The profile is right-continuous:
+    T(time) is the torque after the jump.
+    """
+    if p[11][I_TORQUE_VARIES] == 0:
+        return -1.0, 0.0, 0.0
+    prof = p[15]
+    kind = prof[0]
+    if kind == PK_RAMP or kind == PK_RUNUP:
+        t0 = prof[PR_FIRST + 2]
+        if prof[PR_FIRST + 3] == t0 and prof[PR_FIRST + 1] != prof[PR_FIRST]:
+            return t0, prof[PR_FIRST], prof[PR_FIRST + 1]
+    return -1.0, 0.0, 0.0
 
 
 @njit(cache=True)

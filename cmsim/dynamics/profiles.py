@@ -83,6 +83,14 @@ class OperatingProfile:
     def is_constant(self) -> bool:
         return False
 
+    def jumps(self) -> tuple[tuple[float, float, float], ...]:
+        """The instants where the profile jumps: (time [s], value before, value after), in time order.
+
+        Only a step or ramp whose change takes no time jumps (the value at the
+        time is the one after); every other profile is continuous.
+        """
+        return ()
+
     def parameters(self) -> dict:
         """The profile's fields as a JSON-able dict, with its kind."""
         out = {"kind": self.kind}
@@ -172,6 +180,11 @@ class Ramp(OperatingProfile):
     def max_rate(self):
         return _slope(self.end - self.start, self.end_s - self.start_s)
 
+    def jumps(self):
+        if self.end_s == self.start_s and self.end != self.start:
+            return ((self.start_s, self.start, self.end),)
+        return ()
+
 
 @dataclass(frozen=True)
 class RunUp(Ramp):
@@ -212,6 +225,11 @@ class Step(OperatingProfile):
 
     def max_rate(self):
         return _slope(self.after - self.before, self.rise_s)
+
+    def jumps(self):
+        if self.rise_s == 0.0 and self.after != self.before:
+            return ((self.time_s, self.before, self.after),)
+        return ()
 
 
 @dataclass(frozen=True)

@@ -205,6 +205,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     if options.energy_audit:
         add("power_parametric_w", out[:, K.D_POWER + 3], "W")
         add("mechanical_energy_j", out[:, K.D_ENERGY], "J")
+        add("work_parametric_jump_j", out[:, K.D_JUMP], "J")
     add("tacho1", _tacho(ch["gear1_angle_rad"]), "1")
     add("tacho2", _tacho(-ch["gear2_angle_rad"]), "1")
     return ch, units
@@ -352,6 +353,7 @@ def simulate_prepared(
         mode = 2 if options.energy_audit else 1
         block = np.empty((BLOCK_SAMPLES + 1, width))
         first = 0
+        jump_carry = 0.0  # a jump in the interval that ended the previous block belongs to this block's first row
         while status < 0 and first < options.samples:
             count = min(BLOCK_SAMPLES, options.samples - first)
             # count + 1 rows: the last is the next block's first state, not kept
@@ -368,6 +370,8 @@ def simulate_prepared(
                 DIVERGENCE_LIMIT_RAD,
             )
             if status < 0:
+                block[0, K.D_JUMP] += jump_carry
+                jump_carry = float(block[count, K.D_JUMP])
                 store(block[:count], first)
             first += count
     if status >= 0:
