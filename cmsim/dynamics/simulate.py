@@ -177,7 +177,13 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     add("gear2_angle_rad", -packed.ratio * angle + q[:, K.G2T], "rad")
     add("gear2_speed_rad_s", -packed.ratio * omega + qd[:, K.G2T], "rad/s")
     rel = q[:, [K.G1X, K.G1Y]] - q[:, [K.G2X, K.G2Y]]
+    # the mesh deflection along the line of action: the gears' rotations and their centres' motion
+    # (bearings and shafts) about the nominal motion, positive where the teeth approach
     add("dte_m", rel @ d + packed.base_radius2_m * (q[:, K.G2T] + packed.ratio * q[:, K.G1T]), "m")
+    # the encoder pair's transmission error: the rotations alone, r_b1 theta_1 + r_b2 theta_2 about the
+    # nominal motion (gear 2 turns clockwise, so theta_2's nominal -z1/z2 Phi cancels r_b1 Phi)
+    m_real = packed.params[12]
+    add("te_angular_m", m_real[K.M_RB1] * q[:, K.G1T] + m_real[K.M_RB2] * q[:, K.G2T], "m")
     add("mesh_force_n", out[:, K.D_MESH], "N")
     add("mesh_force_reverse_n", out[:, K.D_MESH + 1], "N")
     add("mesh_squeeze_force_n", out[:, K.D_MESH + 2], "N")

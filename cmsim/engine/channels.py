@@ -29,7 +29,7 @@ MESH_FORCE_CHANNELS = ("mesh_force_n", "mesh_force_reverse_n")
 CHANNEL_GROUPS: dict[str, tuple[str, ...]] = {
     "bearing_forces": tuple(f"bearing_{n}_force_{c}_n" for n in BEARING_NODES for c in ("x", "y", "loa", "oloa")),
     "housing_accel": tuple(f"accel_{n}_m_s2" for n in BEARING_NODES),
-    "dte": ("dte_m",),
+    "dte": ("dte_m", "te_angular_m"),
     "tacho": ("tacho1", "tacho2"),
     "mesh_forces": MESH_FORCE_CHANNELS,
     "orbits": tuple(f"{n}_{c}_m" for n in NODES for c in ("x", "y")),
