@@ -397,7 +397,7 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
 
 
 @njit(cache=True)
-def torque_jump_work(t, y, p, mesh_cache, work_mesh, before, after):
+def torque_jump_work(t, y, p, work_mesh, before, after):
     """Work [J] the imposed jump of the load torque from ``before`` to ``after`` [N m] at time t does.
 
     With the pre-calculated model the tables are blended at the load torque,
@@ -706,7 +706,7 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
                 _exact_terms(t_jump, p, balls_cs[now], mesh_cache[now], faulty, False, 0.0)
                 if record == 2:
                     _warm_start(mesh_cache[end], audit_mesh[0])
-                    pending += torque_jump_work(t_jump, y, p, mesh_cache[now], audit_mesh[0], t_before, t_after)
+                    pending += torque_jump_work(t_jump, y, p, audit_mesh[0], t_before, t_after)
                 h2 = t + h - t_jump
                 if h2 > 0.0:
                     _rk4_piece(
