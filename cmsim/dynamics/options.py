@@ -107,10 +107,14 @@ class RunOptions:
         Positions per mesh period of the mesh table.
     energy_audit : bool
         Also record ``power_parametric_w`` (the power that the imposed
-        kinematics, cage rotation and mesh-table phase, exchange with the
-        model) and ``mechanical_energy_j``, so that
-        P_in + P_parametric = P_out + P_dissipated + dE/dt can be checked
-        (RK4 path only; it costs about half a run more).
+        kinematics, cage rotation, mesh-table phase and the tables' blend
+        in a varying torque, exchange with the model),
+        ``mechanical_energy_j`` and ``work_parametric_jump_j`` (the work
+        [J] a torque step without rise time does at fixed deflections by
+        switching the blended tables, at the first sample after it), so that
+        P_in + P_parametric = P_out + P_dissipated + dE/dt, plus the jumps'
+        work, can be checked (:func:`cmsim.dynamics.energy.energy_balance`;
+        RK4 path only; it costs about half a run more).
     gear_faults : tuple
         Faults of the gears (:mod:`cmsim.faults.gear`); they enter the mesh
         table (per-tooth tables), so a table given to ``simulate`` must have
