@@ -54,10 +54,11 @@ def energy_balance(record: Record, options: RunOptions) -> EnergyBalance:
     The powers are sampled, right-continuous where the load torque jumps (a
     step without rise time): there P_out = T (z1/z2 omega - dtheta_out/dt)
     jumps with T while its speed factor v = P_out / T is continuous, so the
-    interval that holds a jump time t_j is integrated in two parts,
-    T_before int v dt up to t_j and T_after int v dt after it (v linear on
-    each side, its slope from the two samples on that side: the output's
-    acceleration jumps with T); elsewhere, and for the other powers (continuous
+    interval that holds a jump time t_j is integrated as T_before int v dt
+    up to t_j and T_after int v dt after it, v linear on each side with its
+    slope from the samples on that side (the output's acceleration jumps
+    with T; a sample at t_j holds the side its time rounds to, told by the
+    continuity of v); elsewhere, and for the other powers (continuous
     in time), the trapezoid rule. The jumps' discrete work is the sum of
     ``work_parametric_jump_j`` after the first sample (the first holds what
     happened before the record).
@@ -95,18 +96,29 @@ def energy_balance(record: Record, options: RunOptions) -> EnergyBalance:
     p_out = ch("power_output_w")
     output = _trapezoid(p_out, t)
     if options.torque_profile is not None:
-        torque = ch("torque_nm")
+        tol = 1e-6 / fs
         for t_jump, before, after in options.torque_profile.jumps():
-            k = int(np.searchsorted(t, t_jump, side="left"))  # t[k - 1] < t_jump <= t[k]
-            if k < 2 or k >= len(t) - 1:
+            k = int(np.searchsorted(t, t_jump - tol, side="left"))  # t[k - 1] < t_jump <= t[k], up to rounding
+            if k < 2 or k + 1 >= len(t):
                 continue
-            v = p_out[k - 2 : k + 2] / torque[k - 2 : k + 2]
-            a, b = t[k - 1], t[k]
-            # the acceleration of the output jumps with T: each side's v from its own two samples
-            v_left = v[1] + (v[1] - v[0]) / (t[k - 1] - t[k - 2]) * (t_jump - a)
-            v_right = v[2] - (v[3] - v[2]) / (t[k + 1] - t[k]) * (b - t_jump)
-            exact = before * 0.5 * (v[1] + v_left) * (t_jump - a) + after * 0.5 * (v_right + v[2]) * (b - t_jump)
-            output += exact - 0.5 * (p_out[k - 1] + p_out[k]) * (b - a)
+            v_prev = p_out[k - 1] / before
+            v_next = p_out[k + 1] / after
+            if t[k] - t_jump > tol:
+                v_k = p_out[k] / after
+            else:  # a sample at the jump holds the side its time rounds to: v is the continuous candidate
+                v_k = min(p_out[k] / before, p_out[k] / after, key=lambda v: abs(v - 0.5 * (v_prev + v_next)))
+            # v on each side linear, its slope from that side's samples (the output's acceleration jumps with T)
+            slope_l = (v_prev - p_out[k - 2] / before) / (t[k - 1] - t[k - 2])
+            slope_r = (v_next - v_k) / (t[k + 1] - t[k])
+            t_j = min(max(t_jump, t[k - 1]), t[k])
+            v_jl = v_prev + slope_l * (t_j - t[k - 1])
+            v_jr = v_k - slope_r * (t[k] - t_j)
+            exact = (
+                before * 0.5 * (v_prev + v_jl) * (t_j - t[k - 1])
+                + after * 0.5 * (v_jr + v_k) * (t[k] - t_j)
+                + after * 0.5 * (v_k + v_next) * (t[k + 1] - t[k])
+            )
+            output += exact - _trapezoid(p_out[k - 1 : k + 2], t[k - 1 : k + 2])
     energy = ch("mechanical_energy_j")
     return EnergyBalance(
         input_j=_trapezoid(ch("power_input_w"), t),
