@@ -55,8 +55,8 @@ def test_energy_balance_closes_through_a_torque_step_without_rise_time(paper, me
     jumps = r["work_parametric_jump_j"].astype(float)
     if mesh_model == "original":  # its elastic energy does not depend on the table torque
         assert balance.jumps_j == 0.0
-    else:  # the stiffer 100 N m table at the same q: the elastic energy jumps up, once, at the switch
-        assert balance.jumps_j > 0.0
+    else:  # the 100 N m table at the same q (its stiffness and elastic gap): the energy jumps, once, at the switch
+        assert balance.jumps_j != 0.0
         (at,) = np.nonzero(jumps)
         assert t[at[0] - 1] < step_s <= t[at[0]] + 1e-12
 
@@ -94,13 +94,13 @@ def _integral(power, a, b, n=8001):
 def test_the_parametric_power_and_the_jump_are_the_explicit_change_of_the_elastic_energy(paper):
     """At fixed q, int dU/dt dt over an interval holding a step without rise time, plus the step's
     discrete work, is U(q, t_b) - U(q, t_a) (the fundamental theorem of calculus), to 1e-6 of U;
-    the step's work is a real part of it (the 100 N m table is stiffer than the 50 N m one)."""
+    the step's work is a real part of it (the tables' stiffness and elastic gap differ)."""
     t_a, t_s, t_b = 0.0102, 0.0110, 0.0125
     energy, power, jump = _explicit_derivative(paper, Step(50.0, 100.0, t_s))
     change = energy(t_b) - energy(t_a)
     delta = jump(t_s, 50.0, 100.0)
     integral = _integral(power, t_a, t_s) + _integral(power, t_s, t_b)
-    assert delta > 0.01 * abs(change)
+    assert abs(delta) > 0.01 * abs(change)
     assert integral + delta == pytest.approx(change, abs=1e-6 * energy(t_a))
 
 

@@ -704,8 +704,7 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
                     t_before,
                 )
                 _exact_terms(t_jump, p, balls_cs[now], mesh_cache[now], faulty, False, 0.0)
-                if record == 2:
-                    _warm_start(mesh_cache[end], audit_mesh[0])
+                if record == 2:  # the step's work at fixed q, at the state of the switch
                     pending += torque_jump_work(t_jump, y, p, audit_mesh[0], t_before, t_after)
                 h2 = t + h - t_jump
                 if h2 > 0.0:
