@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from .options import RunOptions
 from .record import Record
 
@@ -83,8 +84,6 @@ def energy_balance(record: Record, options: RunOptions) -> EnergyBalance:
        explicitly time-dependent constraints: dE/dt = -dL/dt|explicit).
     """
     if "mechanical_energy_j" not in record.channels:
-        from ..errors import InputError
-
         raise InputError("record", "has no energy audit channels; run with energy_audit=True")
     fs = record.sample_rate_hz
     t0 = round(options.settle_s * fs) / fs  # the absolute time of the record's first sample
