@@ -114,3 +114,13 @@ def test_the_torque_part_of_the_parametric_power_integrates_to_the_tables_change
     knots = [t_a, *np.linspace(t_0, t_1, 5), t_b]
     integral = sum(_integral(power, a, b, 4001) for a, b in itertools.pairwise(knots))
     assert integral == pytest.approx(change, abs=1e-6 * energy(t_a))
+
+
+def test_energy_balance_needs_the_audit_channels():
+    """A record without the energy audit is refused in one line naming what to do."""
+    from cmsim.dynamics.record import Record
+    from cmsim.errors import InputError
+
+    record = Record(sample_rate_hz=FS, channels={"time_s": np.zeros(3)}, units={"time_s": "s"})
+    with pytest.raises(InputError, match="energy_audit=True"):
+        energy_balance(record, RunOptions(torque_nm=100.0, speed_rpm=1000.0))
