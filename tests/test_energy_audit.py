@@ -123,4 +123,4 @@ def test_energy_balance_needs_the_audit_channels():
 
     record = Record(sample_rate_hz=FS, channels={"time_s": np.zeros(3)}, units={"time_s": "s"})
     with pytest.raises(InputError, match="energy_audit=True"):
-        energy_balance(record, RunOptions(torque_nm=100.0, speed_rpm=1000.0))
+        energy_balance(record, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
