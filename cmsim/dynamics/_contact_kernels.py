@@ -16,6 +16,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
 from ._layout import (
     C_ALPHA,
     C_BETA,

@@ -74,6 +74,7 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
 from ._contact_kernels import *  # noqa: F403  (re-exported: K.solve_contacts, ...)
 from ._layout import *  # noqa: F403  (the layout constants, re-exported: K.G1T, K.D_PAIRS, ...)
 from ._profile_kernels import *  # noqa: F403  (re-exported: K.profile_values, ...)

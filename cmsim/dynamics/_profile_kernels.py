@@ -14,6 +14,8 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
+
 PK_CONSTANT, PK_RAMP, PK_SINE, PK_RUNUP, PK_TABLE = 0, 1, 2, 3, 4
 #: first parameter of a packed profile
 PR_FIRST = 2

@@ -12,6 +12,7 @@ import math
 
 from numba import njit
 
+from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
 from ._contact_kernels import shift_warm_start
 from ._layout import *  # noqa: F403
 from ._profile_kernels import (  # noqa: F401
