@@ -26,7 +26,8 @@ def centre_separation_m(packed, q):
 
 def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(paper):
     """Gear centres held (stiff shafts, bearings without play and 1e5 times the Hertz constant):
-    te_angular_m = dte_m = r_b (theta_1 + theta_2) about the nominal motion, within 0.3 %."""
+    te_angular_m = dte_m = r_b (theta_1 + theta_2) about the nominal motion, within 0.3 %; run
+    quasi-statically, its mean is the static transmission error within 1 %."""
     shafts = {k: dataclasses.replace(s, flexion_stiffness_n_per_m=1e11) for k, s in paper.shafts.items()}
     bearings = {
         # no play; nodes heavy enough for the stiff shafts' frequency limit (100 kHz)
@@ -46,6 +47,15 @@ def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(pap
     dte, te = r["dte_m"].astype(float), r["te_angular_m"].astype(float)
     assert centre_separation_m(packed, q0) < 2e-3 * dte.mean()
     assert np.max(np.abs(te - dte)) < 3e-3 * dte.mean()
+    # with the centres held and the mesh far below its modes (three mesh periods at 100 rpm), the
+    # encoder pair reads the static transmission error of the LTCA on average
+    slow = dataclasses.replace(OPTIONS, speed_rpm=100.0, duration_s=3 * 60.0 / (100.0 * 28))
+    packed, _, _ = prepare(stiff, slow)
+    packed.params[9][:, 0] *= 1e5
+    q0 = static_equilibrium(packed)
+    quasi = simulate_prepared(stiff, slow, (packed, np.concatenate([q0, np.zeros(K.N_DOF)]), highest))
+    ste = float(np.mean(packed.table.transmission_error_m))
+    assert float(np.mean(quasi["te_angular_m"])) == pytest.approx(ste, rel=0.01)
     # and both are r_b1 theta_1 + r_b2 theta_2 of the gears' rotations about the nominal motion
     m_real = packed.params[12]
     phi = OPTIONS.speed_rad_s * (r["time_s"] + OPTIONS.settle_s)
