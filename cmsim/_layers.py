@@ -26,6 +26,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("features",),
     ("transmission_checks",),
     ("transmission",),
+    ("drivetrain",),
     ("transmission_config",),
     # the disk
     ("io",),
@@ -51,5 +52,6 @@ PHYSICS: tuple[str, ...] = (
     "features",
     "transmission_checks",
     "transmission",
+    "drivetrain",
     "transmission_config",
 )
