@@ -107,10 +107,24 @@ def _emit_json(obj) -> None:
 
 
 def _load_transmission(path: str | None):
-    from .io.transmission_file import load_transmission
+    """The one-stage transmission of ``--transmission`` (either file form), or a one-line refusal of a train."""
+    from .drivetrain import one_stage_transmission
+    from .io.transmission_file import load_drivetrain
     from .transmission import paper_transmission
+    from .transmission_config import describe_train
 
-    return paper_transmission() if path is None else load_transmission(path)
+    if path is None:
+        return paper_transmission()
+    train = load_drivetrain(path)
+    transmission = one_stage_transmission(train)
+    if transmission is None:
+        command = click.get_current_context().info_name
+        raise InputError(
+            "--transmission",
+            f"'{path}' describes a {describe_train(train)}; cmsim {command} handles one mesh (a one-stage train: "
+            f"two shafts of bearing, gear, bearing) so far",
+        )
+    return transmission
 
 
 def _check_plot_path(path: str | None, option: str = "--plot") -> Path | None:
