@@ -504,8 +504,8 @@ class Drivetrain:
         self._check_names()
         self._check_places()
         self._check_meshes()
-        self._check_nodes()
         self._walk()
+        self._check_nodes()
 
     # -- checks ------------------------------------------------------------
 
