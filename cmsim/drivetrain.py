@@ -129,18 +129,22 @@ def _check_name(field_path: str, value: Any, *, reserved: tuple[str, ...] = ()) 
     if not _NAME.fullmatch(value):
         raise InputError(field_path, f"{clip_text(value)} is not a name; allowed: {_NAME_RULE}")
     if value in reserved:
-        raise InputError(field_path, f"'{value}' is reserved (the load inertia's dof is '{LOAD_NODE}_theta')")
+        raise InputError(
+            field_path, f"'{value}' is reserved (the load inertia's dof is '{LOAD_NODE}_theta'); allowed: another name"
+        )
     return value
 
 
-def _check_ref(field_path: str, value: Any, allowed: tuple[str, ...], what: str) -> str:
-    """``value`` if it names one of ``allowed`` (the names of a kind of element)."""
+def _check_ref(field_path: str, value: Any, allowed: tuple[str, ...], what: str, where: str = "") -> str:
+    """``value`` if it names one of ``allowed`` (the names of a kind of element, ``where`` they are)."""
     if not isinstance(value, str):
-        raise InputError(field_path, f"{describe(value)}, expected the name of a {what}; allowed: {', '.join(allowed)}")
+        raise InputError(
+            field_path, f"{describe(value)}, expected the name of a {what}{where}; allowed: {', '.join(allowed)}"
+        )
     if value not in allowed:
         raise InputError(
             field_path,
-            f"no {what} '{clip_text(value)[1:-1]}'{did_you_mean(value, allowed)}; allowed: {', '.join(allowed)}",
+            f"no {what} {clip_text(value)}{where}{did_you_mean(value, allowed)}; allowed: {', '.join(allowed)}",
         )
     return value
 
@@ -529,7 +533,7 @@ class Drivetrain:
         shafts = tuple(s.name for s in self.shafts)
         _check_ref(f"{where}.shaft", shaft, shafts, "shaft")
         nodes = self.shaft(shaft).node_names
-        _check_ref(f"{where}.node", node, nodes, f"node on shaft '{shaft}'")
+        _check_ref(f"{where}.node", node, nodes, "node", f" on shaft '{shaft}'")
         return shaft, node
 
     def _check_places(self) -> None:

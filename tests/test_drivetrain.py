@@ -272,7 +272,7 @@ def _delete(*keys):
 REFUSALS = [
     # (id, change of two_stage.toml, field, words of the message)
     ("gear on no shaft", _set("gears", 0, "shaft", "inn"), "gears[0].shaft", "did you mean 'in'"),
-    ("gear on a node of another shaft", _set("gears", 0, "node", "mid_w"), "gears[0].node", "no node on shaft 'in'"),
+    ("gear on another shaft's node", _set("gears", 0, "node", "mid_w"), "gears[0].node", "'mid_w' on shaft 'in'"),
     ("gear node used twice", _set("gears", 2, "node", "mid_w"), "gears[2].node", "one gear per node"),
     ("one mesh on one shaft", _set("meshes", 1, "driven", "w1"), "meshes[1].driven", "on shaft 'mid', as the driver"),
     ("gear in no mesh", _delete("meshes", 1), "gears[2]", "in no mesh"),
