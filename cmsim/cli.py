@@ -106,8 +106,11 @@ def _emit_json(obj) -> None:
     click.echo(json.dumps(obj, indent=2, sort_keys=False))
 
 
-def _load_transmission(path: str | None):
-    """The one-stage transmission of ``--transmission`` (either file form), or a one-line refusal of a train."""
+def _load_transmission(path: str | None, *, allow_train: bool = False):
+    """The one-stage transmission of ``--transmission`` (either file form), or a one-line refusal of a train.
+
+    ``allow_train``: a train of more than one stage is returned as the Drivetrain instead.
+    """
     from .drivetrain import one_stage_transmission
     from .io.transmission_file import load_drivetrain
     from .transmission import paper_transmission
@@ -117,6 +120,8 @@ def _load_transmission(path: str | None):
         return paper_transmission()
     train = load_drivetrain(path)
     transmission = one_stage_transmission(train)
+    if transmission is None and allow_train:
+        return train
     if transmission is None:
         command = click.get_current_context().info_name
         raise InputError(
@@ -150,11 +155,20 @@ def cli():
 @_json_option("Print one JSON object to stdout.")
 @_plot_option("plot_path", "Draw a tooth and the pair in mesh to this PNG.")
 def geometry(transmission_file, as_json, plot_path):
-    """Generated tooth radii, contact ratio and bearing frequencies of a transmission."""
+    """Generated tooth radii, contact ratio and bearing frequencies of a transmission.
+
+    For a train of several meshes: each mesh's figures (driver as gear1) and its mesh frequency order
+    over the input shaft's speed, each shaft's speed factor and position, each bearing's orders per
+    revolution of its shaft; --plot then writes one PNG per mesh, the mesh's name appended to the file's.
+    """
     from .geometry.summary import geometry_summary
+    from .transmission import Transmission
 
     out = _check_plot_path(plot_path)
-    transmission = _load_transmission(transmission_file)
+    transmission = _load_transmission(transmission_file, allow_train=True)
+    if not isinstance(transmission, Transmission):
+        _train_geometry(transmission, as_json, out)
+        return
     summary, pair = geometry_summary(transmission)
     if out is not None:
         from .plots.geometry import plot_geometry
@@ -168,19 +182,55 @@ def geometry(transmission_file, as_json, plot_path):
             click.echo(f"plot written to {out}")
 
 
-def _print_geometry(summary: dict) -> None:
-    for name in ("gear1", "gear2"):
-        g = summary[name]
+def _train_geometry(train, as_json: bool, out: Path | None) -> None:
+    from .geometry.summary import train_geometry_summary
+
+    summary, pairs = train_geometry_summary(train)
+    written = []
+    if out is not None:
+        from .plots.geometry import plot_geometry
+
+        for name, pair in pairs.items():
+            written.append(plot_geometry(pair, out.with_name(f"{out.stem}_{name}{out.suffix}")))
+    if as_json:
+        _emit_json(summary)
+        return
+    click.echo(f"train {summary['train']}")
+    for name, s in summary["shafts"].items():
+        x, y = s["position_m"]
+        click.echo(f"shaft {name}: speed factor {s['speed_factor']:+.6g}, centre ({x * 1e3:.4f}, {y * 1e3:.4f}) mm")
+    for name, m in summary["meshes"].items():
         click.echo(
-            f"{name}: pitch {g['pitch_radius_m'] * 1e3:.4f} mm, base {g['base_radius_m'] * 1e3:.4f} mm, "
+            f"mesh {name} ({m['driver']} -> {m['driven']}): {m['gear1']['teeth']}:{m['gear2']['teeth']} teeth, "
+            f"centre distance {m['center_distance_m'] * 1e3:.4f} mm, GMF order {m['gmf_order']:.6g} x input speed"
+        )
+        _print_pair(m, (m["driver"], m["driven"]), prefix="  ")
+    _print_bearings(summary["bearings"])
+    for path in written:
+        click.echo(f"plot written to {path}")
+
+
+def _print_geometry(summary: dict) -> None:
+    _print_pair(summary, ("gear1", "gear2"))
+    _print_bearings(summary["bearings"])
+
+
+def _print_pair(summary: dict, names: tuple[str, str], prefix: str = "") -> None:
+    for key, name in zip(("gear1", "gear2"), names, strict=True):
+        g = summary[key]
+        click.echo(
+            f"{prefix}{name}: pitch {g['pitch_radius_m'] * 1e3:.4f} mm, base {g['base_radius_m'] * 1e3:.4f} mm, "
             f"tip {g['tip_radius_m'] * 1e3:.4f} mm, root {g['root_radius_m'] * 1e3:.4f} mm, "
             f"form {g['form_radius_m'] * 1e3:.4f} mm, SAP {g['sap_radius_m'] * 1e3:.4f} mm"
         )
     click.echo(
-        f"contact ratio {summary['contact_ratio']:.4f} (generated, tip rounding included), "
+        f"{prefix}contact ratio {summary['contact_ratio']:.4f} (generated, tip rounding included), "
         f"{summary['contact_ratio_sharp_tips']:.4f} (sharp tips, ISO 21771)"
     )
-    for node, b in summary["bearings"].items():
+
+
+def _print_bearings(bearings: dict) -> None:
+    for node, b in bearings.items():
         click.echo(
             f"bearing {node}: pitch diameter {b['pitch_diameter_m'] * 1e3:.4f} mm, diametral clearance "
             f"{b['diametral_clearance_m'] * 1e6:.2f} um, FTF {b['ftf_order']:.4f}, BPFO {b['bpfo_order']:.4f}, "

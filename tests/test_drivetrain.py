@@ -406,7 +406,6 @@ def test_the_python_model_refuses_like_the_mapping(two_stage):
 @pytest.mark.parametrize(
     "args",
     [
-        ["geometry"],
         ["mesh", "--torque-nm", "10"],
         ["simulate", "--torque-nm", "10", "--speed-rpm", "1000", "--duration-s", "0.01"],
         ["modes", "--torque-nm", "10"],
@@ -419,6 +418,34 @@ def test_one_stage_commands_refuse_a_train_in_one_line(args, path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
     assert f"cmsim {args[0]} handles one mesh" in err and "2 meshes on 3 shafts" in err
+    assert err.startswith("cmsim: error: --transmission: ")
+
+
+def test_geometry_of_a_train_per_mesh_shaft_and_bearing(tmp_path, capsys):
+    """GMF orders from the tooth counts; the 6205's defect orders against the published ones of the
+    Case Western Reserve University bearing data (outer ring 3.5848, inner ring 5.4152, cage 0.39828 x
+    shaft speed, for its 0.3126 in balls on 1.537 in: the file's 7.9375 mm balls shift them by < 1e-4)."""
+    import json
+
+    png = tmp_path / "g.png"
+    assert run(["geometry", "--json", "--transmission", str(TWO_STAGE), "--plot", str(png)]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["meshes"]["m1"]["gmf_order"] == 23.0
+    assert summary["meshes"]["m2"]["gmf_order"] == pytest.approx(19 * 23 / 61, rel=1e-15)
+    assert summary["meshes"]["m2"]["gmf_order"] == pytest.approx(53 * 23 * 19 / (61 * 53), rel=1e-15)
+    assert summary["meshes"]["m2"]["center_distance_m"] == pytest.approx(0.108, rel=1e-14)
+    assert summary["meshes"]["m1"]["gear1"]["teeth"] == 23 and summary["meshes"]["m1"]["gear2"]["teeth"] == 61
+    assert summary["shafts"]["out"]["position_m"] == pytest.approx([0.0, 0.192], abs=1e-15)
+    b = summary["bearings"]["in_b1"]
+    assert (b["shaft"], b["shaft_speed_factor"]) == ("in", 1.0)
+    assert b["bpfo_order"] == pytest.approx(3.5848, rel=2e-4)
+    assert b["bpfi_order"] == pytest.approx(5.4152, rel=2e-4)
+    assert b["ftf_order"] == pytest.approx(0.39828, rel=2e-4)
+    assert summary["bearings"]["out_b2"]["shaft_speed_factor"] == float(Fraction(23 * 19, 61 * 53))
+    assert (tmp_path / "g_m1.png").stat().st_size > 0 and (tmp_path / "g_m2.png").stat().st_size > 0
+    assert run(["geometry", "--transmission", str(IDLER)]) == 0
+    text = capsys.readouterr().out
+    assert "mesh m2 (g_idler -> g_out): 31:40 teeth" in text and "speed factor +0.625" in text
 
 
 def test_geometry_of_the_paper_toml_is_the_default(capsys):

@@ -6,7 +6,7 @@ from ..units import rad_to_deg
 from .bearing import orders_of_bearing
 from .pair import PairGeometry, pair_geometry
 
-__all__ = ["geometry_summary"]
+__all__ = ["geometry_summary", "train_geometry_summary"]
 
 
 def geometry_summary(transmission) -> tuple[dict, PairGeometry]:
@@ -59,3 +59,59 @@ def geometry_summary(transmission) -> tuple[dict, PairGeometry]:
         "bearings": bearings,
     }
     return summary, pair
+
+
+def train_geometry_summary(train) -> tuple[dict, dict[str, PairGeometry]]:
+    """The geometry of every mesh of a drivetrain, its shafts and its bearings [SI].
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+        The train (read through its methods ``mesh_pair``, ``speed_factors``,
+        ``shaft_positions``, ``gear``; this layer does not import the train model).
+
+    Returns
+    -------
+    dict
+        ``shafts``: speed factor (signed, over the input shaft's) and centre
+        position [m] of each shaft; ``meshes``: per mesh its gears, the
+        figures of :func:`geometry_summary` of its pair (driver as
+        ``gear1``) without the bearings, and ``gmf_order``, the mesh
+        frequency over the input shaft's rotation frequency,
+        z_driver |factor of the driver's shaft|; ``bearings``: per bearing
+        its shaft, node, the shaft's speed factor and the figures of
+        :func:`geometry_summary` (defect orders per revolution of its own
+        shaft).
+    dict of str to PairGeometry
+        The pair of each mesh.
+    """
+    factors = train.speed_factors()
+    positions = train.shaft_positions()
+    shafts = {name: {"speed_factor": factors[name], "position_m": list(positions[name])} for name in factors}
+    meshes, pairs = {}, {}
+    for mesh in train.meshes:
+        pair_summary, pairs[mesh.name] = geometry_summary(train.mesh_pair(mesh.name))
+        del pair_summary["bearings"]
+        driver = train.gear(mesh.driver)
+        meshes[mesh.name] = {
+            "driver": mesh.driver,
+            "driven": mesh.driven,
+            "gmf_order": driver.gear.teeth * abs(factors[driver.shaft]),
+            **pair_summary,
+        }
+    bearings = {}
+    for b in train.bearings:
+        orders = orders_of_bearing(b.bearing)
+        bearings[b.name] = {
+            "shaft": b.shaft,
+            "node": b.node,
+            "shaft_speed_factor": factors[b.shaft],
+            "pitch_diameter_m": b.bearing.pitch_diameter_m,
+            "diametral_clearance_m": b.bearing.diametral_clearance_m,
+            "radial_play_m": b.bearing.radial_play_m,
+            "ftf_order": orders.ftf,
+            "bpfo_order": orders.bpfo,
+            "bpfi_order": orders.bpfi,
+            "bsf_order": orders.bsf,
+        }
+    return {"train": train.name, "shafts": shafts, "meshes": meshes, "bearings": bearings}, pairs
