@@ -76,7 +76,7 @@ from cmsim.transmission import (
     Transmission,
     paper_transmission,
 )
-from cmsim.transmission_checks import zero_backlash_center_distance_m
+from cmsim.transmission_checks import MAX_ELEMENT_FREQUENCY_HZ, zero_backlash_center_distance_m
 from cmsim.validation import check_real, clip_text, describe, format_number
 
 __all__ = [
@@ -510,6 +510,8 @@ class Drivetrain:
         self._check_meshes()
         self._walk()
         self._check_nodes()
+        if _one_stage_parts(self) is None:  # a one-stage train had these checks as a Transmission
+            self._check_element_frequencies()
 
     # -- checks ------------------------------------------------------------
 
@@ -632,6 +634,45 @@ class Drivetrain:
                         f"{where}.inertia_kg_m2",
                         f"node '{node.name}' has no polar inertia but {' and '.join(needs)}; allowed: > 0 and <= 1e6",
                     )
+
+    def _check_element_frequencies(self) -> None:
+        """Refuse a shaft segment or coupling whose own natural frequency the integrator cannot step.
+
+        As :func:`cmsim.transmission_checks.check_dynamic_limits` for the one-stage model: an element of
+        stiffness k between masses m_a, m_b (one mass for the drive's coupling, which holds its node to
+        the imposed rotation) has f = sqrt(k (1/m_a + 1/m_b)) / (2 pi), at most
+        :data:`~cmsim.transmission_checks.MAX_ELEMENT_FREQUENCY_HZ`; the masses are the nodes' totals.
+        """
+        totals = {n.name: self._node_totals(n) for s in self.shafts for n in s.nodes}
+        checks = []
+        for i, shaft in enumerate(self.shafts):
+            for k, segment in enumerate(shaft.segments):
+                a, b = shaft.nodes[k].name, shaft.nodes[k + 1].name
+                where = f"shafts[{i}].segments[{k}]"
+                what = f"segment {k} of shaft '{shaft.name}' ({a} to {b})"
+                pair = [totals[a][0], totals[b][0]]
+                checks.append((f"{where}.flexion_stiffness_n_per_m", segment.flexion_stiffness_n_per_m, pair, what))
+                inertias = [totals[a][1], totals[b][1]]
+                if all(j > 0.0 for j in inertias):
+                    k_t = segment.torsion_stiffness_n_m_per_rad
+                    checks.append((f"{where}.torsion_stiffness_n_m_per_rad", k_t, inertias, what))
+        k_in = self.drive.coupling.torsion_stiffness_n_m_per_rad
+        checks.append(("drive.coupling.torsion_stiffness_n_m_per_rad", k_in, [totals[self.drive.node][1]], "the drive"))
+        k_out = self.load.coupling.torsion_stiffness_n_m_per_rad
+        pair = [totals[self.load.node][1], self.load.inertia_kg_m2]
+        checks.append(("load.coupling.torsion_stiffness_n_m_per_rad", k_out, pair, "the load"))
+        omega_max = 2.0 * math.pi * MAX_ELEMENT_FREQUENCY_HZ
+        for where, k, masses, what in checks:
+            compliance = sum(1.0 / m for m in masses)
+            f = math.sqrt(k * compliance) / (2.0 * math.pi)
+            if f > MAX_ELEMENT_FREQUENCY_HZ:
+                raise InputError(
+                    where,
+                    f"{k!r} gives {what} a natural frequency of {format_number(f)} Hz with its masses "
+                    f"({', '.join(format_number(m) for m in masses)}: node totals, kg or kg m^2), above the "
+                    f"{format_number(MAX_ELEMENT_FREQUENCY_HZ)} Hz the integrator is set up to step; allowed: <= "
+                    f"{format_number(omega_max**2 / compliance)} at these masses",
+                )
 
     def _node_totals(self, node: ShaftNode) -> tuple[float, float]:
         mass, inertia = node.mass_kg, node.inertia_kg_m2

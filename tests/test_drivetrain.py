@@ -321,6 +321,18 @@ REFUSALS = [
         "shafts[0].segments[0].flexion_stiffness_n_per_m",
         ">= 1e+06",
     ),
+    (
+        "segment above 100 kHz",
+        _set("shafts", 0, "segments", 0, "flexion_stiffness_n_per_m", 1e11),
+        "shafts[0].segments[0].flexion_stiffness_n_per_m",
+        "above the 100000 Hz",
+    ),
+    (
+        "coupling above 100 kHz",
+        _set("drive", "coupling", "torsion_stiffness_n_m_per_rad", 1e9),
+        "drive.coupling.torsion_stiffness_n_m_per_rad",
+        "natural frequency",
+    ),
     ("unknown mesh key", _set("meshes", 0, "backlash", 1e-4), "meshes[0].backlash", "did you mean 'backlash_m'"),
     ("unknown top key", _set("mesh", {}), "mesh", "did you mean 'meshes'"),
     ("missing drive", _delete("drive"), "drive", "is missing"),
@@ -471,3 +483,18 @@ def test_generate_refuses_a_scenario_with_a_train(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "transmission: train 'two_stage' of 2 meshes" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_segment_frequency_limit_at_the_hand_computed_stiffness(two_stage):
+    """f = sqrt(k (1/m_a + 1/m_b)) / (2 pi) <= 100 kHz, m_a the hub and the 6205's node mass, m_b the pinion's."""
+    m_a = 0.40 + 0.35
+    m_b = two_stage.gear("p1").gear.mass_kg
+    k_max = (2.0 * math.pi * 100e3) ** 2 / (1.0 / m_a + 1.0 / m_b)
+    for k, refused in ((k_max * 0.999, False), (k_max * 1.001, True)):
+        data = _mapping(TWO_STAGE)
+        data["shafts"][0]["segments"][0]["flexion_stiffness_n_per_m"] = k
+        if refused:
+            with pytest.raises(InputError, match=f"allowed: <= {k_max:.6g}"):
+                drivetrain_from_mapping(data)
+        else:
+            drivetrain_from_mapping(data)
