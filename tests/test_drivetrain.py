@@ -12,6 +12,7 @@ import copy
 import dataclasses
 import fnmatch
 import math
+import re
 import tomllib
 from fractions import Fraction
 from importlib import resources
@@ -494,7 +495,7 @@ def test_segment_frequency_limit_at_the_hand_computed_stiffness(two_stage):
         data = _mapping(TWO_STAGE)
         data["shafts"][0]["segments"][0]["flexion_stiffness_n_per_m"] = k
         if refused:
-            with pytest.raises(InputError, match=f"allowed: <= {k_max:.6g}"):
+            with pytest.raises(InputError, match=re.escape(f"allowed: <= {k_max:.6g}")):
                 drivetrain_from_mapping(data)
         else:
             drivetrain_from_mapping(data)
