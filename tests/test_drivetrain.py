@@ -499,3 +499,58 @@ def test_segment_frequency_limit_at_the_hand_computed_stiffness(two_stage):
                 drivetrain_from_mapping(data)
         else:
             drivetrain_from_mapping(data)
+
+
+# -- the example trains' values against the sources their comments state ---------------------------------------------
+
+
+def _hertz_ball_bearing_stiffness(ball_m, pitch_m, inner_groove_m, outer_groove_m, e_pa=210e9, nu=0.3):
+    """K [N/m^1.5] of Q = K delta^1.5, inner and outer contact in series: Hertz point contact with the
+    Brewe-Hamrock approximations of the ellipticity and elliptic integrals (Harris and Kotzalas, ch. 6)."""
+    e_eff = e_pa / (1.0 - nu**2)
+    stiffnesses = []
+    for inner, groove in ((True, inner_groove_m), (False, outer_groove_m)):
+        r_race = (pitch_m - ball_m) / 2.0 if inner else (pitch_m + ball_m) / 2.0
+        inv_rx = 2.0 / ball_m + (1.0 / r_race if inner else -1.0 / r_race)
+        inv_ry = 2.0 / ball_m - 1.0 / groove
+        ratio = inv_rx / inv_ry  # R_y / R_x
+        r = 1.0 / (inv_rx + inv_ry)
+        k = 1.0339 * ratio**0.636
+        e_k = 1.0003 + 0.5968 / ratio
+        f_k = 1.5277 + 0.6023 * math.log(ratio)
+        stiffnesses.append(math.pi * k * e_eff * math.sqrt(2.0 * e_k * r / (9.0 * f_k**3)))
+    return sum(s ** (-2.0 / 3.0) for s in stiffnesses) ** -1.5
+
+
+def test_the_hertz_formula_gives_the_seeds_209_stiffness():
+    b = paper_transmission().bearings["1b1"]
+    k = _hertz_ball_bearing_stiffness(
+        b.ball_diameter_m, b.pitch_diameter_m, b.inner_groove_radius_m, b.outer_groove_radius_m
+    )
+    assert k == pytest.approx(1.2e10, rel=0.01)  # the seed's Table 3
+
+
+@pytest.mark.parametrize("path", [TWO_STAGE, IDLER], ids=lambda p: p.stem)
+def test_example_bearings_have_their_hertz_stiffness(path):
+    for b in load_drivetrain(path).bearings:
+        g = b.bearing
+        k = _hertz_ball_bearing_stiffness(
+            g.ball_diameter_m, g.pitch_diameter_m, g.inner_groove_radius_m, g.outer_groove_radius_m
+        )
+        assert g.contact_stiffness_n_per_m1_5 == pytest.approx(k, rel=0.01), b.name
+        assert g.inner_groove_radius_m == pytest.approx(0.52 * g.ball_diameter_m, rel=1e-3)
+
+
+def test_two_stage_segments_follow_beam_theory():
+    """Flexion 3 E I / L^3, torsion G J / L of solid steel shafts, lengths and diameters as the file states."""
+    e, g = 210e9, 210e9 / (2.0 * 1.3)
+    lengths = {"in": (0.025, (0.04, 0.12)), "mid": (0.035, (0.04, 0.06, 0.06)), "out": (0.045, (0.10, 0.06))}
+    train = load_drivetrain(TWO_STAGE)
+    for name, (d, spans) in lengths.items():
+        segments = train.shaft(name).segments
+        assert len(segments) == len(spans)
+        for s, length in zip(segments, spans, strict=True):
+            i, j = math.pi * d**4 / 64.0, math.pi * d**4 / 32.0
+            assert s.flexion_stiffness_n_per_m == pytest.approx(3.0 * e * i / length**3, rel=1e-3)
+            assert s.torsion_stiffness_n_m_per_rad == pytest.approx(g * j / length, rel=1e-3)
+            assert s.flexion_damping_n_s_per_m == pytest.approx(31.6 / 6.24e8 * s.flexion_stiffness_n_per_m, rel=0.01)
