@@ -22,6 +22,9 @@ mapping (the TOML syntax is documented there) and
 :func:`cmsim.transmission_config.transmission_to_mapping` writes a transmission
 back to plain nested dicts; :func:`cmsim.io.transmission_file.load_transmission`
 reads the mapping from a TOML file. Both modules build on this one.
+:mod:`cmsim.drivetrain` describes trains of any number of meshes from the
+same components (:func:`cmsim.drivetrain.paper_drivetrain` is this module's
+paper transmission in that form).
 
 The generic checks (:func:`~cmsim.validation.check_real`, ...) and
 :class:`~cmsim.validation.FrozenMap` come from :mod:`cmsim.validation`;

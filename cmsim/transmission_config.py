@@ -1,4 +1,4 @@
-"""A transmission as a mapping: a preset plus overrides, the syntax of transmission TOML files.
+"""A transmission as a mapping: a preset plus overrides, or a train of elements; the syntax of transmission files.
 
 :func:`transmission_from_mapping` builds a :class:`~cmsim.transmission.Transmission`
 from a preset of :data:`~cmsim.transmission.PRESETS` and tables of overrides;
@@ -31,6 +31,30 @@ generated tooth outline, bore removed, face width and density
 (:func:`cmsim.geometry.mass.gear_mass_properties`). A gear whose geometry is
 the preset's keeps the preset's mass and inertia (the paper's 0.7999 kg and
 4.0e-4 kg m^2, which include more than the toothed disc).
+
+The train form lists the elements of a :class:`~cmsim.drivetrain.Drivetrain`
+instead (:func:`drivetrain_from_mapping`, :func:`drivetrain_to_mapping`; the
+README's "Describing a drivetrain" has the reference table)::
+
+    name = "two_stage"
+
+    [[shafts]]
+    name = "in"
+    nodes = [{ name = "in_b1" }, { name = "in_g" }, { name = "in_b2" }]
+    segment = { flexion_stiffness_n_per_m = 1e8, ... }   # or segments = [{...}, {...}]
+
+    [[gears]]                 # name, shaft, node and the SpurGear keys
+    [[meshes]]                # name, driver, driven, backlash_m, center_distance_m, line_of_centres_deg
+    [[bearings]]              # name, shaft, node and the BallBearing keys
+    [drive]                   # shaft, node, coupling = {...}
+    [load]                    # shaft, node, inertia_kg_m2, coupling = {...}
+
+A gear's mass and inertia are derived from its geometry when not given, as
+above. :func:`is_drivetrain_mapping` tells the two forms apart;
+:func:`transmission_from_mapping` accepts a train that is one stage
+(:func:`~cmsim.drivetrain.one_stage_transmission`) and refuses a longer one
+in one line (the one-stage model's commands do not run it yet), and
+:func:`drivetrain_from_mapping` accepts both forms.
 """
 
 from __future__ import annotations
@@ -178,6 +202,7 @@ def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Tran
         with ``all`` and ``1b1_1R1`` ..., ``input_coupling``,
         ``output_coupling``. ``center_distance_m`` may be None (the default).
         A gear's mass and inertia are derived where the module doc says.
+        Or the train form (:func:`drivetrain_from_mapping`) of a one-stage train.
     path : str
         Dotted path of ``data`` used in error messages.
 
@@ -190,7 +215,7 @@ def transmission_from_mapping(data: Mapping, path: str = "transmission") -> Tran
     InputError
         For an unknown key (with a did-you-mean hint), a value of the wrong
         type or out of range; the field is the full dotted path
-        (``transmission.gear1.teeth``).
+        (``transmission.gear1.teeth``); at ``path`` for a train of more than one stage.
     """
     if not isinstance(data, Mapping):
         raise InputError(path, f"{describe(data)}, expected a table")
