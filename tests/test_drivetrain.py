@@ -554,3 +554,40 @@ def test_two_stage_segments_follow_beam_theory():
             assert s.flexion_stiffness_n_per_m == pytest.approx(3.0 * e * i / length**3, rel=1e-3)
             assert s.torsion_stiffness_n_m_per_rad == pytest.approx(g * j / length, rel=1e-3)
             assert s.flexion_damping_n_s_per_m == pytest.approx(31.6 / 6.24e8 * s.flexion_stiffness_n_per_m, rel=0.01)
+
+
+def test_a_bare_shaft_end_without_inertia_has_no_theta_dof():
+    data = _mapping(TWO_STAGE)
+    shaft = data["shafts"][0]
+    shaft["nodes"].append({"name": "in_end", "mass_kg": 0.1})
+    shaft["segments"].append(dict(shaft["segments"][-1]))
+    layout = dof_layout(drivetrain_from_mapping(data))
+    assert layout.names[9:11] == ("in_end_x", "in_end_y")
+    assert layout.names[11] == "mid_b1_x"
+    assert layout.mass[layout.index("in_end", "y")] == 0.1
+    with pytest.raises(KeyError):
+        layout.index("in_end", "theta")
+
+
+def test_a_chain_of_three_stages_multiplies_its_ratios():
+    """Four shafts in a chain: the factor of shaft k is (-1)^k times the product of z_driver / z_driven."""
+    data = _mapping(TWO_STAGE)
+    shaft = copy.deepcopy(data["shafts"][2])
+    shaft["name"] = "last"
+    for node in shaft["nodes"]:
+        node["name"] = node["name"].replace("out", "last")
+    data["shafts"][2]["nodes"].insert(2, {"name": "out_p"})
+    data["shafts"][2]["segments"].insert(1, dict(data["shafts"][2]["segments"][1]))
+    data["shafts"].append(shaft)
+    data["gears"].append({**data["gears"][2], "name": "p3", "shaft": "out", "node": "out_p", "teeth": 21})
+    data["gears"].append({**data["gears"][3], "name": "w3", "shaft": "last", "node": "last_w", "teeth": 47})
+    data["meshes"].append({"name": "m3", "driver": "p3", "driven": "w3", "line_of_centres_deg": 0.0})
+    for b in data["bearings"][4:]:
+        data["bearings"].append(
+            {**b, "name": b["name"].replace("out", "last"), "shaft": "last", "node": b["node"].replace("out", "last")}
+        )
+    data["load"].update(shaft="last", node="last_b2")
+    train = drivetrain_from_mapping(data)
+    assert speed_factor_fractions(train)["last"] == -Fraction(23 * 19 * 21, 61 * 53 * 47)
+    assert shaft_positions(train)["last"] == pytest.approx((3e-3 * (21 + 47) / 2, 0.192), rel=1e-14)
+    assert dof_layout(train).shaft_of[-1] == "last"
