@@ -18,7 +18,7 @@ import numpy as np
 from ..nodes import SHAFT_SEGMENTS
 from .dofs import BEARING_NODES, N_DOF, THETA_OUT, dof
 
-__all__ = ["LinearSystem", "assemble", "spring_element"]
+__all__ = ["LinearSystem", "assemble", "assemble_drivetrain", "spring_element"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,3 +107,69 @@ def assemble(transmission) -> LinearSystem:
     _add(k, pair, spring_element(cout.torsion_stiffness_n_m_per_rad))
     _add(c, pair, spring_element(cout.torsion_damping_n_m_s_per_rad))
     return LinearSystem(mass=mass, damping=c, stiffness=k)
+
+
+def assemble_drivetrain(train) -> LinearSystem:
+    """Constant M, C, K of any drivetrain, assembled element by element by dof index.
+
+    The elements are those of :func:`assemble`, placed by the train's dof
+    layout (:meth:`cmsim.drivetrain.Drivetrain.dof_layout`) instead of fixed
+    indices: the lumped masses and inertias of the nodes (node, gear and
+    bearing summed), each shaft segment's flexion (x, y) and torsion springs
+    and dampers between its two nodes (a torsion element only where both
+    nodes have a rotation), each bearing's viscous damping to the housing on
+    its node's x and y, the drive's coupling from its node's rotation to the
+    imposed input angle (a spring to ground in the deviations), and the load's
+    coupling from its node's rotation to the load inertia. For the seed's
+    train (:func:`cmsim.drivetrain.paper_drivetrain`) it is :func:`assemble`
+    of the paper's transmission.
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+        The train (the dynamics layer takes it as an argument, it does not import it).
+
+    Returns
+    -------
+    LinearSystem
+        ``mass`` (n,) [kg, kg m^2], ``damping`` and ``stiffness`` (n, n) [SI], n the train's dofs.
+
+    References
+    ----------
+    .. [1] *A dynamic model for the study of gear transmissions* (the seed
+       paper), section 2, eq. (3) and Tables 1-3.
+    """
+    layout = train.dof_layout()
+    n = len(layout)
+    c = np.zeros((n, n))
+    k = np.zeros((n, n))
+
+    def has(node: str, comp: str) -> bool:
+        try:
+            layout.index(node, comp)
+        except KeyError:
+            return False
+        return True
+
+    for shaft in train.shafts:
+        names = shaft.node_names
+        for a, b, s in zip(names[:-1], names[1:], shaft.segments, strict=True):
+            for comp in ("x", "y"):
+                pair = (layout.index(a, comp), layout.index(b, comp))
+                _add(k, pair, spring_element(s.flexion_stiffness_n_per_m))
+                _add(c, pair, spring_element(s.flexion_damping_n_s_per_m))
+            if has(a, "theta") and has(b, "theta"):
+                pair = (layout.index(a, "theta"), layout.index(b, "theta"))
+                _add(k, pair, spring_element(s.torsion_stiffness_n_m_per_rad))
+                _add(c, pair, spring_element(s.torsion_damping_n_m_s_per_rad))
+    for at in train.bearings:
+        for comp in ("x", "y"):
+            i = layout.index(at.node, comp)
+            c[i, i] += at.bearing.damping_n_s_per_m
+    drive = layout.index(train.drive.node, "theta")
+    k[drive, drive] += train.drive.coupling.torsion_stiffness_n_m_per_rad
+    c[drive, drive] += train.drive.coupling.torsion_damping_n_m_s_per_rad
+    pair = (layout.index(train.load.node, "theta"), layout.index("out", "theta"))
+    _add(k, pair, spring_element(train.load.coupling.torsion_stiffness_n_m_per_rad))
+    _add(c, pair, spring_element(train.load.coupling.torsion_damping_n_m_s_per_rad))
+    return LinearSystem(mass=np.array(layout.mass, dtype=float), damping=c, stiffness=k)
