@@ -245,9 +245,12 @@ def _print_bearings(bearings: dict) -> None:
     type=float,
     multiple=True,
     required=True,
-    help="Torque on gear 1 [N m]; repeat to overlay several torques.",
+    help="Torque on the mesh's driving gear (gear 1) [N m]; repeat to overlay several torques.",
 )
 @_transmission_option
+@click.option(
+    "--mesh", "mesh_name", default=None, help="The mesh of a train (its name in the file; default: the only one)."
+)
 @_field_option("--positions", int, "Positions per mesh period (>= 8).")
 @_compliance_option(
     "--method", help_text="Global tooth compliance model: analytic beam + fillet foundation, or plane finite elements."
@@ -273,8 +276,10 @@ def _print_bearings(bearings: dict) -> None:
 )
 @_json_option()
 @_plot_option("plot_path", "Draw STE, pair forces and stiffness to this PNG.")
-def mesh(torques, transmission_file, positions, method, compare, fe_density, plane, no_cache, as_json, plot_path):
-    """Static transmission error, load sharing and per-pair mesh stiffness over one mesh period."""
+def mesh(
+    torques, transmission_file, mesh_name, positions, method, compare, fe_density, plane, no_cache, as_json, plot_path
+):
+    """Static transmission error, load sharing and per-pair mesh stiffness over one mesh period (of one mesh)."""
     from .contact.fe_compliance import FESettings
     from .contact.ltca import METHODS, ContactModel
     from .io.mesh_tables import mesh_table
@@ -297,7 +302,7 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
         if len(set(methods)) < 2:
             raise InputError("--compare", f"'{compare}' names fewer than two methods; allowed: two of {allowed}")
         methods = list(dict.fromkeys(methods))
-    transmission = _load_transmission(transmission_file)
+    transmission = _mesh_transmission(transmission_file, mesh_name)
     fe = None
     if "fe" in methods:
         from .fe.gear_mesh import check_fe_density
@@ -361,6 +366,23 @@ def mesh(torques, transmission_file, positions, method, compare, fe_density, pla
             _echo_mesh_summary(s)
     if out is not None:
         click.echo(f"plot written to {out}")
+
+
+def _mesh_transmission(path: str | None, mesh_name: str | None):
+    """The one-stage transmission of ``--transmission``'s mesh ``--mesh`` (the only mesh when not given)."""
+    from .drivetrain import paper_drivetrain
+    from .io.transmission_file import load_drivetrain
+
+    train = paper_drivetrain() if path is None else load_drivetrain(path)
+    names = [m.name for m in train.meshes]
+    listed = ", ".join(f"'{n}'" for n in names)
+    if mesh_name is None:
+        if len(names) > 1:
+            raise InputError("--mesh", f"not given; the train has {len(names)} meshes; allowed: one of {listed}")
+        mesh_name = names[0]
+    if mesh_name not in names:
+        raise InputError("--mesh", f"'{mesh_name}' is not a mesh of the train; allowed: {listed}")
+    return train.mesh_pair(mesh_name)
 
 
 def _echo_mesh_summary(s: dict, prefix: str = "") -> None:

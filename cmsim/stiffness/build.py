@@ -209,13 +209,17 @@ def build_mesh_table(
 
 def _onset_stiffness(model: ContactModel, res: LoadedContacts, pitch_offset: int = 0) -> np.ndarray:
     """Secant stiffness of each candidate alone at ONSET_LOAD_FRACTION of the full load [N/m]."""
-    geo = res.geometry
+    lever = np.abs(res.geometry.lever1_m)
+    force = ONSET_LOAD_FRACTION * res.torque_nm / np.where(lever > 0, lever, np.nan)
+    return _alone_secant(model, res.geometry, force, pitch_offset)
+
+
+def _alone_secant(model: ContactModel, geo, force_n: np.ndarray, pitch_offset: int = 0) -> np.ndarray:
+    """Secant stiffness [N/m] of each candidate carrying ``force_n`` [N] alone: 1 / (C_jj + alpha - beta ln F)."""
     p1, f1, p2, f2 = model.body_loads(geo)
     law = model.local_law(geo, p1, f1, p2, f2)
     factor = model.faults.local_factor(geo, pitch_offset) if model.faults is not None else 1.0
     teeth1, teeth2 = model.physical_teeth(geo, pitch_offset)
-    lever = np.abs(geo.lever1_m)
-    force = ONSET_LOAD_FRACTION * res.torque_nm / np.where(lever > 0, lever, np.nan)
     own = np.zeros_like(geo.gap_m)
     for k in range(geo.gap_m.shape[0]):
         ok = np.isfinite(geo.gap_m[k])
@@ -223,12 +227,18 @@ def _onset_stiffness(model: ContactModel, res: LoadedContacts, pitch_offset: int
             model.compliance2.matrix(teeth2[ok], p2[k, ok], f2[k, ok])
         )
     with np.errstate(invalid="ignore"):
-        secant = 1.0 / (own + factor * (law.alpha - law.beta * np.log(force)))
+        secant = 1.0 / (own + factor * (law.alpha - law.beta * np.log(force_n)))
     return np.where(np.isfinite(geo.gap_m), secant, 0.0)
 
 
 def single_pair_stiffness(model: ContactModel, torque_nm: float) -> float:
-    """Stiffness of the one pair in contact at the pitch point, F / (approach - g).
+    """Stiffness of the pair in contact at the pitch point carrying the load alone, F / (approach - g).
+
+    Where that pair is alone in contact, the LTCA's secant stiffness; where the
+    load is shared there (a contact ratio near 2, or a load that stretches
+    double contact over the pitch point), the same pair alone under
+    F = T / r: 1 / (C_jj + alpha - beta ln F), its own compliance and local
+    approach (the "single stiffness" of ISO 6336-1, a pair alone).
 
     Parameters
     ----------
@@ -245,7 +255,7 @@ def single_pair_stiffness(model: ContactModel, torque_nm: float) -> float:
     Raises
     ------
     InputError
-        If not exactly one pair is loaded at the pitch point.
+        If no pair is in contact at the pitch point.
 
     References
     ----------
@@ -257,6 +267,14 @@ def single_pair_stiffness(model: ContactModel, torque_nm: float) -> float:
     theta = pair.gear1_rotation_for_contact_rad(pair.pitch_point_m)
     res = model.solve([theta], torque_nm)
     loaded = np.where(res.force_n[0] > 0)[0]
-    if len(loaded) != 1:
-        raise InputError("torque_nm", f"{len(loaded)} pairs are loaded at the pitch point; single contact expected")
-    return float(res.stiffness_n_per_m[0, loaded[0]])
+    if len(loaded) == 1:
+        return float(res.stiffness_n_per_m[0, loaded[0]])
+    geo = res.geometry
+    pitch_radius = pair.radius_on_gear1_m(pair.pitch_point_m)
+    distance = np.abs(np.linalg.norm(geo.point1_m[0], axis=-1) - pitch_radius)
+    distance = np.where(np.isfinite(distance) & (res.force_n[0] > 0), distance, np.inf)
+    j = int(np.argmin(distance))
+    if not distance[j] < 1e-3 * pitch_radius:
+        raise InputError("torque_nm", "no pair is in contact at the pitch point")
+    force = np.full(geo.gap_m.shape, torque_nm / abs(float(geo.lever1_m[0, j])))
+    return float(_alone_secant(model, geo, force)[0, j])
