@@ -77,6 +77,7 @@ from cmsim.transmission import (
     paper_transmission,
 )
 from cmsim.transmission_checks import MAX_ELEMENT_FREQUENCY_HZ, zero_backlash_center_distance_m
+from cmsim.units import deg_to_rad
 from cmsim.validation import check_real, clip_text, describe, format_number
 
 __all__ = [
@@ -830,7 +831,7 @@ def _direction(deg: float) -> tuple[float, float]:
     quarter, rest = divmod(deg, 90.0)
     if rest == 0.0:
         return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[int(quarter) % 4]
-    phi = math.radians(deg)
+    phi = deg_to_rad(deg)
     return math.cos(phi), math.sin(phi)
 
 

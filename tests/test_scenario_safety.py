@@ -110,7 +110,7 @@ def test_a_lhs_of_1e11_records_is_refused_without_expanding_it(tmp_path, capsys,
     with pytest.raises(InputError) as err:
         cost_module.check_cost(scenario, tmp_path / "ds")
     assert time.perf_counter() - started < 5.0
-    records, samples, channels = 10**11, 1500, 23  # 23 = 16 bearing forces + 4 accelerations + dte + 2 tachos
+    records, samples, channels = 10**11, 1500, 24  # 16 bearing forces + 4 accelerations + dte, te_angular + 2 tachos
     assert f"{records:.3g} records" in str(err.value) and f"{samples} samples x {channels} channels" in str(err.value)
     assert f"--max-records >= {records}" in str(err.value)
     text = refused(tmp_path, capsys, data)

@@ -44,6 +44,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..errors import InputError
 from ..nodes import BEARING_NODES, GEAR_NODES
+from ..units import rpm_to_hz
 from ..validation import check_int, check_real
 from . import _layout as K
 from .dofs import DOF_NAMES, N_DOF, dof
@@ -491,7 +492,8 @@ def campbell_excitations(transmission, harmonics: int = 5) -> dict[str, float]:
        section 2.2 (gear mesh and shaft frequencies).
     """
     z1, z2 = transmission.gear1.teeth, transmission.gear2.teeth
-    lines = {f"{h}x GMF": h * z1 / 60.0 for h in range(1, harmonics + 1)}
-    lines["shaft 1 (1x)"] = 1.0 / 60.0
-    lines["shaft 2 (1x)"] = z1 / z2 / 60.0
+    per_rpm = rpm_to_hz(1.0)  # shaft 1's rotation frequency per rpm [Hz]
+    lines = {f"{h}x GMF": h * z1 * per_rpm for h in range(1, harmonics + 1)}
+    lines["shaft 1 (1x)"] = per_rpm
+    lines["shaft 2 (1x)"] = z1 / z2 * per_rpm
     return lines
