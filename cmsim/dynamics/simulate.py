@@ -305,13 +305,20 @@ def simulate(
 
 
 def simulate_prepared(
-    transmission, options: RunOptions, prepared: tuple[Packed, np.ndarray, float], *, case: str = "", started=None
+    transmission,
+    options: RunOptions,
+    prepared: tuple[Packed, np.ndarray, float],
+    *,
+    case: str = "",
+    started=None,
+    channel_dtype=np.float32,
 ) -> Record:
     """:func:`simulate` from what :func:`prepare` returned for the same ``transmission`` and ``options``,
     so that a caller that needs the packed arrays or the equilibrium too prepares once.
 
     ``prepared`` is left as it was (the state is integrated on a copy); ``started``: the
-    ``time.perf_counter()`` the run's wall time counts from (default: now).
+    ``time.perf_counter()`` the run's wall time counts from (default: now); ``channel_dtype``: the
+    type the channels but ``time_s`` are stored in (float64 keeps the kernel's numbers whole).
     """
     wall = time.perf_counter() if started is None else started
     packed, y, highest_hz = prepared
@@ -328,7 +335,7 @@ def simulate_prepared(
         if not channels:
             units.update(block_units)
             for name in values:
-                channels[name] = np.empty(options.samples, np.float64 if name == "time_s" else np.float32)
+                channels[name] = np.empty(options.samples, np.float64 if name == "time_s" else channel_dtype)
         for name, v in values.items():
             channels[name][first : first + len(v)] = v
 
