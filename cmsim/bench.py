@@ -113,7 +113,7 @@ def bench_dynamics(folder: Path) -> dict:
     setup = time.perf_counter() - t0
     sub = options.substeps_per_sample(highest)
     n = options.samples
-    block = np.empty((n, K.D_PAIRS + packed.slots))
+    block = np.empty((n, packed.row.width))
 
     def kernel():
         y = y0.copy()

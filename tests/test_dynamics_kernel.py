@@ -55,8 +55,8 @@ def test_kernel_repeats_the_tables_interpolation_rule(paper):
     packed, _, _ = prepare(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
     table = packed.table
     balls, mesh = K.new_caches(packed.params, 1)
-    omega = packed.params[12][K.M_OMEGA]
-    jmin = packed.params[11][K.I_JMIN]
+    omega = packed.params.mesh.reals[K.M_OMEGA]
+    jmin = packed.params.mesh.ints[K.I_JMIN]
     fields = {"stiffness_n_per_m": K.C_K, "normal_x": K.C_NX, "lever1_m": K.C_R1, "point2_y_m": K.C_P2Y}
     for t in np.linspace(0.0, 0.004, 7):
         K.mesh_terms(t, packed.params, mesh[0])

@@ -33,14 +33,14 @@ def equilibrium_row(paper, **kw):
 
 def test_static_equilibrium_balances_forces_and_torques(paper):
     packed, y, out = equilibrium_row(paper)
-    mesh_force = out[K.D_MESH]
+    mesh_force = out[packed.row.mesh]
     assert mesh_force == pytest.approx(100.0 / RB, rel=5e-3)
-    housing = out[K.D_BEARING : K.D_BEARING + 8].reshape(4, 2)  # 1b1, 1b2, 2b1, 2b2
+    housing = out[packed.row.bearing : packed.row.bearing + 8].reshape(4, 2)  # 1b1, 1b2, 2b1, 2b2
     shaft1, shaft2 = housing[0] + housing[1], housing[2] + housing[3]
     np.testing.assert_allclose(shaft1, -shaft2, rtol=1e-8, atol=1e-6)
     assert np.hypot(*shaft1) == pytest.approx(mesh_force, rel=1e-8)
     # output torque equals input torque (z1 = z2, no friction)
-    assert out[K.D_POWER] / packed.params[12][K.M_OMEGA] == pytest.approx(100.0, rel=1e-9)
+    assert out[packed.row.power] / packed.params.mesh.reals[K.M_OMEGA] == pytest.approx(100.0, rel=1e-9)
 
 
 def test_record_mean_mesh_force(paper):
@@ -90,9 +90,9 @@ def test_natural_frequencies_appear_in_the_free_response(paper):
     freqs = natural_frequencies_hz(packed, q0)
     rng = np.random.default_rng(1)
     y = y.copy()
-    y[N_DOF:] = rng.standard_normal(N_DOF) * np.where(np.arange(N_DOF) % 3 == 2, 1e-2, 1e-3)
+    y[N_DOF:] = rng.standard_normal(N_DOF) * np.where(packed.params.roles.rotation, 1e-2, 1e-3)
     n = options.samples
-    out = np.empty((n, K.D_PAIRS + packed.slots))
+    out = np.empty((n, packed.row.width))
     status, _ = K.integrate(y, 0.0, 1 / 75000, n, 4, packed.params, out, 1, DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD)
     assert status == -1
     motion = out[:, :N_DOF] - q0

@@ -69,7 +69,7 @@ def _explicit_derivative(paper, profile):
     p = packed.params
     balls, mesh = K.new_caches(p, 1)
     work_balls, work_mesh = K.new_caches(p, 1)
-    q = y[: K.N_DOF]
+    q = y[: len(p.linear.minv)]
 
     def energy(t):
         K.time_terms(t, p, balls[0], mesh[0])
@@ -78,7 +78,7 @@ def _explicit_derivative(paper, profile):
     def power(t):
         K.time_terms(t, p, balls[0], mesh[0])
         full = K.parametric_power(t, y, p, balls[0], mesh[0], work_balls[0], work_mesh[0])
-        return full - K.rigid_normal_power(q, y[K.N_DOF :], p, mesh[0])
+        return full - K.rigid_normal_power(q, y[q.shape[0] :], p, mesh[0])
 
     def jump(t, before, after):
         return K.torque_jump_work(t, y, p, work_mesh[0], before, after)

@@ -235,7 +235,7 @@ def static_state(paper, faults, seed):
         paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01, seed=seed, bearing_faults=tuple(faults))
     )
     out = output_row(packed, y)
-    return y[:N_DOF], out[K.D_BEARING : K.D_BEARING + 2]
+    return y[:N_DOF], out[packed.row.bearing : packed.row.bearing + 2]
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -318,7 +318,7 @@ def test_outer_race_defect_is_placed_in_the_load_zone(paper):
     )
     packed, _, _ = prepare(paper, options)
     _, y, _ = prepare(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
-    b_int, b_real = packed.params[8], packed.params[9]
+    b_int, b_real = packed.params.bearings.ints, packed.params.bearings.reals
     ix = dof("2b2", "x")
     assert b_int[3, K.BI_FAULTS] == 1 and b_int[0, K.BI_FAULTS] == 1
     assert b_real[3, K.BR_FIRST] == pytest.approx(math.atan2(y[ix + 1], y[ix]), abs=1e-6)

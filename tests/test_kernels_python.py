@@ -17,14 +17,19 @@ the line of the kernel. The expected numbers come from the laws, not from the co
 """
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from numba.core.registry import CPUDispatcher
 
 from cmsim.dynamics import _contact_kernels, _kernels, _profile_kernels, _time_kernels
+from cmsim.dynamics.dofs import N_DOF, dof
 
 K = _kernels
+#: the six dofs of the paper's mesh (x, y, theta of gear 1 on node 1R1, then of gear 2 on 2R1)
+MESH_DOFS = np.array([dof(n, c) for n in ("1R1", "2R1") for c in ("x", "y", "theta")])
+G1X, G1Y, G1T, G2X, G2Y, G2T = MESH_DOFS
 
 #: Hertz constant of a ball [N/m^1.5], radial play [m] and balls of the seed's 209 bearing
 HERTZ, PLAY, BALLS = 1.2e10, 7.5e-6, 9
@@ -53,25 +58,24 @@ def one_bearing(psi, x_dof=0, faults=(), play=PLAY):
     """Kernel arrays of one bearing: balls at the angles psi [rad], faults (kind, ball, ref, rate, size, depth)."""
     b_int = np.zeros((1, K.BI_FIRST + 2 * max(len(faults), 1)), dtype=np.int64)
     b_real = np.zeros((1, K.BR_FIRST + K.FAULT_REAL * max(len(faults), 1)))
-    b_int[0, :3] = x_dof, len(psi), len(faults)
-    b_real[0, :2] = HERTZ, play
+    b_int[0, [K.BI_DOF, K.BI_BALLS, K.BI_FAULTS]] = x_dof, len(psi), len(faults)
+    b_real[0, [K.BR_HERTZ, K.BR_PLAY]] = HERTZ, play
     for f, (kind, ball, ref, rate, size, depth) in enumerate(faults):
         b_int[0, K.BI_FIRST + 2 * f : K.BI_FIRST + 2 * f + 2] = kind, ball
         b_real[0, K.BR_FIRST + K.FAULT_REAL * f : K.BR_FIRST + K.FAULT_REAL * (f + 1)] = ref, rate, size, depth
     balls_cs = np.zeros((1, len(psi), K.N_BALL_CACHE))
     balls_cs[0, :, 0] = np.cos(psi)
     balls_cs[0, :, 1] = np.sin(psi)
-    p = [None] * 19
-    p[8], p[9] = b_int, b_real
+    p = SimpleNamespace(bearings=SimpleNamespace(ints=b_int, reals=b_real, slip=None), mesh=None)
     return p, balls_cs
 
 
 def kernel_force(kernels, x, y, p, balls_cs, x_dof=0):
-    q = np.zeros(K.N_DOF)
+    q = np.zeros(N_DOF)
     q[x_dof], q[x_dof + 1] = x, y
-    acc = np.zeros(K.N_DOF)
+    acc = np.zeros(N_DOF)
     housing = np.zeros((1, 2))
-    kernels.bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
+    kernels.bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
     np.testing.assert_array_equal(acc[x_dof : x_dof + 2], -housing[0])  # the rings take the opposite force
     assert np.count_nonzero(acc) <= 2
     return housing[0]
@@ -174,12 +178,18 @@ def test_ball_angles_are_cage_spacing_and_interpolated_slip(plain_kernels):
     rng = np.random.default_rng(3)
     cage_rate, cage_phase, slip_dt, knots = 43.0, 0.4, 1e-3, 6
     p, balls_cs = one_bearing(np.zeros(BALLS))
-    p[9][0, 2:7] = cage_rate, cage_phase, 0.0, math.cos(2 * math.pi / BALLS), math.sin(2 * math.pi / BALLS)
+    p.bearings.reals[0, K.BR_CAGE_SPEED : K.BR_STEP_SIN + 1] = (
+        cage_rate,
+        cage_phase,
+        0.0,
+        math.cos(2 * math.pi / BALLS),
+        math.sin(2 * math.pi / BALLS),
+    )
     slip = rng.uniform(-0.3, 0.3, (1, BALLS, knots))
     slip[0, 1] = 0.0  # a ball without slip
-    p[10] = slip
-    p[12] = np.zeros(K.N_MESH_REAL)
-    p[12][K.M_SLIP_DT] = slip_dt
+    p.bearings.slip = slip
+    p.mesh = SimpleNamespace(reals=np.zeros(K.N_MESH_REAL))
+    p.mesh.reals[K.M_SLIP_DT] = slip_dt
     for t in (0.0, 0.00137, 0.0031, 0.0049999):
         plain_kernels.ball_terms(t, p, balls_cs)
         k = int(t / slip_dt)
@@ -224,10 +234,10 @@ def one_contact(s, omega, mu=0.05, v0=0.01, ratio=1.0, stiffness=3e8, penetratio
 
 def mesh_acc(kernels, s, omega, **kw):
     m_real, cache, n, point = one_contact(s, omega, **kw)
-    acc = np.zeros(K.N_DOF)
+    acc = np.zeros(N_DOF)
     diag = np.zeros(K.N_MESH_DIAG + 1)
-    q, qd = np.zeros(K.N_DOF), np.zeros(K.N_DOF)
-    kernels._add_pair_forces(q, qd, acc, m_real, cache, diag, True, 1, omega, False)
+    q, qd = np.zeros(N_DOF), np.zeros(N_DOF)
+    kernels._add_pair_forces(q, qd, acc, m_real, MESH_DOFS, cache, diag, True, 1, omega, False)
     return acc, diag, n, point
 
 
@@ -242,15 +252,15 @@ def test_friction_follows_the_sliding_velocity_and_changes_sign_at_the_pitch_poi
                 t = np.array([-n[1], n[0]])
                 sliding = (omega + ratio * omega) * s  # (omega_1 + omega_2) s, omega_2 = ratio omega the other way
                 friction = -mu * normal * math.tanh(sliding / v0) * t  # on gear 1
-                np.testing.assert_allclose(acc[[K.G1X, K.G1Y]], -normal * n + friction, rtol=1e-9, atol=1e-9)
-                np.testing.assert_allclose(acc[[K.G2X, K.G2Y]], normal * n - friction, rtol=1e-9, atol=1e-9)
+                np.testing.assert_allclose(acc[[G1X, G1Y]], -normal * n + friction, rtol=1e-9, atol=1e-9)
+                np.testing.assert_allclose(acc[[G2X, G2Y]], normal * n - friction, rtol=1e-9, atol=1e-9)
                 moment1 = point[0] * friction[1] - point[1] * friction[0]
                 lever2 = point - [0.0, CENTRE]
                 moment2 = lever2[0] * friction[1] - lever2[1] * friction[0]
-                assert acc[K.G1T] == pytest.approx(-normal * RB + moment1, rel=1e-9, abs=1e-9)
-                assert acc[K.G2T] == pytest.approx(-normal * RB - moment2, rel=1e-9, abs=1e-9)
+                assert acc[G1T] == pytest.approx(-normal * RB + moment1, rel=1e-9, abs=1e-9)
+                assert acc[G2T] == pytest.approx(-normal * RB - moment2, rel=1e-9, abs=1e-9)
                 assert diag[3] == pytest.approx(moment1, rel=1e-9, abs=1e-12)
-                along = (acc[[K.G1X, K.G1Y]] + normal * n) @ t
+                along = (acc[[G1X, G1Y]] + normal * n) @ t
                 signs.append(np.sign(round(along, 9)))
             # against the sliding: opposite to s for omega > 0, none at the pitch point
             expected = -np.sign(omega) * np.array([-1, -1, -1, 0, 1, 1, 1])
@@ -259,9 +269,9 @@ def test_friction_follows_the_sliding_velocity_and_changes_sign_at_the_pitch_poi
 
 def test_no_friction_without_load_or_coefficient(plain_kernels):
     acc, diag, n, _ = mesh_acc(plain_kernels, 3e-3, 100.0, mu=0.0)
-    np.testing.assert_allclose(acc[[K.G1X, K.G1Y]], -3e8 * 1e-5 * n, rtol=1e-12)
+    np.testing.assert_allclose(acc[[G1X, G1Y]], -3e8 * 1e-5 * n, rtol=1e-12)
     acc, diag, n, _ = mesh_acc(plain_kernels, 3e-3, 100.0, penetration=-1e-7)  # a film, no contact
-    assert acc[K.G1X] == 0.0 and acc[K.G1Y] == 0.0 and diag[3] == 0.0
+    assert acc[G1X] == 0.0 and acc[G1Y] == 0.0 and diag[3] == 0.0
 
 
 # ---- the original model's load sharing -------------------------------------------------------------------

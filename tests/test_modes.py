@@ -16,6 +16,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from cmsim.cli import run
+from cmsim.dynamics import _kernels as K
 from cmsim.dynamics.dofs import dof
 from cmsim.dynamics.modes import modal_analysis
 from cmsim.dynamics.options import RunOptions
@@ -118,7 +119,7 @@ def test_bearing_node_on_its_hertz_tangent_stiffness(paper):
     ix, gx = dof(node, "x"), dof(gear_node, "x")
     load = k_s * (q[gx : gx + 2] - q[ix : ix + 2])
     packed, _, _ = prepare(t, options)
-    phase = packed.params[9][BEARING_NODES.index(node), 3]
+    phase = packed.params.bearings.reals[BEARING_NODES.index(node), K.BR_CAGE_PHASE]
     psi = phase + 2.0 * math.pi * np.arange(brg.balls) / brg.balls
     n = np.stack([np.cos(psi), np.sin(psi)], axis=1)
     play, k_h = brg.radial_play_m, brg.contact_stiffness_n_per_m1_5

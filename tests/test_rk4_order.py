@@ -11,15 +11,19 @@ cut-off), so the right-hand side is smooth there. The reference is scipy's DOP85
 on the kernel's own right-hand side; its own error is shown to be far below the smallest RK4 error.
 """
 
+import copy
 import math
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from cmsim.dynamics import _kernels as K
+from cmsim.dynamics.dofs import N_DOF, dof
 from cmsim.dynamics.options import RunOptions
 from cmsim.dynamics.simulate import DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD, prepare
 
+#: the six dofs of the paper's mesh (x, y, theta of gear 1 on node 1R1, then of gear 2 on 2R1)
+MESH_DOFS = [dof(n, c) for n in ("1R1", "2R1") for c in ("x", "y", "theta")]
 #: window [s] and RK4 steps h, h/2, h/4 [s] (omega_max h = 0.1 .. 0.025 for the 16 kHz mode)
 WINDOW_S = 2e-3
 STEPS = (WINDOW_S / 2000, WINDOW_S / 4000, WINDOW_S / 8000)
@@ -28,20 +32,20 @@ STEPS = (WINDOW_S / 2000, WINDOW_S / 4000, WINDOW_S / 8000)
 def frozen_model(paper):
     """Kernel parameters of the 100 N m run with the rotation frozen, and a vibrating initial state."""
     packed, y0, highest_hz = prepare(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
-    p = [np.copy(a) if isinstance(a, np.ndarray) else a for a in packed.params]
-    p[12][K.M_OMEGA] = 0.0  # the imposed rotation of gear 1 stands: the mesh table stays at its t = 0 position
-    p[9][:, 2] = 0.0  # cage speeds
-    p[10][:] = 0.0  # ball slip
-    p = tuple(p)
-    assert p[11][K.I_SPEED_VARIES] == 0 and p[11][K.I_TORQUE_VARIES] == 0 and p[11][K.I_TABLES] == 1
+    p = copy.deepcopy(packed.params)
+    p.mesh.reals[K.M_OMEGA] = 0.0  # the imposed rotation of gear 1 stands: the mesh table stays at its t = 0 position
+    p.bearings.reals[:, K.BR_CAGE_SPEED] = 0.0
+    p.bearings.slip[:] = 0.0
+    m_int = p.mesh.ints
+    assert m_int[K.I_SPEED_VARIES] == 0 and m_int[K.I_TORQUE_VARIES] == 0 and m_int[K.I_TABLES] == 1
     rng = np.random.default_rng(1)
     y = y0.copy()
-    y[K.N_DOF :] = rng.standard_normal(K.N_DOF) * np.where(np.arange(K.N_DOF) % 3 == 2, 1e-2, 1e-3)  # rad/s, m/s
+    y[N_DOF:] = rng.standard_normal(N_DOF) * np.where(p.roles.rotation, 1e-2, 1e-3)  # rad/s, m/s
     return p, y, highest_hz
 
 
 def reference(p, y, rtol):
-    dydt = np.empty(2 * K.N_DOF)
+    dydt = np.empty(2 * N_DOF)
 
     def fun(t, state):
         K.rhs(t, state, dydt, p)
@@ -58,23 +62,24 @@ def assert_smooth_along(sol, p):
     balls, mesh = K.new_caches(p, 1)
     K.time_terms(0.0, p, balls[0], mesh[0])
     y = sol.sol(np.linspace(0.0, WINDOW_S, 4001))
-    b_int, b_real, m_real = p[8], p[9], p[12]
+    b_int, b_real, m_real = p.bearings.ints, p.bearings.reals, p.mesh.reals
+    g1x, g1y, g1t, g2x, g2y, g2t = MESH_DOFS
     for b in range(b_int.shape[0]):
-        ix = b_int[b, 0]
-        for j in range(b_int[b, 1]):
-            deflection = y[ix] * balls[0, b, j, 0] + y[ix + 1] * balls[0, b, j, 1] - b_real[b, 1]
+        ix = b_int[b, K.BI_DOF]
+        for j in range(b_int[b, K.BI_BALLS]):
+            deflection = y[ix] * balls[0, b, j, 0] + y[ix + 1] * balls[0, b, j, 1] - b_real[b, K.BR_PLAY]
             assert np.all(deflection > 0) or np.all(deflection < 0), (b, j)
     loaded = 0
     for flank in range(2):
-        for j in range(p[11][K.I_SLOTS]):
+        for j in range(p.mesh.ints[K.I_SLOTS]):
             c = mesh[0, flank, j]
             if c[K.C_VALID] == 0.0:
                 continue
             pen = (
-                (y[K.G1X] - y[K.G2X]) * c[K.C_NX]
-                + (y[K.G1Y] - y[K.G2Y]) * c[K.C_NY]
-                + c[K.C_R1] * y[K.G1T]
-                - c[K.C_R2] * y[K.G2T]
+                (y[g1x] - y[g2x]) * c[K.C_NX]
+                + (y[g1y] - y[g2y]) * c[K.C_NY]
+                + c[K.C_R1] * y[g1t]
+                - c[K.C_R2] * y[g2t]
                 - c[K.C_GAP]
             )
             for kink in (0.0, -m_real[K.M_HMIN], -m_real[K.M_HCUT]):
@@ -85,11 +90,11 @@ def assert_smooth_along(sol, p):
 
 def rk4_error(p, y, h, exact):
     state = y.copy()
-    out = np.empty((2, K.D_PAIRS + p[11][K.I_SLOTS]))
+    out = np.empty((2, p.rows[K.R_WIDTH]))
     substeps = round(WINDOW_S / h)
     failed, _ = K.integrate(state, 0.0, WINDOW_S, 2, substeps, p, out, 0, DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD)
     assert failed == -1
-    return np.abs(state[: K.N_DOF] - exact[: K.N_DOF]).max()
+    return np.abs(state[:N_DOF] - exact[:N_DOF]).max()
 
 
 def test_rk4_kernel_converges_at_fourth_order_against_dop853(paper):
@@ -104,5 +109,5 @@ def test_rk4_kernel_converges_at_fourth_order_against_dop853(paper):
     assert np.all(np.abs(slopes - 4.0) < 0.3), (errors, slopes)
     assert abs(fit - 4.0) < 0.3, fit
     # the reference is good enough: a ten times looser DOP853 moves less than 1 % of the smallest RK4 error
-    looser = reference(p, y, 1e-12).y[: K.N_DOF, -1]
-    assert np.abs(looser - exact[: K.N_DOF]).max() < 0.01 * errors[-1]
+    looser = reference(p, y, 1e-12).y[:N_DOF, -1]
+    assert np.abs(looser - exact[:N_DOF]).max() < 0.01 * errors[-1]

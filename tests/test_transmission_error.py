@@ -21,7 +21,8 @@ OPTIONS = RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.06, settle_
 def centre_separation_m(packed, q):
     """How far the gear centres move apart along the line of action, -(x1 - x2) . d [m]."""
     d = packed.line_of_action
-    return -((q[K.G1X] - q[K.G2X]) * d[0] + (q[K.G1Y] - q[K.G2Y]) * d[1])
+    g1x, g1y, _, g2x, g2y, _ = packed.params.mesh.dofs[0]
+    return -((q[g1x] - q[g2x]) * d[0] + (q[g1y] - q[g2y]) * d[1])
 
 
 def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(paper):
@@ -38,16 +39,16 @@ def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(pap
     stiff = dataclasses.replace(paper, shafts=shafts, bearings=bearings)
     packed, _, _ = prepare(stiff, OPTIONS)
     # beyond a ball bearing's range (Hertz constant <= 1e11): the kernel's bearing arrays directly
-    packed.params[9][:, 0] *= 1e5
-    assert np.all(packed.params[9][:, 1] == 0.0)  # no radial play
+    packed.params.bearings.reals[:, K.BR_HERTZ] *= 1e5
+    assert np.all(packed.params.bearings.reals[:, K.BR_PLAY] == 0.0)  # no radial play
     q0 = static_equilibrium(packed)
     highest = float(natural_frequencies_hz(packed, q0).max())
-    r = simulate_prepared(stiff, OPTIONS, (packed, np.concatenate([q0, np.zeros(K.N_DOF)]), highest))
+    r = simulate_prepared(stiff, OPTIONS, (packed, np.concatenate([q0, np.zeros(len(q0))]), highest))
     dte, te = r["dte_m"].astype(float), r["te_angular_m"].astype(float)
     assert centre_separation_m(packed, q0) < 2e-3 * dte.mean()
     assert np.max(np.abs(te - dte)) < 3e-3 * dte.mean()
     # and both are r_b1 theta_1 + r_b2 theta_2 of the gears' rotations about the nominal motion
-    m_real = packed.params[12]
+    m_real = packed.params.mesh.reals
     phi = OPTIONS.speed_rad_s * (r["time_s"] + OPTIONS.settle_s)
     # (the angle channels are float32: about 1e-5 rad of resolution at 100 rad)
     from_angles = m_real[K.M_RB1] * (r["gear1_angle_rad"] - phi) + m_real[K.M_RB2] * (
@@ -63,7 +64,7 @@ def test_the_encoder_error_is_the_static_error_plus_the_supports_give(paper):
     packed, y0, highest = prepare(paper, OPTIONS)
     r = simulate_prepared(paper, OPTIONS, (packed, y0, highest))
     ste = float(np.mean(packed.table.transmission_error_m))
-    parting = centre_separation_m(packed, y0[: K.N_DOF])  # at the static equilibrium
+    parting = centre_separation_m(packed, y0[: len(packed.layout.names)])  # at the static equilibrium
     dte, te = r["dte_m"].astype(float), r["te_angular_m"].astype(float)
     assert dte.mean() == pytest.approx(ste, rel=0.01)
     assert te.mean() == pytest.approx(ste + parting, rel=0.01)

@@ -6,7 +6,7 @@ contacts solve the complementarity problem of the quasi-static model
 (:mod:`cmsim.dynamics._layout`) hold the local-law coefficients, the row of
 global compliances and the forces, which are also the next solve's warm
 start. Nothing is allocated on the way from the right-hand side: the solve
-works on the work array p[18] (:func:`contact_work_size`).
+works on the work array p.contact_work (:func:`contact_work_size`).
 """
 
 from __future__ import annotations
@@ -31,14 +31,14 @@ from ._layout import (
     C_VALID,
     CONTACT_MAX_ITERATIONS,
     CONTACT_TOL_M,
-    G1T,
-    G1X,
-    G1Y,
-    G2T,
-    G2X,
-    G2Y,
     I_SLOTS,
     M_HCUT,
+    MD_T1,
+    MD_T2,
+    MD_X1,
+    MD_X2,
+    MD_Y1,
+    MD_Y2,
 )
 
 
@@ -62,7 +62,7 @@ def shift_warm_start(mesh_cache, slots, m):
     mesh_cache[0, 0, C_PITCH] = m
 
 
-# work array of the contact solve (p[18], one vector of W_SLOTS blocks of length c = 2 slots, then two c x c
+# work array of the contact solve (p.contact_work, one vector of W_SLOTS blocks of length c = 2 slots, then two c x c
 # matrices): approach, alpha, beta, force, room, right-hand side, candidate index, active index; C; Jacobian
 W_APPROACH, W_ALPHA, W_BETA, W_FORCE, W_ROOM, W_RHS, W_INDEX, W_ACTIVE = 0, 1, 2, 3, 4, 5, 6, 7
 W_SLOTS = 8
@@ -194,16 +194,17 @@ def solve_contacts(approach, cmat, alpha, beta, force, n, tol, max_iterations):
 
 
 @njit(cache=True)
-def mesh_contact_forces(q, m_int, m_real, mesh_cache, w):
+def mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, w):
     """Solve the original model's load sharing at q; each valid slot's force goes to its C_FORCE.
 
-    w: the work array (p[18]) of capacity 2 slots.
+    dofs: the mesh's six gear dofs (MD_*); w: the work array (p.contact_work) of capacity 2 slots.
     """
+    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
     slots = m_int[I_SLOTS]
     hcut = m_real[M_HCUT]
     c = 2 * slots
-    dx = q[G1X] - q[G2X]
-    dy = q[G1Y] - q[G2Y]
+    dx = q[g1x] - q[g2x]
+    dy = q[g1y] - q[g2y]
     n = 0
     for flank in range(2):
         for j in range(slots):
@@ -213,8 +214,8 @@ def mesh_contact_forces(q, m_int, m_real, mesh_cache, w):
             pen = (
                 dx * mesh_cache[flank, j, C_NX]
                 + dy * mesh_cache[flank, j, C_NY]
-                + mesh_cache[flank, j, C_R1] * q[G1T]
-                - mesh_cache[flank, j, C_R2] * q[G2T]
+                + mesh_cache[flank, j, C_R1] * q[g1t]
+                - mesh_cache[flank, j, C_R2] * q[g2t]
                 - mesh_cache[flank, j, C_GAP]
             )
             if pen < -hcut:
@@ -241,7 +242,7 @@ def mesh_contact_forces(q, m_int, m_real, mesh_cache, w):
 
 
 @njit(cache=True)
-def contact_energy(q, m_int, m_real, mesh_cache, w):
+def contact_energy(q, m_int, m_real, dofs, mesh_cache, w):
     """Elastic energy [J] of the original model's contacts at q: max over F >= 0 of F.a - W*(F).
 
     W*(F) = F.C F / 2 + sum_j F_j^2 / 2 (alpha_j - beta_j ln F_j + beta_j / 2) is the
@@ -249,10 +250,11 @@ def contact_energy(q, m_int, m_real, mesh_cache, w):
     law (int_0^F f (alpha - beta ln f) df); the maximum is at the solved forces,
     whose error therefore enters only to second order.
     """
-    mesh_contact_forces(q, m_int, m_real, mesh_cache, w)
+    mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, w)
+    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
     slots = m_int[I_SLOTS]
-    dx = q[G1X] - q[G2X]
-    dy = q[G1Y] - q[G2Y]
+    dx = q[g1x] - q[g2x]
+    dy = q[g1y] - q[g2y]
     energy = 0.0
     for flank in range(2):
         for j in range(slots):
@@ -260,7 +262,7 @@ def contact_energy(q, m_int, m_real, mesh_cache, w):
             f = c[C_FORCE]
             if c[C_VALID] == 0.0 or f <= 0.0:
                 continue
-            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP]
+            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[g1t] - c[C_R2] * q[g2t] - c[C_GAP]
             energy += f * pen - 0.5 * f * f * (c[C_ALPHA] - c[C_BETA] * math.log(f) + 0.5 * c[C_BETA])
             for f2 in range(2):
                 for j2 in range(slots):

@@ -6,52 +6,58 @@ indices below), ``_time_kernels`` (time terms: ball angles, fault terms, the
 mesh table at the input angle), ``_contact_kernels`` (the original mesh
 model's load sharing) and ``_profile_kernels`` (operating profiles); this
 module holds the force laws, the right-hand side, the energy audit and the
-integrator. The state is y = (q, dq/dt), the 19
+integrator. The state is y = (q, dq/dt), the n
 deviations from the nominal rigid-body motion and their rates
-(:mod:`cmsim.dynamics.dofs`). ``p`` is the tuple of flat parameter arrays
-packed by :func:`cmsim.dynamics.pack.pack_parameters`:
+(:mod:`cmsim.dynamics.dofs`). ``p`` is the named tuple
+:class:`~cmsim.dynamics._layout.Params` of parameter groups packed by
+:func:`cmsim.dynamics.pack.pack_parameters`, each a named tuple of arrays read
+by name (``p.linear.minv``, ``p.mesh.reals``), their columns by the constants
+of ``_layout``:
 
-    p = (minv, lin_data, c_data, c_index, c_pointer, lin_index, lin_pointer, f_ext,
-         bearing_int, bearing_real, slip, mesh_int, mesh_real, curves,
-         compliance_curves, torque_profile, speed_profile, table_torques, contact_work)
-
-- minv (19,): 1 / mass; [K | C] (19 x 38, acting on y) as CSR (lin_*), C
-  alone as CSR (c_*, for the dissipated power); f_ext (19,): constant
+- p.linear: minv (n,): 1 / mass; [K | C] (n x 2n, acting on y) as CSR (kc_*),
+  C alone as CSR (c_*, for the dissipated power); f_ext (n,): constant
   external forces.
-- bearing_int (4, 3 + 2 F): x-dof of the node, number of balls, number of
+- p.roles: speed_factor (n,): each dof's nominal speed over the input speed
+  (0 on lateral dofs); rotation (n,): True on rotations; input_dof, the dof
+  the input coupling acts on; load_dof, the dof the load torque acts on. The
+  kinetic energy, the inertial term of the nominal acceleration, the powers
+  and the divergence test use these, never the dof numbers.
+- p.rows: where the parts of an output row start (R_*) and its width.
+- p.bearings.ints (B, 3 + 2 F): x-dof of the node (BI_DOF), number of balls, number of
   faults f <= F (F the most on any bearing), then (kind FK_*, ball) of each
-  fault; bearing_real (4, 7 + FAULT_REAL F): Hertz constant, radial play (its
+  fault; p.bearings.reals (B, 7 + FAULT_REAL F): Hertz constant, radial play (its
   extra clearance included), cage speed, cage phase, viscous damping, cos and
   sin of the ball spacing 2 pi / Z, then of each fault: the angle of its
   reference at t = 0 and its rate (defect centre, crest of the waviness or
   the ball's spin angle) [rad, rad/s], the half-width of the defect [rad] or
   the order of the waviness, the depth reached or the waviness amplitude [m]
   (:func:`fault_terms`; packed by :mod:`cmsim.dynamics.pack` from
-  :mod:`cmsim.faults.bearing`); slip (4, Zmax, knots): each ball's slip angle
+  :mod:`cmsim.faults.bearing`); p.bearings.slip (B, Zmax, knots): each ball's slip angle
   at the knots t_k = k * mesh_real[SLIP_DT], interpolated linearly.
-- mesh_int: positions per pitch N, samples per curve, slots, pair curves Q,
+- p.mesh: ints (mesh_int): positions per pitch N, samples per curve, slots, pair curves Q,
   teeth z1, first slot j_min, period of the pairs (pitches after which the
-  same teeth meet again; curve = pair mod Q); mesh_real: see the M_* indices below;
+  same teeth meet again; curve = pair mod Q); reals (mesh_real): see the M_* indices;
+  dofs (M, 6): the x, y, theta dofs of the driver and of the driven gear (MD_*);
   curves (tables T, 2 flanks, Q, samples, fields): the mesh tables' pair curves
   (:mod:`cmsim.stiffness.table`, fields last for locality), interpolated by
-  the same Catmull-Rom rule; T > 1 tables at the load torques table_torques
+  the same Catmull-Rom rule; T > 1 tables at the load torques p.mesh.table_torques
   (T,) [N m] when the torque varies: their stiffness is interpolated linearly
   in the instantaneous torque (the other fields are geometry, the same in all).
-- compliance_curves (2, Q, samples, 2 + 2 (2 S - 1)), the original model only
+- p.mesh.compliance (2, Q, samples, 2 + 2 (2 S - 1)), the original model only
   (mesh_int[I_MODEL] = 1; a (2, 1, 1, 1) placeholder otherwise): per pair curve
   the Weber-Banaschek coefficients alpha [m/N], beta [m/N] of its local law
   delta_H = F (alpha - beta ln F), then its global compliance [m/N] with the
   pair d slots away on flank f' (f' = 0, 1; d = -(S-1) .. S-1)
   (:mod:`cmsim.stiffness.compliance_table`).
-- contact_work: the work array of the original model's contact solve
+- p.contact_work: the work array of the original model's contact solve
   (:func:`contact_work_size`; the kernel allocates nothing in the rhs).
-- torque_profile [N m], speed_profile [rad/s]: packed operating profiles
+- p.profiles: torque [N m], speed [rad/s]: packed operating profiles
   (:mod:`cmsim.dynamics.profiles`). The imposed rotation of gear 1 is the
   integral Phi(t) of the speed; every kinematic angle (cages, races, ball
   spin, slip knots) runs on the kinematic time tau = Phi(t) / omega_ref, so
   that with a constant speed tau = t and nothing changes. The deviations q are
   taken from the nominal motion Phi(t), whose angular acceleration enters as
-  the inertial term -J alpha(t) on the rotations.
+  the inertial term -J alpha(t) s_i on each rotation i (s_i its speed factor).
 
 Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
 (pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
@@ -76,23 +82,23 @@ from numba import njit
 
 from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
 from ._contact_kernels import *  # noqa: F403  (re-exported: K.solve_contacts, ...)
-from ._layout import *  # noqa: F403  (the layout constants, re-exported: K.G1T, K.D_PAIRS, ...)
+from ._layout import *  # noqa: F403  (the layout constants and groups, re-exported: K.Params, K.I_SLOTS, ...)
 from ._profile_kernels import *  # noqa: F403  (re-exported: K.profile_values, ...)
 from ._time_kernels import *  # noqa: F403  (re-exported: K.time_terms, K.mesh_terms, ...)
 
 
 @njit(cache=True)
 def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
-    """Subtract the Hertzian ball forces from acc; write each housing's force (4, 2)."""
+    """Subtract the Hertzian ball forces from acc; write each housing's force (B, 2)."""
     for b in range(b_int.shape[0]):
-        ix = b_int[b, 0]
-        kh = b_real[b, 0]
-        play = b_real[b, 1]
+        ix = b_int[b, BI_DOF]
+        kh = b_real[b, BR_HERTZ]
+        play = b_real[b, BR_PLAY]
         x = q[ix]
         y = q[ix + 1]
         fx = 0.0
         fy = 0.0
-        for j in range(b_int[b, 1]):
+        for j in range(b_int[b, BI_BALLS]):
             c = balls_cs[b, j, 0]
             sn = balls_cs[b, j, 1]
             d = x * c + y * sn - play - balls_cs[b, j, B_E]
@@ -107,7 +113,7 @@ def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
 
 
 @njit(cache=True)
-def contact_normal_force(q, qd, c, m_real, original=False):
+def contact_normal_force(q, qd, c, m_real, dofs, original=False):
     """Penetration, normal approach rate, elastic force k max(pen, 0) and squeeze-film force of one slot.
 
     ``c`` is the slot's cache row. pen = approach - gap, the approach from the
@@ -120,10 +126,11 @@ def contact_normal_force(q, qd, c, m_real, original=False):
     ``original`` the elastic force is the slot's solved load-sharing force.
     """
     nx, ny, r1, r2 = c[C_NX], c[C_NY], c[C_R1], c[C_R2]
-    pen = (q[G1X] - q[G2X]) * nx + (q[G1Y] - q[G2Y]) * ny + r1 * q[G1T] - r2 * q[G2T] - c[C_GAP]
+    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
+    pen = (q[g1x] - q[g2x]) * nx + (q[g1y] - q[g2y]) * ny + r1 * q[g1t] - r2 * q[g2t] - c[C_GAP]
     if pen < -m_real[M_HCUT]:
         return pen, 0.0, 0.0, 0.0
-    vn = (qd[G1X] - qd[G2X]) * nx + (qd[G1Y] - qd[G2Y]) * ny + r1 * qd[G1T] - r2 * qd[G2T]
+    vn = (qd[g1x] - qd[g2x]) * nx + (qd[g1y] - qd[g2y]) * ny + r1 * qd[g1t] - r2 * qd[g2t]
     if original:
         f_el = c[C_FORCE]
     else:
@@ -137,7 +144,7 @@ def contact_normal_force(q, qd, c, m_real, original=False):
 
 
 @njit(cache=True, inline="always")
-def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, omega, original):
+def _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, slots, omega, original):
     """The loop of :func:`mesh_forces` over the valid slots: normal (elastic + squeeze) and friction
     forces on both gears; the elastic force is the table's k pen, or the solved one (original model)."""
     ratio = m_real[M_RATIO]
@@ -147,12 +154,13 @@ def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, ome
     hmin = m_real[M_HMIN]
     hcut = m_real[M_HCUT]
     centre = m_real[M_CENTRE]
-    dx = q[G1X] - q[G2X]
-    dy = q[G1Y] - q[G2Y]
-    dvx = qd[G1X] - qd[G2X]
-    dvy = qd[G1Y] - qd[G2Y]
-    w1 = omega + qd[G1T]
-    w2 = -ratio * omega + qd[G2T]
+    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
+    dx = q[g1x] - q[g2x]
+    dy = q[g1y] - q[g2y]
+    dvx = qd[g1x] - qd[g2x]
+    dvy = qd[g1y] - qd[g2y]
+    w1 = omega + qd[g1t]
+    w2 = -ratio * omega + qd[g2t]
     for flank in range(2):
         for j in range(slots):
             if mesh_cache[flank, j, C_VALID] == 0.0:
@@ -162,10 +170,10 @@ def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, ome
             r1 = mesh_cache[flank, j, C_R1]
             r2 = mesh_cache[flank, j, C_R2]
             # the law of contact_normal_force, written out in the hot loop
-            pen = dx * nx + dy * ny + r1 * q[G1T] - r2 * q[G2T] - mesh_cache[flank, j, C_GAP]
+            pen = dx * nx + dy * ny + r1 * q[g1t] - r2 * q[g2t] - mesh_cache[flank, j, C_GAP]
             if pen < -hcut:
                 continue
-            vn = dvx * nx + dvy * ny + r1 * qd[G1T] - r2 * qd[G2T]
+            vn = dvx * nx + dvy * ny + r1 * qd[g1t] - r2 * qd[g2t]
             if original:
                 f_el = mesh_cache[flank, j, C_FORCE]
             else:
@@ -185,19 +193,19 @@ def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, ome
             tx = -ny
             ty = nx
             if mu > 0.0 and f_el > 0.0:
-                vs = (qd[G1X] - w1 * p1y - qd[G2X] + w2 * p2y) * tx + (qd[G1Y] + w1 * p1x - qd[G2Y] - w2 * p2x) * ty
+                vs = (qd[g1x] - w1 * p1y - qd[g2x] + w2 * p2y) * tx + (qd[g1y] + w1 * p1x - qd[g2y] - w2 * p2x) * ty
                 ff = -mu * f_el * math.tanh(vs / v0)
             else:
                 vs = 0.0
                 ff = 0.0
             ffx = ff * tx
             ffy = ff * ty
-            acc[G1X] += -normal * nx + ffx
-            acc[G1Y] += -normal * ny + ffy
-            acc[G1T] += -normal * r1 + (p1x * ffy - p1y * ffx)
-            acc[G2X] += normal * nx - ffx
-            acc[G2Y] += normal * ny - ffy
-            acc[G2T] += normal * r2 - (p2x * ffy - p2y * ffx)
+            acc[g1x] += -normal * nx + ffx
+            acc[g1y] += -normal * ny + ffy
+            acc[g1t] += -normal * r1 + (p1x * ffy - p1y * ffx)
+            acc[g2x] += normal * nx - ffx
+            acc[g2y] += normal * ny - ffy
+            acc[g2t] += normal * r2 - (p2x * ffy - p2y * ffx)
             if not with_diag:
                 continue
             if flank == 0:
@@ -212,26 +220,26 @@ def _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, slots, ome
 
 
 @njit(cache=True)
-def mesh_forces(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag, work):
+def mesh_forces(q, qd, acc, m_int, m_real, dofs, mesh_cache, diag, with_diag, work):
     """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
     if with_diag:
         for i in range(diag.shape[0]):
             diag[i] = 0.0
     original = m_int[I_MODEL] == MODEL_ORIGINAL
     if original:
-        mesh_contact_forces(q, m_int, m_real, mesh_cache, work)
+        mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, work)
     _add_pair_forces(
-        q, qd, acc, m_real, mesh_cache, diag, with_diag, m_int[I_SLOTS], mesh_cache[0, 0, C_OMEGA], original
+        q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, m_int[I_SLOTS], mesh_cache[0, 0, C_OMEGA], original
     )
 
 
 @njit(cache=True)
-def mesh_forces_steady(q, qd, acc, m_int, m_real, mesh_cache, diag, with_diag):
+def mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, mesh_cache, diag, with_diag):
     """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
     if with_diag:
         for i in range(diag.shape[0]):
             diag[i] = 0.0
-    _add_pair_forces(q, qd, acc, m_real, mesh_cache, diag, with_diag, m_int[I_SLOTS], m_real[M_OMEGA], False)
+    _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, m_int[I_SLOTS], m_real[M_OMEGA], False)
 
 
 @njit(cache=True)
@@ -243,14 +251,14 @@ def potential_energy(q, p, balls_cs, mesh_cache):
 @njit(cache=True)
 def bearing_energy(q, p, balls_cs):
     """Elastic energy of the balls, (2/5) K delta^2.5 (fault terms included) [J]."""
-    b_int, b_real = p[8], p[9]
+    b_int, b_real = p.bearings.ints, p.bearings.reals
     energy = 0.0
     for b in range(b_int.shape[0]):
-        ix = b_int[b, 0]
-        for j in range(b_int[b, 1]):
-            d = q[ix] * balls_cs[b, j, 0] + q[ix + 1] * balls_cs[b, j, 1] - b_real[b, 1] - balls_cs[b, j, B_E]
+        ix = b_int[b, BI_DOF]
+        for j in range(b_int[b, BI_BALLS]):
+            d = q[ix] * balls_cs[b, j, 0] + q[ix + 1] * balls_cs[b, j, 1] - b_real[b, BR_PLAY] - balls_cs[b, j, B_E]
             if d > 0.0:
-                energy += 0.4 * b_real[b, 0] * d * d * math.sqrt(d)
+                energy += 0.4 * b_real[b, BR_HERTZ] * d * d * math.sqrt(d)
     return energy
 
 
@@ -261,18 +269,20 @@ def mesh_energy(q, p, mesh_cache):
     k (pen - shift)^2 / 2 per slot where positive, pen - shift = approach - g_e (pre-calculated
     model: k the tangent pair stiffness, g_e the elastic gap), or :func:`contact_energy` (original model).
     """
-    m_int = p[11]
+    m_int = p.mesh.ints
+    dofs = p.mesh.dofs[0]
     if m_int[I_MODEL] == MODEL_ORIGINAL:
-        return contact_energy(q, m_int, p[12], mesh_cache, p[18])
+        return contact_energy(q, m_int, p.mesh.reals, dofs, mesh_cache, p.contact_work)
+    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
     energy = 0.0
-    dx = q[G1X] - q[G2X]
-    dy = q[G1Y] - q[G2Y]
+    dx = q[g1x] - q[g2x]
+    dy = q[g1y] - q[g2y]
     for flank in range(2):
         for j in range(m_int[I_SLOTS]):
             c = mesh_cache[flank, j]
             if c[C_VALID] == 0.0:
                 continue
-            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[G1T] - c[C_R2] * q[G2T] - c[C_GAP] - c[C_SHIFT]
+            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[g1t] - c[C_R2] * q[g2t] - c[C_GAP] - c[C_SHIFT]
             if pen > 0.0:
                 energy += 0.5 * c[C_K] * pen * pen
     return energy
@@ -285,19 +295,19 @@ def rigid_normal_power(q, qd, p, mesh_cache):
     Zero on involute contacts (r1 = rb1, r2 = -rb2); the work that the nominal
     motion exchanges with contacts on the tip roundings.
     """
-    m_int, m_real = p[11], p[12]
+    m_int, m_real = p.mesh.ints, p.mesh.reals
     omega = mesh_cache[0, 0, C_OMEGA]
     ratio = m_real[M_RATIO]
     original = m_int[I_MODEL] == MODEL_ORIGINAL
     if original:
-        mesh_contact_forces(q, m_int, m_real, mesh_cache, p[18])
+        mesh_contact_forces(q, m_int, m_real, p.mesh.dofs[0], mesh_cache, p.contact_work)
     power = 0.0
     for flank in range(2):
         for j in range(m_int[I_SLOTS]):
             c = mesh_cache[flank, j]
             if c[C_VALID] == 0.0:
                 continue
-            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, original)
+            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, p.mesh.dofs[0], original)
             power -= (f_el + f_sq) * omega * (c[C_R1] + ratio * c[C_R2])
     return power
 
@@ -305,19 +315,19 @@ def rigid_normal_power(q, qd, p, mesh_cache):
 @njit(cache=True)
 def mechanical_energy(y, p, balls_cs, mesh_cache):
     """Kinetic energy of the total motion plus every elastic energy [J]."""
-    minv, lin_data, lin_index, lin_pointer, m_real = p[0], p[1], p[5], p[6], p[12]
+    lin = p.linear
+    minv, lin_data, lin_index, lin_pointer = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer
+    factor = p.roles.speed_factor
+    n = minv.shape[0]
     omega = mesh_cache[0, 0, C_OMEGA]
-    ratio = m_real[M_RATIO]
-    energy = potential_energy(y[:N_DOF], p, balls_cs, mesh_cache)
-    for i in range(N_DOF):
-        nominal = 0.0
-        if i % 3 == 2 or i == T_OUT:
-            nominal = omega if i < 9 else -ratio * omega
-        speed = nominal + y[N_DOF + i]
+    energy = potential_energy(y[:n], p, balls_cs, mesh_cache)
+    for i in range(n):
+        # the nominal speed of the dof (0 on lateral dofs) plus its deviation
+        speed = factor[i] * omega + y[n + i]
         energy += 0.5 * speed * speed / minv[i]
         s = 0.0
         for k in range(lin_pointer[i], lin_pointer[i + 1]):
-            if lin_index[k] < N_DOF:
+            if lin_index[k] < n:
                 s += lin_data[k] * y[lin_index[k]]
         energy += 0.5 * y[i] * s
     return energy
@@ -357,14 +367,14 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
     a varying speed the kinetic energy is that of the total motion, so the
     nominal acceleration's power is part of P_in, P_out and the elastic terms.
     """
-    q = y[:N_DOF]
-    m_int, m_real = p[11], p[12]
+    q = y[: p.linear.minv.shape[0]]
+    m_int, m_real = p.mesh.ints, p.mesh.reals
     theta, omega, _, load = operating_point(t, p)
     # the balls: their angles and fault terms at t +- eps
     eps = 1e-7 / max(m_real[M_OMEGA], 1e-9)
     faulty = False
-    for b in range(p[8].shape[0]):
-        if p[8][b, BI_FAULTS] > 0:
+    for b in range(p.bearings.ints.shape[0]):
+        if p.bearings.ints[b, BI_FAULTS] > 0:
             faulty = True
     ball_terms(kinematic_time(t + eps, p), p, work_balls)
     if faulty:
@@ -385,8 +395,8 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
     power += (up - mesh_energy(q, p, work_mesh)) / (2.0 * dtheta) * omega
     # the mesh, torque part: dU/dw dw/dT dT/dt between the tables around T(t)
     if m_int[I_TABLES] > 1 and m_int[I_MODEL] == MODEL_PRECALCULATED:
-        grid = p[17]
-        rate = profile_rate(p[15], t)
+        grid = p.mesh.table_torques
+        rate = profile_rate(p.profiles.torque, t)
         if rate != 0.0 and grid[0] <= load <= grid[m_int[I_TABLES] - 1]:
             dw = 1e-6
             mesh_fields(p, work_mesh, theta, ta, tw + dw)
@@ -394,7 +404,7 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
             mesh_fields(p, work_mesh, theta, ta, tw - dw)
             du_dw = (up - mesh_energy(q, p, work_mesh)) / (2.0 * dw)
             power += du_dw * rate / (grid[ta + 1] - grid[ta])
-    return power + rigid_normal_power(q, y[N_DOF:], p, mesh_cache)
+    return power + rigid_normal_power(q, y[q.shape[0] :], p, mesh_cache)
 
 
 @njit(cache=True)
@@ -410,10 +420,10 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
     time goes to 0). Zero for the original model, whose energy does not
     depend on the table torque, and for one table.
     """
-    m_int = p[11]
+    m_int = p.mesh.ints
     if m_int[I_TABLES] == 1 or m_int[I_MODEL] == MODEL_ORIGINAL:
         return 0.0
-    q = y[:N_DOF]
+    q = y[: p.linear.minv.shape[0]]
     theta, _, _, _ = operating_point(t, p)
     ta, tw = table_weight(p, after)
     mesh_fields(p, work_mesh, theta, ta, tw)
@@ -426,64 +436,71 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
 @njit(cache=True)
 def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
     """dy/dt (in place) with the time terms already evaluated."""
-    minv, lin_data, lin_index, lin_pointer, f_ext = p[0], p[1], p[5], p[6], p[7]
-    q = y[:N_DOF]
-    qd = y[N_DOF:]
-    acc = dydt[N_DOF:]
-    for i in range(N_DOF):
+    lin = p.linear
+    minv, lin_data, lin_index, lin_pointer, f_ext = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer, lin.f_ext
+    n = minv.shape[0]
+    q = y[:n]
+    qd = y[n:]
+    acc = dydt[n:]
+    for i in range(n):
         s = f_ext[i]
         for k in range(lin_pointer[i], lin_pointer[i + 1]):
             s -= lin_data[k] * y[lin_index[k]]
         acc[i] = s
         dydt[i] = qd[i]
-    m_int = p[11]
+    m_int = p.mesh.ints
     if m_int[I_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
-        acc[T_OUT] += mesh_cache[0, 0, C_TORQUE] - f_ext[T_OUT]
-    bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
-    mesh_forces(q, qd, acc, m_int, p[12], mesh_cache, mdiag, with_diag, p[18])
-    for i in range(N_DOF):
+        load = p.roles.load_dof
+        acc[load] += mesh_cache[0, 0, C_TORQUE] - f_ext[load]
+    bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
+    mesh_forces(q, qd, acc, m_int, p.mesh.reals, p.mesh.dofs[0], mesh_cache, mdiag, with_diag, p.contact_work)
+    for i in range(n):
         acc[i] *= minv[i]
-    if m_int[I_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration
+    if m_int[I_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration: -J alpha(t) s_i on each rotation
         accel = mesh_cache[0, 0, C_ACCEL]
-        ratio = p[12][M_RATIO]
-        for i in range(2, N_DOF, 3):
-            acc[i] -= accel if i < 9 else -ratio * accel
-        acc[T_OUT] += ratio * accel
+        rotation = p.roles.rotation
+        factor = p.roles.speed_factor
+        for i in range(n):
+            if rotation[i]:
+                acc[i] -= factor[i] * accel
 
 
 @njit(cache=True)
 def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
     """:func:`rhs_cached` at constant torque and speed (the twin of :func:`mesh_terms_steady`)."""
-    minv, lin_data, lin_index, lin_pointer, f_ext = p[0], p[1], p[5], p[6], p[7]
-    q = y[:N_DOF]
-    qd = y[N_DOF:]
-    acc = dydt[N_DOF:]
-    for i in range(N_DOF):
+    lin = p.linear
+    minv, lin_data, lin_index, lin_pointer, f_ext = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer, lin.f_ext
+    n = minv.shape[0]
+    q = y[:n]
+    qd = y[n:]
+    acc = dydt[n:]
+    for i in range(n):
         s = f_ext[i]
         for k in range(lin_pointer[i], lin_pointer[i + 1]):
             s -= lin_data[k] * y[lin_index[k]]
         acc[i] = s
         dydt[i] = qd[i]
-    bearing_forces(q, acc, p[8], p[9], balls_cs, housing)
-    mesh_forces_steady(q, qd, acc, p[11], p[12], mesh_cache, mdiag, with_diag)
-    for i in range(N_DOF):
+    bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
+    mesh_forces_steady(q, qd, acc, p.mesh.ints, p.mesh.reals, p.mesh.dofs[0], mesh_cache, mdiag, with_diag)
+    for i in range(n):
         acc[i] *= minv[i]
 
 
 @njit(cache=True)
 def new_caches(p, count):
     """Work arrays of ``count`` time-term caches."""
-    zmax = p[10].shape[1]
-    slots = p[11][I_SLOTS]
-    return np.zeros((count, 4, zmax, N_BALL_CACHE)), np.zeros((count, 2, slots, C_ROW + 2 * slots))
+    bearings, zmax = p.bearings.slip.shape[0], p.bearings.slip.shape[1]
+    slots = p.mesh.ints[I_SLOTS]
+    return np.zeros((count, bearings, zmax, N_BALL_CACHE)), np.zeros((count, 2, slots, C_ROW + 2 * slots))
 
 
 @njit(cache=True)
 def rhs(t, y, dydt, p):
-    """dy/dt of the 19-dof model at (t, y), in place (the reference integrator's entry)."""
+    """dy/dt of the model at (t, y), in place (the reference integrator's entry)."""
     balls_cs, mesh_cache = new_caches(p, 1)
     time_terms(t, p, balls_cs[0], mesh_cache[0])
-    rhs_cached(y, dydt, p, balls_cs[0], mesh_cache[0], np.zeros((4, 2)), np.zeros(N_MESH_DIAG + p[11][I_SLOTS]))
+    housing = np.zeros((p.bearings.ints.shape[0], 2))
+    rhs_cached(y, dydt, p, balls_cs[0], mesh_cache[0], housing, np.zeros(N_MESH_DIAG + p.mesh.ints[I_SLOTS]))
 
 
 @njit(cache=True)
@@ -496,44 +513,53 @@ def diagnostics(y, p, balls_cs, mesh_cache, out, work, housing, mdiag):
 @njit(cache=True)
 def write_row(y, p, out, housing, mdiag, mesh_cache):
     """The output row of state y from the housing forces and mesh diagnostics of its rhs."""
-    cd, ci, cp, b_int, b_real, m_int, m_real = p[2], p[3], p[4], p[8], p[9], p[11], p[12]
-    for i in range(2 * N_DOF):
+    cd, ci, cp = p.linear.c_data, p.linear.c_index, p.linear.c_pointer
+    b_int, b_real, m_int, m_real = p.bearings.ints, p.bearings.reals, p.mesh.ints, p.mesh.reals
+    rows = p.rows
+    n = cp.shape[0] - 1
+    for i in range(2 * n):
         out[i] = y[i]
-    q = y[:N_DOF]
-    qd = y[N_DOF:]
+    q = y[:n]
+    qd = y[n:]
+    d_bearing = rows[R_BEARING]
     for b in range(b_int.shape[0]):
-        ix = b_int[b, 0]
-        c = b_real[b, 4]
-        out[D_BEARING + 2 * b] = housing[b, 0] + c * qd[ix]
-        out[D_BEARING + 2 * b + 1] = housing[b, 1] + c * qd[ix + 1]
-    for i in range(5):
-        out[D_MESH + i] = mdiag[i]
+        ix = b_int[b, BI_DOF]
+        c = b_real[b, BR_DAMPING]
+        out[d_bearing + 2 * b] = housing[b, 0] + c * qd[ix]
+        out[d_bearing + 2 * b + 1] = housing[b, 1] + c * qd[ix + 1]
+    for i in range(N_MESH_OUT):
+        out[rows[R_MESH] + i] = mdiag[i]
     for j in range(m_int[I_SLOTS]):
-        out[D_PAIRS + j] = mdiag[N_MESH_DIAG + j]
+        out[rows[R_PAIRS] + j] = mdiag[N_MESH_DIAG + j]
     omega = mesh_cache[0, 0, C_OMEGA]
+    factor = p.roles.speed_factor
+    d_power = rows[R_POWER]
     # input: the torque the imposed rotation sends through the coupling, times its speed
-    out[D_POWER] = -(m_real[M_KIN] * q[2] + m_real[M_CIN] * qd[2]) * omega
-    # output: the load torque absorbs T (ratio omega - dq_out/dt)
-    out[D_POWER + 1] = mesh_cache[0, 0, C_TORQUE] * (m_real[M_RATIO] * omega - qd[T_OUT])
+    i_in = p.roles.input_dof
+    out[d_power] = -(m_real[M_KIN] * q[i_in] + m_real[M_CIN] * qd[i_in]) * (factor[i_in] * omega)
+    # output: the load torque T absorbs -T times the load's speed (nominal s omega plus its deviation)
+    i_load = p.roles.load_dof
+    out[d_power + 1] = -mesh_cache[0, 0, C_TORQUE] * (factor[i_load] * omega + qd[i_load])
     diss = mdiag[5]
-    for i in range(N_DOF):
+    for i in range(n):
         s = 0.0
         for k in range(cp[i], cp[i + 1]):
             s += cd[k] * qd[ci[k]]
         diss += qd[i] * s
-    out[D_POWER + 2] = diss
-    out[D_POWER + 3] = 0.0
-    out[D_ENERGY] = 0.0
-    out[D_JUMP] = 0.0
+    out[d_power + 2] = diss
+    out[d_power + 3] = 0.0
+    out[rows[R_ENERGY]] = 0.0
+    out[rows[R_JUMP]] = 0.0
 
 
 @njit(cache=True)
-def _diverged(y, limit_m, limit_rad):
-    for i in range(N_DOF):
+def _diverged(y, rotation, limit_m, limit_rad):
+    n = rotation.shape[0]
+    for i in range(n):
         v = y[i]
-        if not math.isfinite(v) or not math.isfinite(y[N_DOF + i]):
+        if not math.isfinite(v) or not math.isfinite(y[n + i]):
             return True
-        lim = limit_rad if (i == T_OUT or i % 3 == 2) else limit_m
+        lim = limit_rad if rotation[i] else limit_m
         if abs(v) > lim:
             return True
     return False
@@ -547,7 +573,7 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
     through the steady twins :func:`mesh_terms_steady` and
     :func:`rhs_cached_steady`, every other run through the general functions.
     """
-    m_int = p[11]
+    m_int = p.mesh.ints
     steady = (
         m_int[I_SPEED_VARIES] == 0
         and m_int[I_TORQUE_VARIES] == 0
@@ -637,7 +663,7 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     and one from t_j with the torque after it, so that each sees a smooth
     right-hand side. With the energy audit (``record`` 2) the work of the
     jump at fixed q (:func:`torque_jump_work`, at the state at t_j) goes to
-    column D_JUMP of the first sample after it (the jump of an interval
+    column rows[R_JUMP] of the first sample after it (the jump of an interval
     that ends a call is in its last row, the one the next call starts from).
     """
     n = y.shape[0]
@@ -647,18 +673,18 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     k4 = np.empty(n)
     tmp = np.empty(n)
     work = np.empty(n)
-    housing = np.zeros((4, 2))
-    mdiag = np.zeros(N_MESH_DIAG + p[11][I_SLOTS])
+    housing = np.zeros((p.bearings.ints.shape[0], 2))
+    mdiag = np.zeros(N_MESH_DIAG + p.mesh.ints[I_SLOTS])
     balls_cs, mesh_cache = new_caches(p, 3)
     audit_balls, audit_mesh = new_caches(p, 1)
     h = sample_dt / substeps
     rot_full = np.zeros_like(balls_cs[0])
     rot_half = np.zeros_like(balls_cs[0])
     faulty = False
-    for b in range(p[8].shape[0]):
-        if p[8][b, BI_FAULTS] > 0:
+    for b in range(p.bearings.ints.shape[0]):
+        if p.bearings.ints[b, BI_FAULTS] > 0:
             faulty = True
-    steady = p[11][I_SPEED_VARIES] == 0
+    steady = p.mesh.ints[I_SPEED_VARIES] == 0
     interval_end = -1.0
     now, mid, end = 0, 1, 2
     t_jump, t_before, t_after = torque_jump(p)
@@ -674,11 +700,11 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
                 if first:
                     write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
                     if record == 2:
-                        out[s, D_POWER + 3] = parametric_power(
+                        out[s, p.rows[R_POWER] + 3] = parametric_power(
                             base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
                         )
-                        out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
-                        out[s, D_JUMP] = pending
+                        out[s, p.rows[R_ENERGY]] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+                        out[s, p.rows[R_JUMP]] = pending
                         pending = 0.0
                 h1 = t_jump - t
                 _rk4_piece(
@@ -772,11 +798,11 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
             if first:  # the first stage at a sample is that sample's output
                 write_row(y, p, out[s], housing, mdiag, mesh_cache[now])
                 if record == 2:
-                    out[s, D_POWER + 3] = parametric_power(
+                    out[s, p.rows[R_POWER] + 3] = parametric_power(
                         base, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
                     )
-                    out[s, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
-                    out[s, D_JUMP] = pending
+                    out[s, p.rows[R_ENERGY]] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+                    out[s, p.rows[R_JUMP]] = pending
                     pending = 0.0
             for i in range(n):
                 tmp[i] = y[i] + 0.5 * h * k1[i]
@@ -799,15 +825,15 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
             for i in range(n):
                 y[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
             now, end = end, now
-        if _diverged(y, limit_m, limit_rad):
+        if _diverged(y, p.roles.rotation, limit_m, limit_rad):
             return s + 1, base + sample_dt
     if record > 0:
         last = t0 + (n_samples - 1) * sample_dt
         diagnostics(y, p, balls_cs[now], mesh_cache[now], out[n_samples - 1], work, housing, mdiag)
         if record == 2:
-            out[n_samples - 1, D_POWER + 3] = parametric_power(
+            out[n_samples - 1, p.rows[R_POWER] + 3] = parametric_power(
                 last, y, p, balls_cs[now], mesh_cache[now], audit_balls[0], audit_mesh[0]
             )
-            out[n_samples - 1, D_ENERGY] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
-            out[n_samples - 1, D_JUMP] = pending
+            out[n_samples - 1, p.rows[R_ENERGY]] = mechanical_energy(y, p, balls_cs[now], mesh_cache[now])
+            out[n_samples - 1, p.rows[R_JUMP]] = pending
     return -1, t0 + (n_samples - 1) * sample_dt

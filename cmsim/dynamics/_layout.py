@@ -1,20 +1,96 @@
-"""Layout of the compiled kernel's arrays: indices of the packed parameters, caches and output rows.
+"""Layout of the compiled kernel's arrays: the packed parameter groups, their columns, caches and output rows.
 
 The layout itself is documented in :mod:`cmsim.dynamics._kernels`; these
-constants are shared by the kernel modules and re-exported by it.
+constants and the named tuples of the parameter groups are shared by the
+kernel modules and re-exported by it. numba compiles (and caches on disk)
+functions of named tuples of arrays: the kernels read every group and array by
+its name (``p.mesh.reals``), every column by a constant below.
 """
 
 from __future__ import annotations
 
-N_DOF = 19
-# gear nodes: 1R1 (x, y, theta) and 2R1
-G1X, G1Y, G1T = 3, 4, 5
-G2X, G2Y, G2T = 12, 13, 14
-T_OUT = 18
+from typing import NamedTuple
 
-# bearing_int columns: x-dof, balls, number of faults, then (kind, ball) per fault
-BI_FAULTS, BI_FIRST = 2, 3
-# bearing_real columns: the healthy bearing's 7, then FAULT_REAL per fault (module doc)
+import numpy as np
+
+
+class Linear(NamedTuple):
+    """The linear part: M^-1 (n,), [K | C] (n x 2n, acting on y) as CSR, C alone as CSR, f_ext (n,)."""
+
+    minv: np.ndarray
+    kc_data: np.ndarray
+    kc_index: np.ndarray
+    kc_pointer: np.ndarray
+    c_data: np.ndarray
+    c_index: np.ndarray
+    c_pointer: np.ndarray
+    f_ext: np.ndarray
+
+
+class Roles(NamedTuple):
+    """What each dof is: its nominal speed over the input speed (0 on lateral dofs), whether it is a
+    rotation, the dof the input coupling acts on and the dof the load torque acts on."""
+
+    speed_factor: np.ndarray
+    rotation: np.ndarray
+    input_dof: int
+    load_dof: int
+
+
+class Bearings(NamedTuple):
+    """The bearings: integer columns (B, BI_FIRST + 2 F), real columns (B, BR_FIRST + FAULT_REAL F),
+    the balls' slip angles (B, Zmax, knots)."""
+
+    ints: np.ndarray
+    reals: np.ndarray
+    slip: np.ndarray
+
+
+class Meshes(NamedTuple):
+    """The mesh: integer and real parameters (I_*, M_*), the six dofs of its gears (M, 6: x, y, theta of
+    the driver, then of the driven gear), the table curves, the original model's compliance curves,
+    the load torques of the tables."""
+
+    ints: np.ndarray
+    reals: np.ndarray
+    dofs: np.ndarray
+    curves: np.ndarray
+    compliance: np.ndarray
+    table_torques: np.ndarray
+
+
+class Profiles(NamedTuple):
+    """The packed operating profiles: load torque [N m] and input speed [rad/s]."""
+
+    torque: np.ndarray
+    speed: np.ndarray
+
+
+class Params(NamedTuple):
+    """Every group of the kernel's parameters, and the work array of the contact solve."""
+
+    linear: Linear
+    roles: Roles
+    bearings: Bearings
+    mesh: Meshes
+    profiles: Profiles
+    rows: np.ndarray
+    contact_work: np.ndarray
+
+
+# the columns of Meshes.dofs: the driver's x, y, theta, the driven gear's x, y, theta
+MD_X1, MD_Y1, MD_T1, MD_X2, MD_Y2, MD_T2 = 0, 1, 2, 3, 4, 5
+# Params.rows: where the output row's parts start (after q and dq/dt: 2 n), and its width
+R_BEARING, R_MESH, R_POWER, R_ENERGY, R_JUMP, R_PAIRS, R_WIDTH = 0, 1, 2, 3, 4, 5, 6
+N_ROWS = 7
+# the output row's mesh totals (working, reverse, squeeze, friction torques on gear 1, 2)
+N_MESH_OUT = 5
+
+# bearing_int columns: x-dof (the y-dof follows it), balls, number of faults, then (kind, ball) per fault
+BI_DOF, BI_BALLS, BI_FAULTS, BI_FIRST = 0, 1, 2, 3
+# bearing_real columns: the healthy bearing's 7 (Hertz constant, radial play, cage speed, cage phase, viscous
+# damping, cos and sin of the ball spacing), then FAULT_REAL per fault (module doc)
+BR_HERTZ, BR_PLAY, BR_CAGE_SPEED, BR_CAGE_PHASE, BR_DAMPING, BR_STEP_COS, BR_STEP_SIN = 0, 1, 2, 3, 4, 5, 6
 BR_FIRST, FAULT_REAL = 7, 4
 # fault kinds: a race defect (the ball column is 1 where its angle follows the load zone), a ball defect, waviness
 FK_RACE_DEFECT, FK_BALL_DEFECT, FK_WAVINESS = 1, 2, 3
@@ -66,11 +142,3 @@ FAR_SKIP_M = 5e-4
 # mesh diagnostics: working total, reverse total, squeeze total, friction torques on gear 1, 2,
 # power dissipated in the mesh, then the working force of each pair channel
 N_MESH_DIAG = 6
-# output row layout (after q and dq/dt)
-D_BEARING = 2 * N_DOF  # 4 x (fx, fy) on the housing
-D_MESH = D_BEARING + 8  # the first 5 mesh diagnostics
-D_POWER = D_MESH + 5  # input, output, dissipated, parametric (only with the energy audit)
-D_ENERGY = D_POWER + 4  # total mechanical energy (only with the energy audit)
-# the work of the imposed jumps (a torque step without rise time) since the previous sample (energy audit)
-D_JUMP = D_ENERGY + 1
-D_PAIRS = D_JUMP + 1  # working force per pair channel (slots)

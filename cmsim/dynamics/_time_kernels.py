@@ -66,25 +66,25 @@ def time_terms(t, p, balls_cs, mesh_cache):
 @njit(cache=True)
 def kinematic_time(t, p):
     """tau = Phi(t) / omega_ref [s]: the time at which the constant reference speed reaches the same angle."""
-    if p[11][I_SPEED_VARIES] == 0:
+    if p.mesh.ints[I_SPEED_VARIES] == 0:
         return t
-    return profile_integral(p[16], t) / p[12][M_OMEGA]
+    return profile_integral(p.profiles.speed, t) / p.mesh.reals[M_OMEGA]
 
 
 @njit(cache=True)
 def operating_point(t, p):
     """Imposed rotation Phi(t) [rad], speed omega(t) [rad/s], acceleration [rad/s^2] and load torque T(t) [N m]."""
-    m_int, m_real = p[11], p[12]
+    m_int, m_real = p.mesh.ints, p.mesh.reals
     if m_int[I_SPEED_VARIES] == 0:
         theta = m_real[M_OMEGA] * t
         omega = m_real[M_OMEGA]
         accel = 0.0
     else:
-        speed = p[16]
+        speed = p.profiles.speed
         theta = profile_integral(speed, t)
         omega = profile_value(speed, t)
         accel = profile_rate(speed, t)
-    load = m_real[M_TLOAD] if m_int[I_TORQUE_VARIES] == 0 else profile_value(p[15], t)
+    load = m_real[M_TLOAD] if m_int[I_TORQUE_VARIES] == 0 else profile_value(p.profiles.torque, t)
     return theta, omega, accel, load
 
 
@@ -96,13 +96,13 @@ def ball_rotations(t, p, h, rot_full, rot_half):
     slope of its slip), so its (cos, sin) advances by a fixed rotation per step.
     Returns the end time of the interval.
     """
-    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
+    b_int, b_real, slip, m_real = p.bearings.ints, p.bearings.reals, p.bearings.slip, p.mesh.reals
     slip_dt = m_real[M_SLIP_DT]
     knots = slip.shape[2]
     k0 = int(t / slip_dt)
     for b in range(b_int.shape[0]):
-        for j in range(b_int[b, 1]):
-            rate = b_real[b, 2]
+        for j in range(b_int[b, BI_BALLS]):
+            rate = b_real[b, BR_CAGE_SPEED]
             if k0 + 1 < knots:
                 rate += (slip[b, j, k0 + 1] - slip[b, j, k0]) / slip_dt
             rot_full[b, j, 0] = math.cos(rate * h)
@@ -126,7 +126,7 @@ def rotate_balls(a, rot, out):
 @njit(cache=True)
 def ball_terms(t, p, balls_cs):
     """cos and sin of every ball's angle at t: cage + 2 pi j / Z + slip_j(t) (the fault terms: :func:`fault_terms`)."""
-    b_int, b_real, slip, m_real = p[8], p[9], p[10], p[12]
+    b_int, b_real, slip, m_real = p.bearings.ints, p.bearings.reals, p.bearings.slip, p.mesh.reals
     knots = slip.shape[2]
     slip_dt = m_real[M_SLIP_DT]
     pos = t / slip_dt
@@ -138,12 +138,12 @@ def ball_terms(t, p, balls_cs):
         w = pos - k0
     k1 = k0 + 1 if k0 + 1 < knots else k0
     for b in range(b_int.shape[0]):
-        balls = b_int[b, 1]
-        cage = b_real[b, 3] + b_real[b, 2] * t
+        balls = b_int[b, BI_BALLS]
+        cage = b_real[b, BR_CAGE_PHASE] + b_real[b, BR_CAGE_SPEED] * t
         cc = math.cos(cage)
         cs = math.sin(cage)
-        step_c = b_real[b, 5]
-        step_s = b_real[b, 6]
+        step_c = b_real[b, BR_STEP_COS]
+        step_s = b_real[b, BR_STEP_SIN]
         for j in range(balls):
             # ball j without slip at cage + 2 pi j / Z, by rotating the previous one
             if j > 0:
@@ -174,12 +174,12 @@ def fault_terms(t, p, balls_cs):
     so the force laws subtract e_j without a test (a branch per ball costs a
     healthy run about a third more time).
     """
-    b_int, b_real = p[8], p[9]
+    b_int, b_real = p.bearings.ints, p.bearings.reals
     for b in range(b_int.shape[0]):
         nf = b_int[b, BI_FAULTS]
         if nf == 0:
             continue
-        balls = b_int[b, 1]
+        balls = b_int[b, BI_BALLS]
         for j in range(balls):
             balls_cs[b, j, B_E] = 0.0
         for f in range(nf):
@@ -224,7 +224,7 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
     """The loop of :func:`mesh_terms` over the slots at rotation theta: Catmull-Rom fields of
     each slot's pair curve, the stiffness and elastic gap between two torque tables (ta, weight
     tw) when ``tables`` > 1, and the original model's local law and compliance row."""
-    m_int, m_real, curves = p[11], p[12], p[13]
+    m_int, m_real, curves = p.mesh.ints, p.mesh.reals, p.mesh.curves
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]
@@ -283,7 +283,7 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
                 egap = _between_tables(low, high, F_EGAP, km1, k, kp2, w0, w1, w2, w3, tw)
             c[C_SHIFT] = egap - gap
             if original:
-                cd = p[14][flank, pair if ncurves > 1 else 0]
+                cd = p.mesh.compliance[flank, pair if ncurves > 1 else 0]
                 s0 = cd[km1]
                 s1 = cd[k]
                 s2 = cd[k + 1]
@@ -318,7 +318,7 @@ def mesh_terms(t, p, mesh_cache):
     compliances of each slot; the forces of the previous solve stay as the
     next one's warm start, moved with their pairs when the slots turn a pitch.
     """
-    m_int, m_real = p[11], p[12]
+    m_int, m_real = p.mesh.ints, p.mesh.reals
     if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
         theta = m_real[M_OMEGA] * t
         omega = m_real[M_OMEGA]
@@ -346,7 +346,7 @@ def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
     mesh_cache[0, 0, C_TORQUE] = load
     mesh_cache[0, 0, C_ACCEL] = accel
     ta, tw = table_weight(p, load)
-    _slot_fields(p, mesh_cache, theta, p[11][I_MODEL] == MODEL_ORIGINAL, p[11][I_TABLES], ta, tw)
+    _slot_fields(p, mesh_cache, theta, p.mesh.ints[I_MODEL] == MODEL_ORIGINAL, p.mesh.ints[I_TABLES], ta, tw)
 
 
 @njit(cache=True)
@@ -357,11 +357,11 @@ def table_weight(p, load):
     (:func:`_slot_fields`); tw is linear in the torque between two table torques
     and held at 0 or 1 outside the tables' range. (0, 0.0) with one table.
     """
-    tables = p[11][I_TABLES]
+    tables = p.mesh.ints[I_TABLES]
     ta = 0
     tw = 0.0
     if tables > 1:
-        grid = p[17]
+        grid = p.mesh.table_torques
         while ta < tables - 2 and load > grid[ta + 1]:
             ta += 1
         tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
@@ -377,7 +377,7 @@ def mesh_fields(p, mesh_cache, theta, ta, tw):
     outside [0, 1] (the blend is then extrapolated linearly): the energy audit
     differentiates the fields in the weight at fixed rotation.
     """
-    m_int = p[11]
+    m_int = p.mesh.ints
     _slot_fields(p, mesh_cache, theta, m_int[I_MODEL] == MODEL_ORIGINAL, m_int[I_TABLES], ta, tw)
 
 
@@ -390,9 +390,9 @@ def torque_jump(p):
     time; every other profile is continuous. The profile is right-continuous:
     T(time) is the torque after the jump.
     """
-    if p[11][I_TORQUE_VARIES] == 0:
+    if p.mesh.ints[I_TORQUE_VARIES] == 0:
         return -1.0, 0.0, 0.0
-    prof = p[15]
+    prof = p.profiles.torque
     kind = prof[0]
     if kind == PK_RAMP or kind == PK_RUNUP:
         t0 = prof[PR_FIRST + 2]
@@ -408,7 +408,7 @@ def mesh_terms_steady(t, p, mesh_cache):
     The same numbers without the branches of profiles, which cost the hot loop of such runs
     half its speed; the slot loop is the same, inlined with one table and no original model.
     """
-    m_real = p[12]
+    m_real = p.mesh.reals
     mesh_cache[0, 0, C_OMEGA] = m_real[M_OMEGA]
     mesh_cache[0, 0, C_TORQUE] = m_real[M_TLOAD]
     _slot_fields(p, mesh_cache, m_real[M_OMEGA] * t, False, 1, 0, 0.0)

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..nodes import SHAFT_SEGMENTS
-from .dofs import BEARING_NODES, N_DOF, THETA_OUT, dof
+from .dofs import BEARING_NODES, INPUT_NODE, N_DOF, THETA_OUT, dof
 
 __all__ = ["LinearSystem", "assemble", "spring_element"]
 
@@ -100,8 +100,9 @@ def assemble(transmission) -> LinearSystem:
         _add(c, pair, spring_element(s.torsion_damping_n_m_s_per_rad))
     # input coupling: theta_1b1 to the imposed input angle (a spring to ground in deviations)
     cin = transmission.input_coupling
-    k[dof("1b1", "theta"), dof("1b1", "theta")] += cin.torsion_stiffness_n_m_per_rad
-    c[dof("1b1", "theta"), dof("1b1", "theta")] += cin.torsion_damping_n_m_s_per_rad
+    i_in = dof(INPUT_NODE, "theta")
+    k[i_in, i_in] += cin.torsion_stiffness_n_m_per_rad
+    c[i_in, i_in] += cin.torsion_damping_n_m_s_per_rad
     cout = transmission.output_coupling
     pair = (dof("2b2", "theta"), THETA_OUT)
     _add(k, pair, spring_element(cout.torsion_stiffness_n_m_per_rad))

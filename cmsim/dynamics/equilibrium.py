@@ -1,4 +1,4 @@
-"""Static equilibrium of the 19-dof model under the same force laws (the start of every run).
+"""Static equilibrium of the dynamic model under the same force laws (the start of every run).
 
 The deviations q solve f(q) = f_ext - K q - f_b(q) - f_R(q, 0) = 0 at t = 0 with
 every rotation at its imposed speed (dq/dt = 0): the bearing and mesh laws are
@@ -15,9 +15,7 @@ import numpy as np
 from scipy.optimize import root
 
 from ..errors import InputError
-from ..nodes import SHAFT_NODES
 from . import _kernels as K
-from .dofs import BEARING_NODES, N_DOF, dof
 from .pack import Packed
 
 __all__ = [
@@ -31,15 +29,16 @@ __all__ = [
 
 
 def net_forces(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.ndarray:
-    """Net generalised forces [N, N m] on the 19 dofs at rest in the rotating motion (dq/dt = 0)."""
-    y = np.concatenate([q, np.zeros(N_DOF)])
-    dydt = np.empty(2 * N_DOF)
+    """Net generalised forces [N, N m] on the dofs at rest in the rotating motion (dq/dt = 0)."""
+    n = q.shape[0]
+    y = np.concatenate([q, np.zeros(n)])
+    dydt = np.empty(2 * n)
     K.rhs(t, y, dydt, packed.params)
-    return dydt[N_DOF:] / packed.params[0]
+    return dydt[n:] / packed.params.linear.minv
 
 
 def mesh_vector(packed: Packed) -> np.ndarray:
-    """The mesh's relative displacement along the line of action per unit deviation of each dof, d (19,).
+    """The mesh's relative displacement along the line of action per unit deviation of each dof, d (n,).
 
     d . q = (u1 - u2) . n + r_b1 theta1 + r_b2 theta2 [m], n the unit line of
     action from gear 1 into gear 2, u the gear centres' translations, theta
@@ -55,7 +54,7 @@ def mesh_vector(packed: Packed) -> np.ndarray:
     Returns
     -------
     numpy.ndarray
-        (19,) [m/m, m/rad].
+        (n,) [m/m, m/rad].
 
     References
     ----------
@@ -63,11 +62,12 @@ def mesh_vector(packed: Packed) -> np.ndarray:
        paper), section 2: the mesh deflection along the line of action.
     """
     d = packed.line_of_action
-    g = np.zeros(N_DOF)
-    g[[K.G1X, K.G1Y]] = d
-    g[K.G1T] = packed.base_radius1_m
-    g[[K.G2X, K.G2Y]] = -d
-    g[K.G2T] = packed.base_radius2_m
+    g1x, g1y, g1t, g2x, g2y, g2t = (int(i) for i in packed.params.mesh.dofs[0])
+    g = np.zeros(len(packed.params.linear.minv))
+    g[[g1x, g1y]] = d
+    g[g1t] = packed.base_radius1_m
+    g[[g2x, g2y]] = -d
+    g[g2t] = packed.base_radius2_m
     return g
 
 
@@ -80,49 +80,53 @@ def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: floa
     shaft's bearings, and shaft 2 is turned so that the mesh approach stays as
     the springs had it.
     """
+    layout = packed.layout
+    b_int, b_real = packed.params.bearings.ints, packed.params.bearings.reals
     k = packed.linear.stiffness.copy()
-    for node in BEARING_NODES:
-        for comp in ("x", "y"):
-            i = dof(node, comp)
+    for b in range(b_int.shape[0]):
+        for i in (b_int[b, K.BI_DOF], b_int[b, K.BI_DOF] + 1):
             k[i, i] += bearing_stiffness
     g = mesh_vector(packed)
     k += mesh_stiffness * np.outer(g, g)
-    q = np.linalg.solve(k, packed.params[7])
-    b_int, b_real = packed.params[8], packed.params[9]
-    shift = {}
-    for b, node in enumerate(BEARING_NODES):
-        ix = dof(node, "x")
+    q = np.linalg.solve(k, packed.params.linear.f_ext)
+    shift = {}  # x-dof of each bearing node -> its shift
+    shaft_shifts: dict[str, list[np.ndarray]] = {}
+    for b in range(b_int.shape[0]):
+        ix = int(b_int[b, K.BI_DOF])
         disp = q[ix : ix + 2]
         norm = np.linalg.norm(disp)
         if norm == 0.0:
-            shift[node] = np.zeros(2)
-            continue
-        force = bearing_stiffness * norm
-        q_max = 5.0 * force / b_int[b, 1]
-        travel = b_real[b, 1] + (q_max / b_real[b, 0]) ** (2.0 / 3.0)
-        shift[node] = disp / norm * travel - disp
+            shift[ix] = np.zeros(2)
+        else:
+            force = bearing_stiffness * norm
+            q_max = 5.0 * force / b_int[b, K.BI_BALLS]
+            travel = b_real[b, K.BR_PLAY] + (q_max / b_real[b, K.BR_HERTZ]) ** (2.0 / 3.0)
+            shift[ix] = disp / norm * travel - disp
+        shaft_shifts.setdefault(layout.shaft_of[ix], []).append(shift[ix])
     before = g @ q
-    for shaft, nodes in SHAFT_NODES.items():
-        mean = 0.5 * (shift[f"{shaft}b1"] + shift[f"{shaft}b2"])
-        for node in nodes:
-            ix = dof(node, "x")
-            q[ix : ix + 2] += shift.get(node, mean)
-    # turn shaft 2 (and the output) so that the mesh approach is what the springs gave
+    # the other nodes of a shaft move with the mean of its bearings
+    mean = {shaft: sum(values) / len(values) for shaft, values in shaft_shifts.items()}
+    names = layout.names
+    for ix in range(len(names)):
+        if names[ix].endswith("_x") and layout.shaft_of[ix] in mean:
+            q[ix : ix + 2] += shift.get(ix, mean[layout.shaft_of[ix]])
+    # turn the driven gear's shaft (and the output) so that the mesh approach is what the springs gave
     turn = (before - g @ q) / packed.base_radius2_m
-    for i in (dof("2b1", "theta"), dof("2R1", "theta"), dof("2b2", "theta"), N_DOF - 1):
-        q[i] += turn
+    driven = layout.shaft_of[int(packed.params.mesh.dofs[0, K.MD_T2])]
+    for i in range(len(names)):
+        if layout.rotation[i] and layout.shaft_of[i] == driven:
+            q[i] += turn
     return q
 
 
-def _scales() -> np.ndarray:
-    scale = np.where(np.arange(N_DOF) % 3 == 2, 1e-5, 1e-6)
-    scale[-1] = 1e-5
-    return scale
+def _scales(packed: Packed) -> np.ndarray:
+    """Typical deviations: 1e-5 rad on rotations, 1e-6 m on translations."""
+    return np.where(packed.params.roles.rotation, 1e-5, 1e-6)
 
 
 def _newton(packed: Packed, q: np.ndarray, tol_n: float, iterations: int = 60, t: float = 0.0) -> np.ndarray:
     """Damped Newton with a backtracking line search on the force residual (tangent by differences)."""
-    scale = _scales()
+    scale = _scales(packed)
     r = net_forces(packed, q, t)
     for _ in range(iterations):
         if np.max(np.abs(r)) <= tol_n:
@@ -158,9 +162,9 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6, t: float = 0.0) -
         If no strategy converges.
     """
     k_mesh = packed.mesh_stiffness_guess_n_per_m
-    f_ext = packed.params[7]
+    f_ext = packed.params.linear.f_ext
     tol = tol_n * max(1.0, float(np.abs(f_ext).max()))
-    scale = _scales()
+    scale = _scales(packed)
 
     def solve(q_start):
         sol = root(
@@ -198,10 +202,12 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6, t: float = 0.0) -
 
 def linearized_stiffness(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.ndarray:
     """Tangent stiffness -d(net forces)/dq at q [SI], by central differences (bearings and mesh linearised)."""
-    jac = np.zeros((N_DOF, N_DOF))
-    for j in range(N_DOF):
-        step = 1e-9 if (j % 3 != 2 and j != N_DOF - 1) else 1e-8
-        e = np.zeros(N_DOF)
+    n = q.shape[0]
+    rotation = packed.params.roles.rotation
+    jac = np.zeros((n, n))
+    for j in range(n):
+        step = 1e-8 if rotation[j] else 1e-9
+        e = np.zeros(n)
         e[j] = step
         jac[:, j] = -(net_forces(packed, q + e, t) - net_forces(packed, q - e, t)) / (2.0 * step)
     return jac

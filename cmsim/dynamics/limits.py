@@ -43,8 +43,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dofs import DOF_NAMES, N_DOF, THETA_OUT
-
 __all__ = [
     "MAX_STEP_RATE_HZ",
     "RK4_STABILITY",
@@ -143,8 +141,9 @@ def static_state(transmission, torque_nm: float, speed_rpm: float, friction: flo
     table = build_mesh_table(transmission, gear1, positions=_CHECK_POSITIONS)
     packed = pack_parameters(transmission, table, options, 0, pair_geometry(transmission))
     q = static_equilibrium(packed)
-    rot = np.array([i % 3 == 2 or i == THETA_OUT for i in range(N_DOF)])
+    rot = packed.params.roles.rotation
     it = int(np.argmax(np.where(rot, 0.0, np.abs(q))))
     ir = int(np.argmax(np.where(rot, np.abs(q), 0.0)))
     highest = float(natural_frequencies_hz(packed, q).max())
-    return StaticState(float(abs(q[it])), DOF_NAMES[it], float(abs(q[ir])), DOF_NAMES[ir], highest)
+    names = packed.layout.names
+    return StaticState(float(abs(q[it])), names[it], float(abs(q[ir])), names[ir], highest)

@@ -46,7 +46,7 @@ from ..errors import InputError
 from ..nodes import BEARING_NODES, GEAR_NODES
 from ..validation import check_int, check_real
 from . import _layout as K
-from .dofs import DOF_NAMES, N_DOF, dof
+from .dofs import DOF_NAMES, dof
 from .equilibrium import linearized_stiffness, mesh_vector, static_equilibrium, undamped_modes
 from .options import RunOptions
 
@@ -320,14 +320,14 @@ def mesh_cycle(packed, positions: int, q0: np.ndarray | None = None) -> MeshCycl
     .. [1] *A dynamic model for the study of gear transmissions* (the seed
        paper), sections 2 and 5 (the static equilibrium and the force laws).
     """
-    omega = float(packed.params[12][K.M_OMEGA])
-    z1 = int(packed.params[11][K.I_Z1])
+    omega = float(packed.params.mesh.reals[K.M_OMEGA])
+    z1 = int(packed.params.mesh.ints[K.I_Z1])
     period = 2.0 * math.pi / (z1 * omega)
     times = np.arange(positions) * period / positions
     k_lin = packed.linear.stiffness
     d = mesh_vector(packed)
-    gear = np.zeros(N_DOF, bool)
-    gear[list(MESH_DOFS)] = True
+    gear = np.zeros(len(packed.params.linear.minv), bool)
+    gear[packed.params.mesh.dofs.ravel()] = True
     block = np.outer(gear, gear)
     eq, tan, mesh, bear, k = [], [], [], [], []
     for i, t in enumerate(times):
@@ -436,7 +436,7 @@ def modal_analysis(
             raise InputError("options", "faults are not allowed; the modes are those of the healthy transmission")
         options = dataclasses.replace(options, torque_nm=torque_nm)
     packed, y0, _ = prepare(transmission, options, get_table=get_table, get_compliance=get_compliance)
-    cycle = mesh_cycle(packed, cycle_positions, q0=y0[:N_DOF])
+    cycle = mesh_cycle(packed, cycle_positions, q0=y0[: len(packed.params.linear.minv)])
     k = cycle.mesh_stiffness_n_per_m
     k_lin = packed.linear.stiffness
     if mesh_stiffness == "mean":

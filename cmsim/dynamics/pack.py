@@ -13,20 +13,59 @@ from ..stiffness.table import MeshTable
 from ..units import deg_to_rad, rpm_to_rad_s
 from . import _kernels as K
 from .assembly import LinearSystem, assemble
-from .dofs import BEARING_NODES, N_DOF, THETA_OUT, dof
+from .dofs import BEARING_NODES, GEAR_NODES, INPUT_NODE, paper_layout
 from .options import RunOptions
 
-__all__ = ["Packed", "ball_slip", "pack_bearing_faults", "pack_parameters", "place_load_zone_defects"]
+__all__ = [
+    "Packed",
+    "RowLayout",
+    "ball_slip",
+    "pack_bearing_faults",
+    "pack_parameters",
+    "place_load_zone_defects",
+    "row_layout",
+]
 
 #: pairs farther apart than this carry neither contact nor noticeable squeeze-film force [m]
 SQUEEZE_CUTOFF_M = 50e-6
 
 
+@dataclass(frozen=True)
+class RowLayout:
+    """Where the parts of the kernel's output row start: after q and dq/dt (2 n), the housing forces
+    (fx, fy) of each bearing, the mesh totals, the powers (input, output, dissipated, parametric), the
+    mechanical energy, the work of the imposed jumps, the working force of each pair slot; ``width``."""
+
+    bearing: int
+    mesh: int
+    power: int
+    energy: int
+    jump: int
+    pairs: int
+    width: int
+
+
+def row_layout(dofs: int, bearings: int, slots: int) -> RowLayout:
+    """The output row of a model of ``dofs`` dofs, ``bearings`` bearings and ``slots`` pair slots."""
+    bearing = 2 * dofs
+    mesh = bearing + 2 * bearings
+    power = mesh + K.N_MESH_OUT
+    energy = power + 4
+    jump = energy + 1
+    pairs = jump + 1
+    return RowLayout(bearing, mesh, power, energy, jump, pairs, pairs + slots)
+
+
 @dataclass(frozen=True, eq=False)
 class Packed:
-    """The kernel's parameter tuple and what produced it."""
+    """The kernel's parameters (:class:`~cmsim.dynamics._layout.Params`) and what produced them.
 
-    params: tuple
+    ``layout``: the dof layout they were packed from (names, ``index(node, component)``, rotation,
+    lateral, speed_factor, shaft_of); ``row``: the output row's layout; ``bearing_nodes``: the node of
+    each bearing, in the order of the bearing rows; ``mesh_dofs``: the six gear dofs of each mesh.
+    """
+
+    params: K.Params
     linear: LinearSystem
     table: MeshTable
     slots: int
@@ -37,6 +76,9 @@ class Packed:
     bearing_cage_speed_rad_s: np.ndarray
     mesh_stiffness_guess_n_per_m: float = 0.0  # a start for the static equilibrium
     mesh_model: str = "precalculated"
+    layout: object = None
+    row: RowLayout | None = None
+    bearing_nodes: tuple[str, ...] = BEARING_NODES
 
 
 def _csr(matrix: np.ndarray):
@@ -77,25 +119,25 @@ def ball_slip(
     return s, dt
 
 
-def pack_bearing_faults(transmission, options: RunOptions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def pack_bearing_faults(transmission, options: RunOptions, layout=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The faults of ``options.bearing_faults`` as kernel columns (layout in :mod:`cmsim.dynamics._kernels`).
 
-    Returns the bearing_int columns from BI_FAULTS on (4, 1 + 2 F), the
-    bearing_real columns from BR_FIRST on (4, FAULT_REAL F) and the extra
-    radial play of each bearing (4,) [m], F the most faults on one bearing
+    Returns the bearing_int columns from BI_FAULTS on (B, 1 + 2 F), the
+    bearing_real columns from BR_FIRST on (B, FAULT_REAL F) and the extra
+    radial play of each bearing (B,) [m], F the most faults on one bearing
     (extra clearance is not a fault term: it is added to the play). An
     outer-race defect without an angle gets NaN and the load-zone flag in its
     ball column: :func:`place_load_zone_defects` gives it its angle.
     """
     faults = validate_bearing_faults(options.bearing_faults, transmission)
+    layout = paper_layout(transmission) if layout is None else layout
     omega = options.speed_rad_s
-    ratio = transmission.gear1.teeth / transmission.gear2.teeth
-    play = np.zeros(4)
+    play = np.zeros(len(BEARING_NODES))
     terms: list[list[tuple[int, int, tuple[float, float, float, float]]]] = [[] for _ in BEARING_NODES]
     for fault in faults:
         b = BEARING_NODES.index(fault.bearing)
         brg = transmission.bearings[fault.bearing]
-        shaft_speed = omega if fault.bearing[0] == "1" else -ratio * omega
+        shaft_speed = layout.speed_factor[layout.index(fault.bearing, "theta")] * omega
         if isinstance(fault, ExtraClearance):
             play[b] += fault.clearance_m
             continue
@@ -116,8 +158,8 @@ def pack_bearing_faults(transmission, options: RunOptions) -> tuple[np.ndarray, 
                 (K.FK_WAVINESS, 0, (deg_to_rad(fault.phase_deg), rate, float(fault.order), fault.amplitude_m))
             )
     most = max(len(t) for t in terms)
-    f_int = np.zeros((4, 1 + 2 * most), np.int64)
-    f_real = np.zeros((4, K.FAULT_REAL * most))
+    f_int = np.zeros((len(BEARING_NODES), 1 + 2 * most), np.int64)
+    f_real = np.zeros((len(BEARING_NODES), K.FAULT_REAL * most))
     for b, bearing_terms in enumerate(terms):
         f_int[b, 0] = len(bearing_terms)
         for f, (kind, ball, values) in enumerate(bearing_terms):
@@ -134,10 +176,10 @@ def place_load_zone_defects(packed: Packed, solve) -> bool:
     direction of a bearing node's deviation (x, y) is where its balls are
     compressed most. Returns whether any defect was placed.
     """
-    b_int, b_real = packed.params[8], packed.params[9]
+    b_int, b_real = packed.params.bearings.ints, packed.params.bearings.reals
     slots = [
         (b, f)
-        for b in range(4)
+        for b in range(b_int.shape[0])
         for f in range(b_int[b, K.BI_FAULTS])
         if b_int[b, K.BI_FIRST + 2 * f] == K.FK_RACE_DEFECT and b_int[b, K.BI_FIRST + 2 * f + 1] == 1
     ]
@@ -150,7 +192,7 @@ def place_load_zone_defects(packed: Packed, solve) -> bool:
     finally:
         b_int[:, K.BI_FAULTS] = counts
     for b, f in slots:
-        ix = b_int[b, 0]
+        ix = b_int[b, K.BI_DOF]
         b_real[b, K.BR_FIRST + K.FAULT_REAL * f] = math.atan2(q[ix + 1], q[ix])
     return True
 
@@ -179,6 +221,7 @@ def pack_parameters(
     *,
     tables: list | None = None,
     compliance=None,
+    layout=None,
 ) -> Packed:
     """All kernel arrays for one run (see :mod:`cmsim.dynamics._kernels` for the layout).
 
@@ -189,8 +232,13 @@ def pack_parameters(
     ``tables``: (load torque [N m], MeshTable) pairs, ascending, for a varying
     torque with the pre-calculated model (``table`` is then the first);
     ``compliance``: the :class:`~cmsim.stiffness.compliance_table.ComplianceTable`
-    of the original model (its geometric table replaces ``table``).
+    of the original model (its geometric table replaces ``table``); ``layout``: the dof layout
+    (default :func:`cmsim.dynamics.dofs.paper_layout` of ``transmission``), whose ``speed_factor``,
+    ``rotation`` and ``index`` give the packed dof roles.
     """
+    if layout is None:
+        layout = paper_layout(transmission)
+    n_dof = len(layout.names)
     if compliance is not None:
         table = compliance.mesh
     phase_seq, slip_seq = (
@@ -201,14 +249,17 @@ def pack_parameters(
     omega = options.speed_rad_s
     z1, z2 = transmission.gear1.teeth, transmission.gear2.teeth
     ratio = z1 / z2
-    f_ext = np.zeros(N_DOF)
-    f_ext[THETA_OUT] = options.torque_nm  # the load opposes the output's (negative) rotation
+    load_dof = layout.index("out", "theta")
+    input_dof = layout.index(INPUT_NODE, "theta")
+    f_ext = np.zeros(n_dof)
+    f_ext[load_dof] = options.torque_nm  # the load opposes the output's (negative) rotation
     cd, ci, cp = _csr(lin.damping)
     # bearings
+    n_bearings = len(BEARING_NODES)
     zmax = max(transmission.bearings[n].balls for n in BEARING_NODES)
-    f_int, f_real, extra_play = pack_bearing_faults(transmission, options)
-    b_int = np.zeros((4, K.BI_FAULTS + f_int.shape[1]), np.int64)
-    b_real = np.zeros((4, K.BR_FIRST + f_real.shape[1]))
+    f_int, f_real, extra_play = pack_bearing_faults(transmission, options, layout)
+    b_int = np.zeros((n_bearings, K.BI_FAULTS + f_int.shape[1]), np.int64)
+    b_real = np.zeros((n_bearings, K.BR_FIRST + f_real.shape[1]))
     b_int[:, K.BI_FAULTS :] = f_int
     b_real[:, K.BR_FIRST :] = f_real
     torque_prof, speed_prof = pack_profiles(options)
@@ -216,31 +267,29 @@ def pack_parameters(
     if options.speed_profile is not None:  # the kinematic angles run on tau = Phi(t) / omega_ref
         span = max(float(K.profile_integral(speed_prof, span)) / omega, 1.0 / options.sample_rate_hz)
     slips, slip_dt = [], None
-    cage_speeds = np.zeros(4)
+    cage_speeds = np.zeros(n_bearings)
     for b, node in enumerate(BEARING_NODES):
         brg = transmission.bearings[node]
-        shaft_speed = omega if node[0] == "1" else -ratio * omega
+        shaft_speed = layout.speed_factor[layout.index(node, "theta")] * omega
         ftf = orders_of_bearing(brg, options.cage_slip_mean).ftf
         cage_speed = ftf * shaft_speed
         cage_speeds[b] = cage_speed
-        b_int[b, :2] = (dof(node, "x"), brg.balls)
-        phase = phase_rng.uniform(0.0, 2.0 * math.pi / brg.balls)
-        b_real[b, : K.BR_FIRST] = (
-            brg.contact_stiffness_n_per_m1_5,
-            brg.radial_play_m + extra_play[b],
-            cage_speed,
-            phase,
-            brg.damping_n_s_per_m,
-            math.cos(2.0 * math.pi / brg.balls),
-            math.sin(2.0 * math.pi / brg.balls),
-        )
+        b_int[b, K.BI_DOF] = layout.index(node, "x")
+        b_int[b, K.BI_BALLS] = brg.balls
+        b_real[b, K.BR_HERTZ] = brg.contact_stiffness_n_per_m1_5
+        b_real[b, K.BR_PLAY] = brg.radial_play_m + extra_play[b]
+        b_real[b, K.BR_CAGE_SPEED] = cage_speed
+        b_real[b, K.BR_CAGE_PHASE] = phase_rng.uniform(0.0, 2.0 * math.pi / brg.balls)
+        b_real[b, K.BR_DAMPING] = brg.damping_n_s_per_m
+        b_real[b, K.BR_STEP_COS] = math.cos(2.0 * math.pi / brg.balls)
+        b_real[b, K.BR_STEP_SIN] = math.sin(2.0 * math.pi / brg.balls)
         tau = options.cage_slip_correlation_s or 2.0 * math.pi / abs(cage_speed)
         s, dt = ball_slip(slip_rng, brg.balls, options.cage_slip * 2.0 * math.pi / brg.balls, tau, span)
         slips.append((s, dt))
     # one knot spacing for all bearings: the smallest, each process resampled onto it
     slip_dt = min(dt for _, dt in slips)
     knots = max(int(math.ceil(span / slip_dt)) + 2, 2)
-    slip = np.zeros((4, zmax, knots))
+    slip = np.zeros((n_bearings, zmax, knots))
     grid = np.arange(knots) * slip_dt
     for b, (s, dt) in enumerate(slips):
         t_own = np.arange(s.shape[1]) * dt
@@ -314,26 +363,40 @@ def pack_parameters(
         ccurves = np.zeros((2, 1, 1, 1))
         guess = table.mesh_stiffness_mean_n_per_m
     ld, li, lp = _csr(np.hstack([lin.stiffness, lin.damping]))
-    params = (
-        1.0 / lin.mass,
-        ld,
-        cd,
-        ci,
-        cp,
-        li,
-        lp,
-        f_ext,
-        b_int,
-        b_real,
-        slip,
-        m_int,
-        m_real,
-        curves,
-        ccurves,
-        torque_prof,
-        speed_prof,
-        np.ascontiguousarray(grid),
-        np.zeros(K.contact_work_size(2 * int(m_int[K.I_SLOTS]))),
+    mesh_dofs = np.array(
+        [[layout.index(node, c) for node in GEAR_NODES for c in ("x", "y", "theta")]], np.int64
+    )  # one mesh: gear 1 drives gear 2
+    slots = int(m_int[K.I_SLOTS])
+    row = row_layout(n_dof, n_bearings, slots)
+    params = K.Params(
+        linear=K.Linear(
+            minv=1.0 / lin.mass,
+            kc_data=ld,
+            kc_index=li,
+            kc_pointer=lp,
+            c_data=cd,
+            c_index=ci,
+            c_pointer=cp,
+            f_ext=f_ext,
+        ),
+        roles=K.Roles(
+            speed_factor=np.ascontiguousarray(layout.speed_factor, dtype=float),
+            rotation=np.ascontiguousarray(layout.rotation, dtype=np.bool_),
+            input_dof=int(input_dof),
+            load_dof=int(load_dof),
+        ),
+        bearings=K.Bearings(ints=b_int, reals=b_real, slip=slip),
+        mesh=K.Meshes(
+            ints=m_int,
+            reals=m_real,
+            dofs=mesh_dofs,
+            curves=curves,
+            compliance=ccurves,
+            table_torques=np.ascontiguousarray(grid),
+        ),
+        profiles=K.Profiles(torque=torque_prof, speed=speed_prof),
+        rows=np.array([row.bearing, row.mesh, row.power, row.energy, row.jump, row.pairs, row.width], np.int64),
+        contact_work=np.zeros(K.contact_work_size(2 * slots)),
     )
     return Packed(
         params=params,
@@ -347,4 +410,7 @@ def pack_parameters(
         bearing_cage_speed_rad_s=cage_speeds,
         mesh_stiffness_guess_n_per_m=float(guess),
         mesh_model="original" if compliance is not None else "precalculated",
+        layout=layout,
+        row=row,
+        bearing_nodes=BEARING_NODES,
     )

@@ -16,15 +16,13 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from . import _kernels as K
-from .dofs import N_DOF
 
 __all__ = ["integrate_reference"]
 
 
-def _atol(rtol: float) -> np.ndarray:
-    """Absolute tolerances scaled to the state: ~10 um, ~100 urad, and their rates."""
-    scale = np.where(np.arange(N_DOF) % 3 == 2, 1e-4, 1e-5)
-    scale[-1] = 1e-4
+def _atol(rtol: float, rotation: np.ndarray) -> np.ndarray:
+    """Absolute tolerances scaled to the state: ~10 um, ~100 urad (``rotation``: the rotations' mask), their rates."""
+    scale = np.where(rotation, 1e-4, 1e-5)
     return rtol * np.concatenate([scale, scale * 1e4])
 
 
@@ -36,15 +34,15 @@ def integrate_reference(
     Parameters
     ----------
     y : numpy.ndarray
-        State at t0: 19 deviations [m, rad] then their rates [m/s, rad/s].
+        State at t0: the n deviations [m, rad] then their rates [m/s, rad/s].
     t0 : float
         Start time [s].
     sample_dt : float
         Sample interval [s].
     n_samples : int
         Samples, the first at t0.
-    p : tuple
-        The kernel's parameter arrays (:func:`cmsim.dynamics.pack.pack_parameters`).
+    p : Params
+        The kernel's parameter groups (:func:`cmsim.dynamics.pack.pack_parameters`).
     rtol : float
         Relative tolerance [-]; absolute tolerances scale with it (about
         10 um, 100 urad and their rates).
@@ -68,7 +66,7 @@ def integrate_reference(
        Differential Equations I*, 2nd ed., Springer 1993, section II.10
        (DOP853), doi:10.1007/978-3-540-78862-1.
     """
-    dydt = np.empty(2 * N_DOF)
+    dydt = np.empty(y.shape[0])
 
     def fun(t, state):
         K.rhs(t, state, dydt, p)
@@ -80,7 +78,13 @@ def integrate_reference(
         sol_y, ok, reached = y[:, None], True, t0
     else:
         sol = solve_ivp(
-            fun, (t0, t_end), y, method="DOP853", rtol=rtol, atol=_atol(rtol), t_eval=times if record else [t_end]
+            fun,
+            (t0, t_end),
+            y,
+            method="DOP853",
+            rtol=rtol,
+            atol=_atol(rtol, p.roles.rotation),
+            t_eval=times if record else [t_end],
         )
         ok = sol.status == 0 and np.all(np.isfinite(sol.y))
         sol_y, reached = sol.y, float(sol.t[-1]) if len(sol.t) else t0
@@ -89,11 +93,11 @@ def integrate_reference(
     final = sol_y[:, -1].copy()
     if not record:
         return None, final, True, t_end
-    slots = p[11][K.I_SLOTS]
-    out = np.empty((n_samples, K.D_PAIRS + slots))
+    slots = p.mesh.ints[K.I_SLOTS]
+    out = np.empty((n_samples, p.rows[K.R_WIDTH]))
     balls_cs, mesh_cache = K.new_caches(p, 1)
-    work = np.empty(2 * N_DOF)
-    housing = np.zeros((4, 2))
+    work = np.empty(y.shape[0])
+    housing = np.zeros((p.bearings.ints.shape[0], 2))
     mdiag = np.zeros(K.N_MESH_DIAG + slots)
     for k, t in enumerate(times):
         K.time_terms(t, p, balls_cs[0], mesh_cache[0])

@@ -1,4 +1,4 @@
-"""``simulate()``: one run of the 19-dof model (seed sections 2-5).
+"""``simulate()``: one run of the dynamic model, the seed's 19 dofs (seed sections 2-5).
 
 The chain: mesh table at the mesh torque (pre-calculated model; tables
 across the range of a varying torque), or the torque-independent compliance
@@ -23,7 +23,6 @@ from ..stiffness.build import build_mesh_table
 from ..stiffness.table import MeshTable
 from ..units import rad_s_to_rpm, rpm_to_hz
 from . import _kernels as K
-from .dofs import BEARING_NODES, N_DOF, NODES, dof
 from .equilibrium import natural_frequencies_hz, static_equilibrium
 from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
@@ -122,12 +121,12 @@ def prepare(
     place_load_zone_defects(packed, static_equilibrium)
     q0 = static_equilibrium(packed)
     highest = float(natural_frequencies_hz(packed, q0).max())
-    return packed, np.concatenate([q0, np.zeros(N_DOF)]), highest
+    return packed, np.concatenate([q0, np.zeros(q0.shape[0])]), highest
 
 
 def output_row(packed: Packed, y: np.ndarray, t: float = 0.0) -> np.ndarray:
     """The kernel's output row (state, housing forces, mesh totals, powers, pair forces) of state y at t."""
-    out = np.empty(K.D_PAIRS + packed.slots)
+    out = np.empty(packed.row.width)
     balls, mesh = K.new_caches(packed.params, 1)
     K.time_terms(t, packed.params, balls[0], mesh[0])
     K.diagnostics(
@@ -136,8 +135,8 @@ def output_row(packed: Packed, y: np.ndarray, t: float = 0.0) -> np.ndarray:
         balls[0],
         mesh[0],
         out,
-        np.empty(2 * N_DOF),
-        np.zeros((4, 2)),
+        np.empty(len(y)),
+        np.zeros((len(packed.bearing_nodes), 2)),
         np.zeros(K.N_MESH_DIAG + packed.slots),
     )
     return out
@@ -151,7 +150,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     n = out.shape[0]
     fs = options.sample_rate_hz
     t = t0 + (first + np.arange(n)) / fs
-    torque_prof, speed_prof = packed.params[15], packed.params[16]
+    torque_prof, speed_prof = packed.params.profiles.torque, packed.params.profiles.speed
     if options.speed_profile is None:
         omega = options.speed_rad_s
         angle = omega * t
@@ -159,7 +158,11 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
         omega = K.profile_values(speed_prof, t, 0)
         angle = K.profile_values(speed_prof, t, 1)
     torque = options.torque_nm if options.torque_profile is None else K.profile_values(torque_prof, t, 0)
-    q, qd = out[:, :N_DOF], out[:, N_DOF : 2 * N_DOF]
+    layout, row, roles = packed.layout, packed.row, packed.params.roles
+    n_dof = len(layout.names)
+    q, qd = out[:, :n_dof], out[:, n_dof : 2 * n_dof]
+    g1x, g1y, g1t, g2x, g2y, g2t = (int(i) for i in packed.params.mesh.dofs[0])
+    factor1, factor2 = roles.speed_factor[g1t], roles.speed_factor[g2t]
     d = packed.line_of_action
     perp = np.array([d[1], -d[0]])
     ch: dict[str, np.ndarray] = {}
@@ -172,46 +175,46 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     add("time_s", t - t0, "s")
     add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
     add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
-    add("gear1_angle_rad", angle + q[:, K.G1T], "rad")
-    add("gear1_speed_rad_s", omega + qd[:, K.G1T], "rad/s")
-    add("gear2_angle_rad", -packed.ratio * angle + q[:, K.G2T], "rad")
-    add("gear2_speed_rad_s", -packed.ratio * omega + qd[:, K.G2T], "rad/s")
-    rel = q[:, [K.G1X, K.G1Y]] - q[:, [K.G2X, K.G2Y]]
+    add("gear1_angle_rad", factor1 * angle + q[:, g1t], "rad")
+    add("gear1_speed_rad_s", factor1 * omega + qd[:, g1t], "rad/s")
+    add("gear2_angle_rad", factor2 * angle + q[:, g2t], "rad")
+    add("gear2_speed_rad_s", factor2 * omega + qd[:, g2t], "rad/s")
+    rel = q[:, [g1x, g1y]] - q[:, [g2x, g2y]]
     # the mesh deflection along the line of action: the gears' rotations and their centres' motion
     # (bearings and shafts) about the nominal motion, positive where the teeth approach
-    add("dte_m", rel @ d + packed.base_radius2_m * (q[:, K.G2T] + packed.ratio * q[:, K.G1T]), "m")
+    add("dte_m", rel @ d + packed.base_radius2_m * (q[:, g2t] + packed.ratio * q[:, g1t]), "m")
     # the encoder pair's transmission error: the rotations alone, r_b1 theta_1 + r_b2 theta_2 about the
     # nominal motion (gear 2 turns clockwise, so theta_2's nominal -z1/z2 Phi cancels r_b1 Phi)
-    m_real = packed.params[12]
-    add("te_angular_m", m_real[K.M_RB1] * q[:, K.G1T] + m_real[K.M_RB2] * q[:, K.G2T], "m")
-    add("mesh_force_n", out[:, K.D_MESH], "N")
-    add("mesh_force_reverse_n", out[:, K.D_MESH + 1], "N")
-    add("mesh_squeeze_force_n", out[:, K.D_MESH + 2], "N")
-    add("mesh_friction_torque_gear1_nm", out[:, K.D_MESH + 3], "N m")
-    add("mesh_friction_torque_gear2_nm", out[:, K.D_MESH + 4], "N m")
+    m_real = packed.params.mesh.reals
+    add("te_angular_m", m_real[K.M_RB1] * q[:, g1t] + m_real[K.M_RB2] * q[:, g2t], "m")
+    add("mesh_force_n", out[:, row.mesh], "N")
+    add("mesh_force_reverse_n", out[:, row.mesh + 1], "N")
+    add("mesh_squeeze_force_n", out[:, row.mesh + 2], "N")
+    add("mesh_friction_torque_gear1_nm", out[:, row.mesh + 3], "N m")
+    add("mesh_friction_torque_gear2_nm", out[:, row.mesh + 4], "N m")
     for j in range(packed.slots):
-        add(f"mesh_force_pair{j}_n", out[:, K.D_PAIRS + j], "N")
-    for b, node in enumerate(BEARING_NODES):
-        f = out[:, K.D_BEARING + 2 * b : K.D_BEARING + 2 * b + 2]
+        add(f"mesh_force_pair{j}_n", out[:, row.pairs + j], "N")
+    for b, node in enumerate(packed.bearing_nodes):
+        f = out[:, row.bearing + 2 * b : row.bearing + 2 * b + 2]
         add(f"bearing_{node}_force_x_n", f[:, 0], "N")
         add(f"bearing_{node}_force_y_n", f[:, 1], "N")
         add(f"bearing_{node}_force_loa_n", f @ d, "N")
         add(f"bearing_{node}_force_oloa_n", f @ perp, "N")
-    for node in NODES:
-        add(f"{node}_x_m", q[:, dof(node, "x")], "m")
-        add(f"{node}_y_m", q[:, dof(node, "y")], "m")
+    for i in np.flatnonzero(layout.lateral):  # each node's x and y, in the order of the dofs
+        add(f"{layout.names[i]}_m", q[:, i], "m")
+    i_in = roles.input_dof
     if options.speed_profile is None:
-        input_torque = out[:, K.D_POWER] / omega
+        input_torque = out[:, row.power] / (roles.speed_factor[i_in] * omega)
     else:  # the coupling's torque itself (the speed may pass through 0)
-        input_torque = -(packed.params[12][K.M_KIN] * q[:, 2] + packed.params[12][K.M_CIN] * qd[:, 2])
+        input_torque = -(m_real[K.M_KIN] * q[:, i_in] + m_real[K.M_CIN] * qd[:, i_in])
     add("input_torque_nm", input_torque, "N m")
-    add("power_input_w", out[:, K.D_POWER], "W")
-    add("power_output_w", out[:, K.D_POWER + 1], "W")
-    add("power_dissipated_w", out[:, K.D_POWER + 2], "W")
+    add("power_input_w", out[:, row.power], "W")
+    add("power_output_w", out[:, row.power + 1], "W")
+    add("power_dissipated_w", out[:, row.power + 2], "W")
     if options.energy_audit:
-        add("power_parametric_w", out[:, K.D_POWER + 3], "W")
-        add("mechanical_energy_j", out[:, K.D_ENERGY], "J")
-        add("work_parametric_jump_j", out[:, K.D_JUMP], "J")
+        add("power_parametric_w", out[:, row.power + 3], "W")
+        add("mechanical_energy_j", out[:, row.energy], "J")
+        add("work_parametric_jump_j", out[:, row.jump], "J")
     add("tacho1", _tacho(ch["gear1_angle_rad"]), "1")
     add("tacho2", _tacho(-ch["gear2_angle_rad"]), "1")
     return ch, units
@@ -339,8 +342,8 @@ def simulate_prepared(
         for name, v in values.items():
             channels[name][first : first + len(v)] = v
 
-    width = K.D_PAIRS + packed.slots
-    failures_before = float(packed.params[18][-1])  # contact solves of the static equilibrium not counted
+    width = packed.row.width
+    failures_before = float(packed.params.contact_work[-1])  # contact solves of the static equilibrium not counted
     if options.method == "dop853":
         _, y, ok, t_fail = integrate_reference(
             y, 0.0, 1.0 / fs, settle_samples, packed.params, rtol=options.rtol, record=False
@@ -383,8 +386,8 @@ def simulate_prepared(
                 DIVERGENCE_LIMIT_RAD,
             )
             if status < 0:
-                block[0, K.D_JUMP] += jump_carry
-                jump_carry = float(block[count, K.D_JUMP])
+                block[0, packed.row.jump] += jump_carry
+                jump_carry = float(block[count, packed.row.jump])
                 store(block[:count], first)
             first += count
     if status >= 0:
@@ -396,7 +399,7 @@ def simulate_prepared(
         )
     meta = {
         **(
-            {"contact_solve_failures": int(packed.params[18][-1] - failures_before)}
+            {"contact_solve_failures": int(packed.params.contact_work[-1] - failures_before)}
             if options.mesh_model == "original"
             else {}
         ),

@@ -260,7 +260,7 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     """Integrate one run and reduce its record to a :class:`RunSummary`."""
     import time
 
-    from ..dynamics.dofs import BEARING_NODES, N_DOF, dof
+    from ..dynamics.dofs import BEARING_NODES
     from ..dynamics.simulate import gear1_torque_nm, prepare, simulate_prepared
     from ..features.spectrum import amplitude_spectrum, harmonic_amplitudes
     from ..geometry.pair import pair_geometry
@@ -275,7 +275,7 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
     prepared = prepare(transmission, run, table)
     record = simulate_prepared(transmission, run, prepared, case=spec.label, started=started)
     packed, y0, _ = prepared
-    q0 = y0[:N_DOF]
+    q0 = y0[: len(packed.params.linear.minv)]
     fs = record.sample_rate_hz
     z1 = transmission.gear1.teeth
     shaft_hz = spec.speed_rpm / 60.0
@@ -323,7 +323,9 @@ def run_one(transmission, spec: RunSpec, options: PaperOptions) -> RunSummary:
         dte_ac_rms_m=float(np.std(dte)),
         dte_mean_m=float(np.mean(dte)),
         orbit_xy_m={b: np.array([record[f"{b}_x_m"], record[f"{b}_y_m"]], dtype=np.float32) for b in BEARING_NODES},
-        static_xy_m={b: (float(q0[dof(b, "x")]), float(q0[dof(b, "y")])) for b in BEARING_NODES},
+        static_xy_m={
+            b: (float(q0[packed.layout.index(b, "x")]), float(q0[packed.layout.index(b, "y")])) for b in BEARING_NODES
+        },
         bearing_force_mean_n={
             b: (
                 float(np.mean(record[f"bearing_{b}_force_x_n"], dtype=float)),
