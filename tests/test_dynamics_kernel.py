@@ -14,6 +14,7 @@ from cmsim.dynamics import _kernels as K
 from cmsim.dynamics.options import RunOptions
 from cmsim.dynamics.simulate import prepare, simulate
 from cmsim.errors import InputError
+from cmsim.geometry.pair import pair_geometry
 from cmsim.io.records import read_records
 from cmsim.stiffness import FIELDS, interpolate_curves
 
@@ -55,20 +56,24 @@ def test_kernel_repeats_the_tables_interpolation_rule(paper):
     packed, _, _ = prepare(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
     table = packed.table
     balls, mesh = K.new_caches(packed.params, 1)
-    omega = packed.params.mesh.reals[K.M_OMEGA]
-    jmin = packed.params.mesh.ints[K.I_JMIN]
-    fields = {"stiffness_n_per_m": K.C_K, "normal_x": K.C_NX, "lever1_m": K.C_R1, "point2_y_m": K.C_P2Y}
+    omega = packed.params.drive.reals[K.OP_OMEGA]
+    jmin = packed.params.mesh.ints[0, K.I_JMIN]
+    centre = pair_geometry(paper).center_distance_m
+    fields = {"stiffness_n_per_m": K.C_K, "normal_x": K.C_NX, "lever1_m": K.C_R1}
     for t in np.linspace(0.0, 0.004, 7):
         K.mesh_terms(t, packed.params, mesh[0])
         m = np.floor(omega * t / table.pitch_rad)
         for j in range(packed.slots):
-            if mesh[0, 0, j, K.C_VALID] == 0:
+            slot = mesh[0, 0, 0, j]  # the first mesh, working flank
+            if slot[K.C_VALID] == 0:
                 continue
             u = table.start_rad + omega * t + (j + jmin - m) * table.pitch_rad
             ref = interpolate_curves(table, [u])[:, 0]
-            assert mesh[0, 0, j, K.C_GAP] == pytest.approx(ref[FIELDS.index("gap_m")], abs=1e-15)
+            assert slot[K.C_GAP] == pytest.approx(ref[FIELDS.index("gap_m")], abs=1e-15)
             for name, col in fields.items():
-                assert mesh[0, 0, j, col] == pytest.approx(ref[FIELDS.index(name)], rel=1e-12, abs=1e-15)
+                assert slot[col] == pytest.approx(ref[FIELDS.index(name)], rel=1e-12, abs=1e-15)
+            # the cache keeps point 2 from gear 2's centre, on the line of centres at (0, centre distance)
+            assert slot[K.C_P2Y] == pytest.approx(ref[FIELDS.index("point2_y_m")] - centre, rel=1e-12, abs=1e-15)
 
 
 def test_same_seed_same_numbers_other_seed_other_slip(paper):

@@ -40,7 +40,7 @@ def test_static_equilibrium_balances_forces_and_torques(paper):
     np.testing.assert_allclose(shaft1, -shaft2, rtol=1e-8, atol=1e-6)
     assert np.hypot(*shaft1) == pytest.approx(mesh_force, rel=1e-8)
     # output torque equals input torque (z1 = z2, no friction)
-    assert out[packed.row.power] / packed.params.mesh.reals[K.M_OMEGA] == pytest.approx(100.0, rel=1e-9)
+    assert out[packed.row.power] / packed.params.drive.reals[K.OP_OMEGA] == pytest.approx(100.0, rel=1e-9)
 
 
 def test_record_mean_mesh_force(paper):

@@ -188,8 +188,8 @@ def test_ball_angles_are_cage_spacing_and_interpolated_slip(plain_kernels):
     slip = rng.uniform(-0.3, 0.3, (1, BALLS, knots))
     slip[0, 1] = 0.0  # a ball without slip
     p.bearings.slip = slip
-    p.mesh = SimpleNamespace(reals=np.zeros(K.N_MESH_REAL))
-    p.mesh.reals[K.M_SLIP_DT] = slip_dt
+    p.drive = SimpleNamespace(reals=np.zeros(K.N_DRIVE_REAL))
+    p.drive.reals[K.OP_SLIP_DT] = slip_dt
     for t in (0.0, 0.00137, 0.0031, 0.0049999):
         plain_kernels.ball_terms(t, p, balls_cs)
         k = int(t / slip_dt)
@@ -228,7 +228,8 @@ def one_contact(s, omega, mu=0.05, v0=0.01, ratio=1.0, stiffness=3e8, penetratio
     c = cache[0, 0]
     c[K.C_VALID], c[K.C_GAP], c[K.C_K] = 1.0, -penetration, stiffness
     c[K.C_NX], c[K.C_NY], c[K.C_R1], c[K.C_R2] = n[0], n[1], RB, -RB
-    c[K.C_P1X], c[K.C_P1Y], c[K.C_P2X], c[K.C_P2Y] = point[0], point[1], point[0], point[1]
+    # the contact point from gear 1's centre and from gear 2's (the cache keeps both in the kernel's frame)
+    c[K.C_P1X], c[K.C_P1Y], c[K.C_P2X], c[K.C_P2Y] = point[0], point[1], point[0], point[1] - CENTRE
     return m_real, cache, n, point
 
 
@@ -237,7 +238,9 @@ def mesh_acc(kernels, s, omega, **kw):
     acc = np.zeros(N_DOF)
     diag = np.zeros(K.N_MESH_DIAG + 1)
     q, qd = np.zeros(N_DOF), np.zeros(N_DOF)
-    kernels._add_pair_forces(q, qd, acc, m_real, MESH_DOFS, cache, diag, True, 1, omega, False)
+    factor = np.zeros(N_DOF)
+    factor[[G1T, G2T]] = 1.0, -kw.get("ratio", 1.0)  # gear 2 turns the other way at the ratio
+    kernels._add_pair_forces(q, qd, acc, m_real, MESH_DOFS, factor, cache, diag, True, 1, omega, False)
     return acc, diag, n, point
 
 

@@ -223,7 +223,7 @@ def test_steady_twins_give_the_general_functions_numbers(paper):
         state = y + rng.standard_normal(y.size) * np.abs(y).max() * 0.05
         state[19:] = rng.standard_normal(19) * 1e-3
         a, b = np.empty(38), np.empty(38)
-        diag = np.zeros((2, K.N_MESH_DIAG + packed.slots))
+        diag = np.zeros((2, 1, K.N_MESH_DIAG + packed.slots))
         K.rhs_cached(state, a, p, balls[0], mesh[0], np.zeros((4, 2)), diag[0], True)
         K.rhs_cached_steady(state, b, p, balls[0], mesh[0], np.zeros((4, 2)), diag[1], True)
         np.testing.assert_array_equal(a, b)

@@ -33,11 +33,11 @@ def frozen_model(paper):
     """Kernel parameters of the 100 N m run with the rotation frozen, and a vibrating initial state."""
     packed, y0, highest_hz = prepare(paper, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=0.01))
     p = copy.deepcopy(packed.params)
-    p.mesh.reals[K.M_OMEGA] = 0.0  # the imposed rotation of gear 1 stands: the mesh table stays at its t = 0 position
+    p.drive.reals[K.OP_OMEGA] = 0.0  # the imposed rotation of gear 1 stands: the mesh table stays at its t = 0 position
     p.bearings.reals[:, K.BR_CAGE_SPEED] = 0.0
     p.bearings.slip[:] = 0.0
-    m_int = p.mesh.ints
-    assert m_int[K.I_SPEED_VARIES] == 0 and m_int[K.I_TORQUE_VARIES] == 0 and m_int[K.I_TABLES] == 1
+    d_int = p.drive.ints
+    assert d_int[K.OP_SPEED_VARIES] == 0 and d_int[K.OP_TORQUE_VARIES] == 0 and d_int[K.OP_TABLES] == 1
     rng = np.random.default_rng(1)
     y = y0.copy()
     y[N_DOF:] = rng.standard_normal(N_DOF) * np.where(p.roles.rotation, 1e-2, 1e-3)  # rad/s, m/s
@@ -62,7 +62,7 @@ def assert_smooth_along(sol, p):
     balls, mesh = K.new_caches(p, 1)
     K.time_terms(0.0, p, balls[0], mesh[0])
     y = sol.sol(np.linspace(0.0, WINDOW_S, 4001))
-    b_int, b_real, m_real = p.bearings.ints, p.bearings.reals, p.mesh.reals
+    b_int, b_real, m_real = p.bearings.ints, p.bearings.reals, p.mesh.reals[0]
     g1x, g1y, g1t, g2x, g2y, g2t = MESH_DOFS
     for b in range(b_int.shape[0]):
         ix = b_int[b, K.BI_DOF]
@@ -71,8 +71,8 @@ def assert_smooth_along(sol, p):
             assert np.all(deflection > 0) or np.all(deflection < 0), (b, j)
     loaded = 0
     for flank in range(2):
-        for j in range(p.mesh.ints[K.I_SLOTS]):
-            c = mesh[0, flank, j]
+        for j in range(p.mesh.ints[0, K.I_SLOTS]):
+            c = mesh[0, 0, flank, j]
             if c[K.C_VALID] == 0.0:
                 continue
             pen = (

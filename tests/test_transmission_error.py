@@ -48,7 +48,7 @@ def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(pap
     assert centre_separation_m(packed, q0) < 2e-3 * dte.mean()
     assert np.max(np.abs(te - dte)) < 3e-3 * dte.mean()
     # and both are r_b1 theta_1 + r_b2 theta_2 of the gears' rotations about the nominal motion
-    m_real = packed.params.mesh.reals
+    m_real = packed.params.mesh.reals[0]
     phi = OPTIONS.speed_rad_s * (r["time_s"] + OPTIONS.settle_s)
     # (the angle channels are float32: about 1e-5 rad of resolution at 100 rad)
     from_angles = m_real[K.M_RB1] * (r["gear1_angle_rad"] - phi) + m_real[K.M_RB2] * (

@@ -33,18 +33,25 @@ of ``_layout``:
   the order of the waviness, the depth reached or the waviness amplitude [m]
   (:func:`fault_terms`; packed by :mod:`cmsim.dynamics.pack` from
   :mod:`cmsim.faults.bearing`); p.bearings.slip (B, Zmax, knots): each ball's slip angle
-  at the knots t_k = k * mesh_real[SLIP_DT], interpolated linearly.
-- p.mesh: ints (mesh_int): positions per pitch N, samples per curve, slots, pair curves Q,
+  at the knots t_k = k * p.drive.reals[OP_SLIP_DT], interpolated linearly.
+- p.drive: ints (OP_TORQUE_VARIES, OP_SPEED_VARIES, OP_TABLES) and reals (the
+  reference input speed, the constant load torque, the input coupling, the
+  slip knots' spacing): the run's operating point.
+- p.mesh: a row per mesh on a leading mesh axis (M meshes; 1 for the paper),
+  every array padded to the largest of the meshes with each mesh's own counts
+  in its ints. ints (M, N_MESH_INT): positions per pitch N, samples per curve, slots, pair curves Q,
   teeth z1, first slot j_min, period of the pairs (pitches after which the
-  same teeth meet again; curve = pair mod Q); reals (mesh_real): see the M_* indices;
-  dofs (M, 6): the x, y, theta dofs of the driver and of the driven gear (MD_*);
-  curves (tables T, 2 flanks, Q, samples, fields): the mesh tables' pair curves
+  same teeth meet again; curve = pair mod Q), the mesh model; reals (M, N_MESH_REAL): see the M_*
+  indices, among them the orientation of the mesh's frame (cos, sin of its
+  line of centres from the kernel's +y, handedness +-1); dofs (M, 6): the x, y,
+  theta dofs of the driver and of the driven gear (MD_*); curves (M, tables T,
+  2 flanks, Q, samples, fields): the mesh tables' pair curves
   (:mod:`cmsim.stiffness.table`, fields last for locality), interpolated by
   the same Catmull-Rom rule; T > 1 tables at the load torques p.mesh.table_torques
   (T,) [N m] when the torque varies: their stiffness is interpolated linearly
   in the instantaneous torque (the other fields are geometry, the same in all).
-- p.mesh.compliance (2, Q, samples, 2 + 2 (2 S - 1)), the original model only
-  (mesh_int[I_MODEL] = 1; a (2, 1, 1, 1) placeholder otherwise): per pair curve
+- p.mesh.compliance (M, 2, Q, samples, 2 + 2 (2 S - 1)), the original model only
+  (I_MODEL = 1; a (2, 1, 1, 1) placeholder otherwise): per pair curve
   the Weber-Banaschek coefficients alpha [m/N], beta [m/N] of its local law
   delta_H = F (alpha - beta ln F), then its global compliance [m/N] with the
   pair d slots away on flank f' (f' = 0, 1; d = -(S-1) .. S-1)
@@ -58,6 +65,14 @@ of ``_layout``:
   that with a constant speed tau = t and nothing changes. The deviations q are
   taken from the nominal motion Phi(t), whose angular acceleration enters as
   the inertial term -J alpha(t) s_i on each rotation i (s_i its speed factor).
+
+Each mesh's table angle is its driver's nominal rotation, hand s_driver Phi(t)
+(:func:`_slot_fields`, which also turns the table's normals, contact points and
+lever arms into the kernel's frame), and each mesh has its own slot cache
+(M, 2, slots, C_SIZE), diagnostics row and contact solve. One force kernel and
+one energy kernel per group: :func:`linear_forces` (its energy, with the kinetic
+energy, in :func:`mechanical_energy`), :func:`bearing_forces` and
+:func:`bearing_energy`, :func:`mesh_forces` and :func:`mesh_energy`.
 
 Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
 (pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
@@ -144,23 +159,22 @@ def contact_normal_force(q, qd, c, m_real, dofs, original=False):
 
 
 @njit(cache=True, inline="always")
-def _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, slots, omega, original):
-    """The loop of :func:`mesh_forces` over the valid slots: normal (elastic + squeeze) and friction
-    forces on both gears; the elastic force is the table's k pen, or the solved one (original model)."""
-    ratio = m_real[M_RATIO]
+def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_diag, slots, omega, original):
+    """The loop of :func:`mesh_forces` over one mesh's valid slots: normal (elastic + squeeze) and friction
+    forces on both gears; the elastic force is the table's k pen, or the solved one (original model).
+    ``factor``: the dofs' speed factors (the gears' nominal speeds are factor omega)."""
     mu = m_real[M_FRICTION]
     v0 = m_real[M_V0]
     sq = m_real[M_SQUEEZE]
     hmin = m_real[M_HMIN]
     hcut = m_real[M_HCUT]
-    centre = m_real[M_CENTRE]
     g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
     dx = q[g1x] - q[g2x]
     dy = q[g1y] - q[g2y]
     dvx = qd[g1x] - qd[g2x]
     dvy = qd[g1y] - qd[g2y]
-    w1 = omega + qd[g1t]
-    w2 = -ratio * omega + qd[g2t]
+    w1 = factor[g1t] * omega + qd[g1t]
+    w2 = factor[g2t] * omega + qd[g2t]
     for flank in range(2):
         for j in range(slots):
             if mesh_cache[flank, j, C_VALID] == 0.0:
@@ -189,7 +203,7 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, slot
             p1x = mesh_cache[flank, j, C_P1X]
             p1y = mesh_cache[flank, j, C_P1Y]
             p2x = mesh_cache[flank, j, C_P2X]
-            p2y = mesh_cache[flank, j, C_P2Y] - centre
+            p2y = mesh_cache[flank, j, C_P2Y]
             tx = -ny
             ty = nx
             if mu > 0.0 and f_el > 0.0:
@@ -220,26 +234,50 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, slot
 
 
 @njit(cache=True)
-def mesh_forces(q, qd, acc, m_int, m_real, dofs, mesh_cache, diag, with_diag, work):
-    """Add the mesh forces to acc; diag (N_MESH_DIAG + slots) gets the mesh diagnostics."""
+def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
+    """Add every mesh's forces to acc; diag (M, N_MESH_DIAG + slots) gets each mesh's diagnostics.
+
+    The force kernel of the mesh group: per mesh the original model's contact solve (on the
+    work array p.contact_work) and the pair forces of its slots.
+    """
     if with_diag:
-        for i in range(diag.shape[0]):
-            diag[i] = 0.0
-    original = m_int[I_MODEL] == MODEL_ORIGINAL
-    if original:
-        mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, work)
-    _add_pair_forces(
-        q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, m_int[I_SLOTS], mesh_cache[0, 0, C_OMEGA], original
-    )
+        diag[:] = 0.0
+    factor = p.roles.speed_factor
+    for m in range(p.mesh.ints.shape[0]):
+        m_int = p.mesh.ints[m]
+        m_real = p.mesh.reals[m]
+        dofs = p.mesh.dofs[m]
+        cache = mesh_cache[m]
+        original = m_int[I_MODEL] == MODEL_ORIGINAL
+        if original:
+            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+        _add_pair_forces(
+            q, qd, acc, m_real, dofs, factor, cache, diag[m], with_diag, m_int[I_SLOTS], cache[0, 0, C_OMEGA], original
+        )
 
 
 @njit(cache=True)
-def mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, mesh_cache, diag, with_diag):
+def mesh_forces_steady(q, qd, acc, p, mesh_cache, diag, with_diag):
     """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
     if with_diag:
-        for i in range(diag.shape[0]):
-            diag[i] = 0.0
-    _add_pair_forces(q, qd, acc, m_real, dofs, mesh_cache, diag, with_diag, m_int[I_SLOTS], m_real[M_OMEGA], False)
+        diag[:] = 0.0
+    factor = p.roles.speed_factor
+    omega = p.drive.reals[OP_OMEGA]
+    for m in range(p.mesh.ints.shape[0]):
+        _add_pair_forces(
+            q,
+            qd,
+            acc,
+            p.mesh.reals[m],
+            p.mesh.dofs[m],
+            factor,
+            mesh_cache[m],
+            diag[m],
+            with_diag,
+            p.mesh.ints[m, I_SLOTS],
+            omega,
+            False,
+        )
 
 
 @njit(cache=True)
@@ -264,51 +302,59 @@ def bearing_energy(q, p, balls_cs):
 
 @njit(cache=True)
 def mesh_energy(q, p, mesh_cache):
-    """Elastic energy of the teeth at q [J], from the slot fields in mesh_cache.
+    """Elastic energy of the teeth at q [J], from the slot fields in mesh_cache: the energy kernel of the meshes.
 
     k (pen - shift)^2 / 2 per slot where positive, pen - shift = approach - g_e (pre-calculated
     model: k the tangent pair stiffness, g_e the elastic gap), or :func:`contact_energy` (original model).
     """
-    m_int = p.mesh.ints
-    dofs = p.mesh.dofs[0]
-    if m_int[I_MODEL] == MODEL_ORIGINAL:
-        return contact_energy(q, m_int, p.mesh.reals, dofs, mesh_cache, p.contact_work)
-    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
     energy = 0.0
-    dx = q[g1x] - q[g2x]
-    dy = q[g1y] - q[g2y]
-    for flank in range(2):
-        for j in range(m_int[I_SLOTS]):
-            c = mesh_cache[flank, j]
-            if c[C_VALID] == 0.0:
-                continue
-            pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[g1t] - c[C_R2] * q[g2t] - c[C_GAP] - c[C_SHIFT]
-            if pen > 0.0:
-                energy += 0.5 * c[C_K] * pen * pen
+    for m in range(p.mesh.ints.shape[0]):
+        m_int = p.mesh.ints[m]
+        dofs = p.mesh.dofs[m]
+        cache = mesh_cache[m]
+        if m_int[I_MODEL] == MODEL_ORIGINAL:
+            energy += contact_energy(q, m_int, p.mesh.reals[m], dofs, cache, p.contact_work)
+            continue
+        g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
+        dx = q[g1x] - q[g2x]
+        dy = q[g1y] - q[g2y]
+        for flank in range(2):
+            for j in range(m_int[I_SLOTS]):
+                c = cache[flank, j]
+                if c[C_VALID] == 0.0:
+                    continue
+                pen = dx * c[C_NX] + dy * c[C_NY] + c[C_R1] * q[g1t] - c[C_R2] * q[g2t] - c[C_GAP] - c[C_SHIFT]
+                if pen > 0.0:
+                    energy += 0.5 * c[C_K] * pen * pen
     return energy
 
 
 @njit(cache=True)
 def rigid_normal_power(q, qd, p, mesh_cache):
-    """Power of the normal mesh forces on the nominal rotations, -N omega (r1 + r2 z1/z2) [W].
+    """Power of the normal mesh forces on the nominal rotations, -N omega (s1 r1 - s2 r2) [W].
 
+    s1, s2 the gears' speed factors (1 and -z1/z2 for the paper: -N omega (r1 + r2 z1/z2)).
     Zero on involute contacts (r1 = rb1, r2 = -rb2); the work that the nominal
     motion exchanges with contacts on the tip roundings.
     """
-    m_int, m_real = p.mesh.ints, p.mesh.reals
-    omega = mesh_cache[0, 0, C_OMEGA]
-    ratio = m_real[M_RATIO]
-    original = m_int[I_MODEL] == MODEL_ORIGINAL
-    if original:
-        mesh_contact_forces(q, m_int, m_real, p.mesh.dofs[0], mesh_cache, p.contact_work)
+    factor = p.roles.speed_factor
+    omega = mesh_cache[0, 0, 0, C_OMEGA]
     power = 0.0
-    for flank in range(2):
-        for j in range(m_int[I_SLOTS]):
-            c = mesh_cache[flank, j]
-            if c[C_VALID] == 0.0:
-                continue
-            _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, p.mesh.dofs[0], original)
-            power -= (f_el + f_sq) * omega * (c[C_R1] + ratio * c[C_R2])
+    for m in range(p.mesh.ints.shape[0]):
+        m_int, m_real, dofs = p.mesh.ints[m], p.mesh.reals[m], p.mesh.dofs[m]
+        cache = mesh_cache[m]
+        f1 = factor[dofs[MD_T1]]
+        f2 = factor[dofs[MD_T2]]
+        original = m_int[I_MODEL] == MODEL_ORIGINAL
+        if original:
+            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+        for flank in range(2):
+            for j in range(m_int[I_SLOTS]):
+                c = cache[flank, j]
+                if c[C_VALID] == 0.0:
+                    continue
+                _, _, f_el, f_sq = contact_normal_force(q, qd, c, m_real, dofs, original)
+                power -= (f_el + f_sq) * omega * (f1 * c[C_R1] - f2 * c[C_R2])
     return power
 
 
@@ -319,7 +365,7 @@ def mechanical_energy(y, p, balls_cs, mesh_cache):
     minv, lin_data, lin_index, lin_pointer = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer
     factor = p.roles.speed_factor
     n = minv.shape[0]
-    omega = mesh_cache[0, 0, C_OMEGA]
+    omega = mesh_cache[0, 0, 0, C_OMEGA]
     energy = potential_energy(y[:n], p, balls_cs, mesh_cache)
     for i in range(n):
         # the nominal speed of the dof (0 on lateral dofs) plus its deviation
@@ -336,8 +382,8 @@ def mechanical_energy(y, p, balls_cs, mesh_cache):
 @njit(cache=True, inline="always")
 def _warm_start(mesh_cache, work_mesh):
     """Copy the original model's solved forces and their pitch count (the next solve's warm start)."""
-    work_mesh[:, :, C_FORCE] = mesh_cache[:, :, C_FORCE]
-    work_mesh[0, 0, C_PITCH] = mesh_cache[0, 0, C_PITCH]
+    work_mesh[:, :, :, C_FORCE] = mesh_cache[:, :, :, C_FORCE]
+    work_mesh[:, 0, 0, C_PITCH] = mesh_cache[:, 0, 0, C_PITCH]
 
 
 @njit(cache=True)
@@ -368,10 +414,10 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
     nominal acceleration's power is part of P_in, P_out and the elastic terms.
     """
     q = y[: p.linear.minv.shape[0]]
-    m_int, m_real = p.mesh.ints, p.mesh.reals
+    tables = p.drive.ints[OP_TABLES]
     theta, omega, _, load = operating_point(t, p)
     # the balls: their angles and fault terms at t +- eps
-    eps = 1e-7 / max(m_real[M_OMEGA], 1e-9)
+    eps = 1e-7 / max(p.drive.reals[OP_OMEGA], 1e-9)
     faulty = False
     for b in range(p.bearings.ints.shape[0]):
         if p.bearings.ints[b, BI_FAULTS] > 0:
@@ -394,10 +440,11 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
     mesh_fields(p, work_mesh, theta - dtheta, ta, tw)
     power += (up - mesh_energy(q, p, work_mesh)) / (2.0 * dtheta) * omega
     # the mesh, torque part: dU/dw dw/dT dT/dt between the tables around T(t)
-    if m_int[I_TABLES] > 1 and m_int[I_MODEL] == MODEL_PRECALCULATED:
+    # (tables only with the pre-calculated model: the original model's energy does not depend on them)
+    if tables > 1 and p.mesh.ints[0, I_MODEL] == MODEL_PRECALCULATED:
         grid = p.mesh.table_torques
         rate = profile_rate(p.profiles.torque, t)
-        if rate != 0.0 and grid[0] <= load <= grid[m_int[I_TABLES] - 1]:
+        if rate != 0.0 and grid[0] <= load <= grid[tables - 1]:
             dw = 1e-6
             mesh_fields(p, work_mesh, theta, ta, tw + dw)
             up = mesh_energy(q, p, work_mesh)
@@ -420,8 +467,7 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
     time goes to 0). Zero for the original model, whose energy does not
     depend on the table torque, and for one table.
     """
-    m_int = p.mesh.ints
-    if m_int[I_TABLES] == 1 or m_int[I_MODEL] == MODEL_ORIGINAL:
+    if p.drive.ints[OP_TABLES] == 1 or p.mesh.ints[0, I_MODEL] == MODEL_ORIGINAL:
         return 0.0
     q = y[: p.linear.minv.shape[0]]
     theta, _, _, _ = operating_point(t, p)
@@ -433,31 +479,39 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
     return high - mesh_energy(q, p, work_mesh)
 
 
-@njit(cache=True)
-def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
-    """dy/dt (in place) with the time terms already evaluated."""
+@njit(cache=True, inline="always")
+def linear_forces(y, dydt, p):
+    """The force kernel of the linear group: dq/dt = qd, and acc = f_ext - [K | C] y into dydt[n:]."""
     lin = p.linear
-    minv, lin_data, lin_index, lin_pointer, f_ext = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer, lin.f_ext
-    n = minv.shape[0]
-    q = y[:n]
-    qd = y[n:]
-    acc = dydt[n:]
+    lin_data, lin_index, lin_pointer, f_ext = lin.kc_data, lin.kc_index, lin.kc_pointer, lin.f_ext
+    n = f_ext.shape[0]
     for i in range(n):
         s = f_ext[i]
         for k in range(lin_pointer[i], lin_pointer[i + 1]):
             s -= lin_data[k] * y[lin_index[k]]
-        acc[i] = s
-        dydt[i] = qd[i]
-    m_int = p.mesh.ints
-    if m_int[I_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
+        dydt[n + i] = s
+        dydt[i] = y[n + i]
+
+
+@njit(cache=True)
+def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
+    """dy/dt (in place) with the time terms already evaluated."""
+    minv, f_ext = p.linear.minv, p.linear.f_ext
+    n = minv.shape[0]
+    q = y[:n]
+    qd = y[n:]
+    acc = dydt[n:]
+    linear_forces(y, dydt, p)
+    d_int = p.drive.ints
+    if d_int[OP_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
         load = p.roles.load_dof
-        acc[load] += mesh_cache[0, 0, C_TORQUE] - f_ext[load]
+        acc[load] += mesh_cache[0, 0, 0, C_TORQUE] - f_ext[load]
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces(q, qd, acc, m_int, p.mesh.reals, p.mesh.dofs[0], mesh_cache, mdiag, with_diag, p.contact_work)
+    mesh_forces(q, qd, acc, p, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
-    if m_int[I_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration: -J alpha(t) s_i on each rotation
-        accel = mesh_cache[0, 0, C_ACCEL]
+    if d_int[OP_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration: -J alpha(t) s_i on each rotation
+        accel = mesh_cache[0, 0, 0, C_ACCEL]
         rotation = p.roles.rotation
         factor = p.roles.speed_factor
         for i in range(n):
@@ -468,30 +522,44 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
 @njit(cache=True)
 def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
     """:func:`rhs_cached` at constant torque and speed (the twin of :func:`mesh_terms_steady`)."""
-    lin = p.linear
-    minv, lin_data, lin_index, lin_pointer, f_ext = lin.minv, lin.kc_data, lin.kc_index, lin.kc_pointer, lin.f_ext
+    minv = p.linear.minv
     n = minv.shape[0]
     q = y[:n]
     qd = y[n:]
     acc = dydt[n:]
-    for i in range(n):
-        s = f_ext[i]
-        for k in range(lin_pointer[i], lin_pointer[i + 1]):
-            s -= lin_data[k] * y[lin_index[k]]
-        acc[i] = s
-        dydt[i] = qd[i]
+    linear_forces(y, dydt, p)
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces_steady(q, qd, acc, p.mesh.ints, p.mesh.reals, p.mesh.dofs[0], mesh_cache, mdiag, with_diag)
+    mesh_forces_steady(q, qd, acc, p, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
 
 
 @njit(cache=True)
 def new_caches(p, count):
-    """Work arrays of ``count`` time-term caches."""
+    """Work arrays of ``count`` time-term caches: balls (count, B, Zmax, N_BALL_CACHE) and meshes
+    (count, M, 2, slots, C_SIZE + 2 slots), slots the most of any mesh."""
     bearings, zmax = p.bearings.slip.shape[0], p.bearings.slip.shape[1]
-    slots = p.mesh.ints[I_SLOTS]
-    return np.zeros((count, bearings, zmax, N_BALL_CACHE)), np.zeros((count, 2, slots, C_ROW + 2 * slots))
+    slots = max_slots(p)
+    meshes = p.mesh.ints.shape[0]
+    return (
+        np.zeros((count, bearings, zmax, N_BALL_CACHE)),
+        np.zeros((count, meshes, 2, slots, C_ROW + 2 * slots)),
+    )
+
+
+@njit(cache=True)
+def max_slots(p):
+    """The most pair slots of any mesh."""
+    slots = 0
+    for m in range(p.mesh.ints.shape[0]):
+        slots = max(slots, p.mesh.ints[m, I_SLOTS])
+    return slots
+
+
+@njit(cache=True)
+def new_diagnostics(p):
+    """Work arrays of the housing forces (B, 2) and of the mesh diagnostics (M, N_MESH_DIAG + slots)."""
+    return np.zeros((p.bearings.ints.shape[0], 2)), np.zeros((p.mesh.ints.shape[0], N_MESH_DIAG + max_slots(p)))
 
 
 @njit(cache=True)
@@ -499,8 +567,8 @@ def rhs(t, y, dydt, p):
     """dy/dt of the model at (t, y), in place (the reference integrator's entry)."""
     balls_cs, mesh_cache = new_caches(p, 1)
     time_terms(t, p, balls_cs[0], mesh_cache[0])
-    housing = np.zeros((p.bearings.ints.shape[0], 2))
-    rhs_cached(y, dydt, p, balls_cs[0], mesh_cache[0], housing, np.zeros(N_MESH_DIAG + p.mesh.ints[I_SLOTS]))
+    housing, mdiag = new_diagnostics(p)
+    rhs_cached(y, dydt, p, balls_cs[0], mesh_cache[0], housing, mdiag)
 
 
 @njit(cache=True)
@@ -514,7 +582,7 @@ def diagnostics(y, p, balls_cs, mesh_cache, out, work, housing, mdiag):
 def write_row(y, p, out, housing, mdiag, mesh_cache):
     """The output row of state y from the housing forces and mesh diagnostics of its rhs."""
     cd, ci, cp = p.linear.c_data, p.linear.c_index, p.linear.c_pointer
-    b_int, b_real, m_int, m_real = p.bearings.ints, p.bearings.reals, p.mesh.ints, p.mesh.reals
+    b_int, b_real, m_int, d_real = p.bearings.ints, p.bearings.reals, p.mesh.ints, p.drive.reals
     rows = p.rows
     n = cp.shape[0] - 1
     for i in range(2 * n):
@@ -527,20 +595,25 @@ def write_row(y, p, out, housing, mdiag, mesh_cache):
         c = b_real[b, BR_DAMPING]
         out[d_bearing + 2 * b] = housing[b, 0] + c * qd[ix]
         out[d_bearing + 2 * b + 1] = housing[b, 1] + c * qd[ix + 1]
-    for i in range(N_MESH_OUT):
-        out[rows[R_MESH] + i] = mdiag[i]
-    for j in range(m_int[I_SLOTS]):
-        out[rows[R_PAIRS] + j] = mdiag[N_MESH_DIAG + j]
-    omega = mesh_cache[0, 0, C_OMEGA]
+    # each mesh's totals, then after the powers each mesh's pair forces, mesh after mesh
+    pairs = rows[R_PAIRS]
+    diss = 0.0
+    for m in range(m_int.shape[0]):
+        for i in range(N_MESH_OUT):
+            out[rows[R_MESH] + N_MESH_OUT * m + i] = mdiag[m, i]
+        for j in range(m_int[m, I_SLOTS]):
+            out[pairs + j] = mdiag[m, N_MESH_DIAG + j]
+        pairs += m_int[m, I_SLOTS]
+        diss += mdiag[m, 5]
+    omega = mesh_cache[0, 0, 0, C_OMEGA]
     factor = p.roles.speed_factor
     d_power = rows[R_POWER]
     # input: the torque the imposed rotation sends through the coupling, times its speed
     i_in = p.roles.input_dof
-    out[d_power] = -(m_real[M_KIN] * q[i_in] + m_real[M_CIN] * qd[i_in]) * (factor[i_in] * omega)
+    out[d_power] = -(d_real[OP_KIN] * q[i_in] + d_real[OP_CIN] * qd[i_in]) * (factor[i_in] * omega)
     # output: the load torque T absorbs -T times the load's speed (nominal s omega plus its deviation)
     i_load = p.roles.load_dof
-    out[d_power + 1] = -mesh_cache[0, 0, C_TORQUE] * (factor[i_load] * omega + qd[i_load])
-    diss = mdiag[5]
+    out[d_power + 1] = -mesh_cache[0, 0, 0, C_TORQUE] * (factor[i_load] * omega + qd[i_load])
     for i in range(n):
         s = 0.0
         for k in range(cp[i], cp[i + 1]):
@@ -573,13 +646,11 @@ def integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, li
     through the steady twins :func:`mesh_terms_steady` and
     :func:`rhs_cached_steady`, every other run through the general functions.
     """
-    m_int = p.mesh.ints
-    steady = (
-        m_int[I_SPEED_VARIES] == 0
-        and m_int[I_TORQUE_VARIES] == 0
-        and m_int[I_MODEL] == MODEL_PRECALCULATED
-        and m_int[I_TABLES] == 1
-    )
+    d_int = p.drive.ints
+    steady = d_int[OP_SPEED_VARIES] == 0 and d_int[OP_TORQUE_VARIES] == 0 and d_int[OP_TABLES] == 1
+    for m in range(p.mesh.ints.shape[0]):
+        if p.mesh.ints[m, I_MODEL] != MODEL_PRECALCULATED:
+            steady = False
     return _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, limit_rad, steady)
 
 
@@ -673,8 +744,7 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     k4 = np.empty(n)
     tmp = np.empty(n)
     work = np.empty(n)
-    housing = np.zeros((p.bearings.ints.shape[0], 2))
-    mdiag = np.zeros(N_MESH_DIAG + p.mesh.ints[I_SLOTS])
+    housing, mdiag = new_diagnostics(p)
     balls_cs, mesh_cache = new_caches(p, 3)
     audit_balls, audit_mesh = new_caches(p, 1)
     h = sample_dt / substeps
@@ -684,7 +754,7 @@ def _integrate(y, t0, sample_dt, n_samples, substeps, p, out, record, limit_m, l
     for b in range(p.bearings.ints.shape[0]):
         if p.bearings.ints[b, BI_FAULTS] > 0:
             faulty = True
-    steady = p.mesh.ints[I_SPEED_VARIES] == 0
+    steady = p.drive.ints[OP_SPEED_VARIES] == 0
     interval_end = -1.0
     now, mid, end = 0, 1, 2
     t_jump, t_before, t_after = torque_jump(p)

@@ -47,9 +47,11 @@ class Bearings(NamedTuple):
 
 
 class Meshes(NamedTuple):
-    """The mesh: integer and real parameters (I_*, M_*), the six dofs of its gears (M, 6: x, y, theta of
-    the driver, then of the driven gear), the table curves, the original model's compliance curves,
-    the load torques of the tables."""
+    """The meshes, each a row of a leading mesh axis (M meshes): integer and real parameters (M, I_*)
+    and (M, M_*), the six dofs of its gears (M, 6: x, y, theta of the driver, then of the driven gear),
+    its table curves (M, T, 2, Q, S, fields) and the original model's compliance curves, padded to the
+    largest pair curves Q and samples S among the meshes (each mesh's own counts in its ints), and
+    the load torques of the tables (T,), shared by the meshes."""
 
     ints: np.ndarray
     reals: np.ndarray
@@ -57,6 +59,14 @@ class Meshes(NamedTuple):
     curves: np.ndarray
     compliance: np.ndarray
     table_torques: np.ndarray
+
+
+class Drive(NamedTuple):
+    """The operating point of the run: integer flags (OP_TORQUE_VARIES, OP_SPEED_VARIES, OP_TABLES) and
+    reals (OP_*: the reference input speed, the constant load torque, the input coupling, the slip knots)."""
+
+    ints: np.ndarray
+    reals: np.ndarray
 
 
 class Profiles(NamedTuple):
@@ -73,6 +83,7 @@ class Params(NamedTuple):
     roles: Roles
     bearings: Bearings
     mesh: Meshes
+    drive: Drive
     profiles: Profiles
     rows: np.ndarray
     contact_work: np.ndarray
@@ -97,16 +108,25 @@ FK_RACE_DEFECT, FK_BALL_DEFECT, FK_WAVINESS = 1, 2, 3
 # ball cache (4, Zmax, N_BALL_CACHE): cos and sin of each ball's angle, its fault term e_j (0 on healthy bearings)
 B_E, N_BALL_CACHE = 2, 3
 
-# mesh_real indices
-M_OMEGA, M_DU, M_PITCH, M_RATIO, M_FRICTION, M_V0, M_SQUEEZE, M_HMIN = 0, 1, 2, 3, 4, 5, 6, 7
-M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT, M_SLIP_DT, M_TLOAD = 8, 9, 10, 11, 12, 13, 14, 15
-M_KIN, M_CIN = 16, 17
-N_MESH_REAL = 18
-# mesh_int indices
+# Drive.reals: reference input speed [rad/s], constant load torque [N m], input coupling stiffness
+# [N m/rad] and damping [N m s/rad], the spacing of the ball-slip knots [s]
+OP_OMEGA, OP_TLOAD, OP_KIN, OP_CIN, OP_SLIP_DT = 0, 1, 2, 3, 4
+N_DRIVE_REAL = 5
+# Drive.ints: 1 where the load torque / the input speed follow a profile, the number of tables T
+OP_TORQUE_VARIES, OP_SPEED_VARIES, OP_TABLES = 0, 1, 2
+N_DRIVE_INT = 3
+# mesh_real columns (a row per mesh): the table's angular step and pitch [rad], the ratio z_driver / z_driven,
+# friction coefficient, its velocity threshold [m/s], squeeze-film constant, film threshold and cut-off [m],
+# centre distance [m], base radii [m], the working line of action (x, y) in the mesh's frame, and the
+# orientation of the mesh's frame in the kernel's: cos and sin of the angle from the kernel's +y to its line
+# of centres, and its handedness (+1, or -1 for a driver turning negatively: the table mirrored)
+M_DU, M_PITCH, M_RATIO, M_FRICTION, M_V0, M_SQUEEZE, M_HMIN = 0, 1, 2, 3, 4, 5, 6
+M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT = 7, 8, 9, 10, 11, 12
+M_COS, M_SIN, M_HAND = 13, 14, 15
+N_MESH_REAL = 16
+# mesh_int columns (a row per mesh)
 I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD, I_MODEL = 0, 1, 2, 3, 4, 5, 6, 7
-# 1 where the load torque / the input speed follow a profile, the number of tables T
-I_TORQUE_VARIES, I_SPEED_VARIES, I_TABLES = 8, 9, 10
-N_MESH_INT = 11
+N_MESH_INT = 8
 # mesh models (mesh_int[I_MODEL])
 MODEL_PRECALCULATED, MODEL_ORIGINAL = 0, 1
 # compliance-curve fields: alpha, beta, then the couplings (module doc)
@@ -117,7 +137,8 @@ N_FIELDS_USED = 13
 #: added by the packer: 1 where the gap at samples k-1..k+2 all exceed FAR_SKIP_M
 F_FAR = 13
 
-# slot cache layout (time terms of one pair slot)
+# slot cache layout (time terms of one pair slot; a cache is (M, 2 flanks, slots, C_SIZE)); the normal, the
+# contact points (point 2 from the driven gear's centre) and the lever arms in the kernel's frame
 C_VALID, C_TOOTH, C_GAP, C_REFF, C_FIRST = 0, 1, 2, 3, 4
 CACHED_FIELDS = (F_K, F_NX, F_NY, F_R1, F_R2, F_P1X, F_P1Y, F_P2X, F_P2Y)
 N_CACHED = len(CACHED_FIELDS)
@@ -126,7 +147,7 @@ C_SQMAX = C_FIRST + N_CACHED
 # original model: the solved force (also the next solve's warm start), the pitch count m
 # of the slots it belongs to, the local-law coefficients
 C_FORCE, C_PITCH, C_ALPHA, C_BETA = C_SQMAX + 1, C_SQMAX + 2, C_SQMAX + 3, C_SQMAX + 4
-# time terms of the operating point, kept in row [0, 0] of a cache: omega(t) [rad/s], T(t) [N m],
+# time terms of the operating point, kept in row [0, 0] of every mesh's cache: omega(t) [rad/s], T(t) [N m],
 # d omega / dt [rad/s^2] of the nominal motion
 C_OMEGA, C_TORQUE, C_ACCEL = C_SQMAX + 5, C_SQMAX + 6, C_SQMAX + 7
 # pre-calculated model: elastic gap minus gap, g_e - g (the elastic force is k max(pen - shift, 0))

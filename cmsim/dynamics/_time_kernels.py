@@ -52,10 +52,10 @@ def time_terms(t, p, balls_cs, mesh_cache):
     """Everything that depends on time alone: ball angles and the mesh table at the input angle.
 
     balls_cs (4, Zmax, 3): cos and sin of each ball's angle, its fault term; mesh_cache
-    (2, slots, C_SIZE): the pair-curve fields of each slot at the imposed
-    rotation of gear 1, Phi(t) (the seed's stiffness "as a function of the
-    angular position of the gear mounted on shaft 1"), and the operating
-    point omega(t), T(t), alpha(t) in row [0, 0].
+    (M, 2, slots, C_SIZE): the pair-curve fields of each mesh's slots at its
+    driver's nominal rotation, s_driver Phi(t) (the seed's stiffness "as a
+    function of the angular position of the gear mounted on shaft 1"), and the
+    operating point omega(t), T(t), alpha(t) in row [0, 0] of every mesh.
     """
     tau = kinematic_time(t, p)
     ball_terms(tau, p, balls_cs)
@@ -66,25 +66,25 @@ def time_terms(t, p, balls_cs, mesh_cache):
 @njit(cache=True)
 def kinematic_time(t, p):
     """tau = Phi(t) / omega_ref [s]: the time at which the constant reference speed reaches the same angle."""
-    if p.mesh.ints[I_SPEED_VARIES] == 0:
+    if p.drive.ints[OP_SPEED_VARIES] == 0:
         return t
-    return profile_integral(p.profiles.speed, t) / p.mesh.reals[M_OMEGA]
+    return profile_integral(p.profiles.speed, t) / p.drive.reals[OP_OMEGA]
 
 
 @njit(cache=True)
 def operating_point(t, p):
     """Imposed rotation Phi(t) [rad], speed omega(t) [rad/s], acceleration [rad/s^2] and load torque T(t) [N m]."""
-    m_int, m_real = p.mesh.ints, p.mesh.reals
-    if m_int[I_SPEED_VARIES] == 0:
-        theta = m_real[M_OMEGA] * t
-        omega = m_real[M_OMEGA]
+    d_int, d_real = p.drive.ints, p.drive.reals
+    if d_int[OP_SPEED_VARIES] == 0:
+        theta = d_real[OP_OMEGA] * t
+        omega = d_real[OP_OMEGA]
         accel = 0.0
     else:
         speed = p.profiles.speed
         theta = profile_integral(speed, t)
         omega = profile_value(speed, t)
         accel = profile_rate(speed, t)
-    load = m_real[M_TLOAD] if m_int[I_TORQUE_VARIES] == 0 else profile_value(p.profiles.torque, t)
+    load = d_real[OP_TLOAD] if d_int[OP_TORQUE_VARIES] == 0 else profile_value(p.profiles.torque, t)
     return theta, omega, accel, load
 
 
@@ -96,8 +96,8 @@ def ball_rotations(t, p, h, rot_full, rot_half):
     slope of its slip), so its (cos, sin) advances by a fixed rotation per step.
     Returns the end time of the interval.
     """
-    b_int, b_real, slip, m_real = p.bearings.ints, p.bearings.reals, p.bearings.slip, p.mesh.reals
-    slip_dt = m_real[M_SLIP_DT]
+    b_int, b_real, slip = p.bearings.ints, p.bearings.reals, p.bearings.slip
+    slip_dt = p.drive.reals[OP_SLIP_DT]
     knots = slip.shape[2]
     k0 = int(t / slip_dt)
     for b in range(b_int.shape[0]):
@@ -126,9 +126,9 @@ def rotate_balls(a, rot, out):
 @njit(cache=True)
 def ball_terms(t, p, balls_cs):
     """cos and sin of every ball's angle at t: cage + 2 pi j / Z + slip_j(t) (the fault terms: :func:`fault_terms`)."""
-    b_int, b_real, slip, m_real = p.bearings.ints, p.bearings.reals, p.bearings.slip, p.mesh.reals
+    b_int, b_real, slip = p.bearings.ints, p.bearings.reals, p.bearings.slip
     knots = slip.shape[2]
-    slip_dt = m_real[M_SLIP_DT]
+    slip_dt = p.drive.reals[OP_SLIP_DT]
     pos = t / slip_dt
     k0 = int(pos)
     if k0 >= knots - 1:
@@ -220,11 +220,19 @@ def _between_tables(low, high, field, km1, k, kp2, w0, w1, w2, w3, tw):
 
 
 @njit(cache=True, inline="always")
-def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
-    """The loop of :func:`mesh_terms` over the slots at rotation theta: Catmull-Rom fields of
-    each slot's pair curve, the stiffness and elastic gap between two torque tables (ta, weight
-    tw) when ``tables`` > 1, and the original model's local law and compliance row."""
-    m_int, m_real, curves = p.mesh.ints, p.mesh.reals, p.mesh.curves
+def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
+    """The loop of :func:`mesh_terms` over the slots of mesh ``mesh`` (its cache ``mesh_cache``) at the
+    input rotation phi: Catmull-Rom fields of each slot's pair curve at the mesh's table angle
+    theta = hand s_driver phi, the stiffness and elastic gap between two torque tables (ta, weight
+    tw) when ``tables`` > 1, and the original model's local law and compliance row; the normal,
+    the contact points and the lever arms turned from the mesh's frame into the kernel's."""
+    m_int, m_real, curves = p.mesh.ints[mesh], p.mesh.reals[mesh], p.mesh.curves[mesh]
+    dofs = p.mesh.dofs[mesh]
+    hand = m_real[M_HAND]
+    theta = hand * p.roles.speed_factor[dofs[MD_T1]] * phi
+    rot_c = m_real[M_COS]
+    rot_s = m_real[M_SIN]
+    centre = m_real[M_CENTRE]
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]
@@ -275,6 +283,22 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
             for f in range(N_CACHED):
                 fi = CACHED_FIELDS[f]
                 c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
+            # into the kernel's frame: mirrored by the handedness, turned by the line of centres;
+            # point 2 from the driven gear's centre
+            vx = hand * c[C_NX]
+            vy = c[C_NY]
+            c[C_NX] = rot_c * vx - rot_s * vy
+            c[C_NY] = rot_s * vx + rot_c * vy
+            vx = hand * c[C_P1X]
+            vy = c[C_P1Y]
+            c[C_P1X] = rot_c * vx - rot_s * vy
+            c[C_P1Y] = rot_s * vx + rot_c * vy
+            vx = hand * c[C_P2X]
+            vy = c[C_P2Y] - centre
+            c[C_P2X] = rot_c * vx - rot_s * vy
+            c[C_P2Y] = rot_s * vx + rot_c * vy
+            c[C_R1] = hand * c[C_R1]
+            c[C_R2] = hand * c[C_R2]
             egap = w0 * r0[F_EGAP] + w1 * r1[F_EGAP] + w2 * r2[F_EGAP] + w3 * r3[F_EGAP]
             if tables > 1:
                 low = curves[ta, flank, pair if ncurves > 1 else 0]
@@ -283,7 +307,7 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
                 egap = _between_tables(low, high, F_EGAP, km1, k, kp2, w0, w1, w2, w3, tw)
             c[C_SHIFT] = egap - gap
             if original:
-                cd = p.mesh.compliance[flank, pair if ncurves > 1 else 0]
+                cd = p.mesh.compliance[mesh, flank, pair if ncurves > 1 else 0]
                 s0 = cd[km1]
                 s1 = cd[k]
                 s2 = cd[k + 1]
@@ -309,7 +333,7 @@ def _slot_fields(p, mesh_cache, theta, original, tables, ta, tw):
 
 @njit(cache=True)
 def mesh_terms(t, p, mesh_cache):
-    """The pair-curve fields of every slot at the imposed rotation of gear 1, Phi(t).
+    """The pair-curve fields of every mesh's slots at its driver's nominal rotation, s_driver Phi(t).
 
     With several tables (a varying torque, pre-calculated model) the
     stiffness and the elastic gap are interpolated linearly between the two
@@ -318,12 +342,12 @@ def mesh_terms(t, p, mesh_cache):
     compliances of each slot; the forces of the previous solve stay as the
     next one's warm start, moved with their pairs when the slots turn a pitch.
     """
-    m_int, m_real = p.mesh.ints, p.mesh.reals
-    if m_int[I_SPEED_VARIES] == 0 and m_int[I_TORQUE_VARIES] == 0:
-        theta = m_real[M_OMEGA] * t
-        omega = m_real[M_OMEGA]
+    d_int, d_real = p.drive.ints, p.drive.reals
+    if d_int[OP_SPEED_VARIES] == 0 and d_int[OP_TORQUE_VARIES] == 0:
+        theta = d_real[OP_OMEGA] * t
+        omega = d_real[OP_OMEGA]
         accel = 0.0
-        load = m_real[M_TLOAD]
+        load = d_real[OP_TLOAD]
     else:
         theta, omega, accel, load = operating_point(t, p)
     _mesh_terms_of(p, mesh_cache, theta, omega, accel, load)
@@ -342,11 +366,14 @@ def mesh_terms_at(t, p, mesh_cache, load):
 
 @njit(cache=True, inline="always")
 def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
-    mesh_cache[0, 0, C_OMEGA] = omega
-    mesh_cache[0, 0, C_TORQUE] = load
-    mesh_cache[0, 0, C_ACCEL] = accel
     ta, tw = table_weight(p, load)
-    _slot_fields(p, mesh_cache, theta, p.mesh.ints[I_MODEL] == MODEL_ORIGINAL, p.mesh.ints[I_TABLES], ta, tw)
+    tables = p.drive.ints[OP_TABLES]
+    for m in range(p.mesh.ints.shape[0]):
+        cache = mesh_cache[m]
+        cache[0, 0, C_OMEGA] = omega
+        cache[0, 0, C_TORQUE] = load
+        cache[0, 0, C_ACCEL] = accel
+        _slot_fields(p, m, cache, theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
 
 
 @njit(cache=True)
@@ -357,7 +384,7 @@ def table_weight(p, load):
     (:func:`_slot_fields`); tw is linear in the torque between two table torques
     and held at 0 or 1 outside the tables' range. (0, 0.0) with one table.
     """
-    tables = p.mesh.ints[I_TABLES]
+    tables = p.drive.ints[OP_TABLES]
     ta = 0
     tw = 0.0
     if tables > 1:
@@ -371,14 +398,16 @@ def table_weight(p, load):
 
 @njit(cache=True)
 def mesh_fields(p, mesh_cache, theta, ta, tw):
-    """The slot fields of :func:`mesh_terms` at rotation ``theta`` [rad] of gear 1 and table weight (ta, tw).
+    """The slot fields of :func:`mesh_terms` at input rotation ``theta`` [rad] and table weight (ta, tw).
 
-    The operating point in row [0, 0] is left as it is. tw may lie slightly
-    outside [0, 1] (the blend is then extrapolated linearly): the energy audit
-    differentiates the fields in the weight at fixed rotation.
+    Every mesh at its own table angle (hand s_driver theta). The operating point
+    in row [0, 0] is left as it is. tw may lie slightly outside [0, 1] (the blend
+    is then extrapolated linearly): the energy audit differentiates the fields in
+    the weight at fixed rotation.
     """
-    m_int = p.mesh.ints
-    _slot_fields(p, mesh_cache, theta, m_int[I_MODEL] == MODEL_ORIGINAL, m_int[I_TABLES], ta, tw)
+    tables = p.drive.ints[OP_TABLES]
+    for m in range(p.mesh.ints.shape[0]):
+        _slot_fields(p, m, mesh_cache[m], theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
 
 
 @njit(cache=True)
@@ -390,7 +419,7 @@ def torque_jump(p):
     time; every other profile is continuous. The profile is right-continuous:
     T(time) is the torque after the jump.
     """
-    if p.mesh.ints[I_TORQUE_VARIES] == 0:
+    if p.drive.ints[OP_TORQUE_VARIES] == 0:
         return -1.0, 0.0, 0.0
     prof = p.profiles.torque
     kind = prof[0]
@@ -408,7 +437,9 @@ def mesh_terms_steady(t, p, mesh_cache):
     The same numbers without the branches of profiles, which cost the hot loop of such runs
     half its speed; the slot loop is the same, inlined with one table and no original model.
     """
-    m_real = p.mesh.reals
-    mesh_cache[0, 0, C_OMEGA] = m_real[M_OMEGA]
-    mesh_cache[0, 0, C_TORQUE] = m_real[M_TLOAD]
-    _slot_fields(p, mesh_cache, m_real[M_OMEGA] * t, False, 1, 0, 0.0)
+    d_real = p.drive.reals
+    for m in range(p.mesh.ints.shape[0]):
+        cache = mesh_cache[m]
+        cache[0, 0, C_OMEGA] = d_real[OP_OMEGA]
+        cache[0, 0, C_TORQUE] = d_real[OP_TLOAD]
+        _slot_fields(p, m, cache, d_real[OP_OMEGA] * t, False, 1, 0, 0.0)

@@ -320,8 +320,8 @@ def mesh_cycle(packed, positions: int, q0: np.ndarray | None = None) -> MeshCycl
     .. [1] *A dynamic model for the study of gear transmissions* (the seed
        paper), sections 2 and 5 (the static equilibrium and the force laws).
     """
-    omega = float(packed.params.mesh.reals[K.M_OMEGA])
-    z1 = int(packed.params.mesh.ints[K.I_Z1])
+    omega = float(packed.params.drive.reals[K.OP_OMEGA])
+    z1 = int(packed.params.mesh.ints[0, K.I_Z1])
     period = 2.0 * math.pi / (z1 * omega)
     times = np.arange(positions) * period / positions
     k_lin = packed.linear.stiffness

@@ -24,6 +24,7 @@ __all__ = [
     "pack_parameters",
     "place_load_zone_defects",
     "row_layout",
+    "stack_padded",
 ]
 
 #: pairs farther apart than this carry neither contact nor noticeable squeeze-film force [m]
@@ -45,15 +46,27 @@ class RowLayout:
     width: int
 
 
-def row_layout(dofs: int, bearings: int, slots: int) -> RowLayout:
-    """The output row of a model of ``dofs`` dofs, ``bearings`` bearings and ``slots`` pair slots."""
+def row_layout(dofs: int, bearings: int, slots) -> RowLayout:
+    """The output row of a model of ``dofs`` dofs, ``bearings`` bearings and meshes of ``slots`` pair slots
+    (a sequence, one count per mesh): the mesh totals N_MESH_OUT per mesh, the pair forces mesh after mesh."""
+    counts = [int(s) for s in np.atleast_1d(slots)]
     bearing = 2 * dofs
     mesh = bearing + 2 * bearings
-    power = mesh + K.N_MESH_OUT
+    power = mesh + K.N_MESH_OUT * len(counts)
     energy = power + 4
     jump = energy + 1
     pairs = jump + 1
-    return RowLayout(bearing, mesh, power, energy, jump, pairs, pairs + slots)
+    return RowLayout(bearing, mesh, power, energy, jump, pairs, pairs + sum(counts))
+
+
+def stack_padded(arrays) -> np.ndarray:
+    """Arrays of one rank stacked on a new leading axis, each padded with zeros to the largest extent
+    along every axis (the meshes' curves: each mesh's own counts are in its ints)."""
+    shape = tuple(max(a.shape[k] for a in arrays) for k in range(arrays[0].ndim))
+    out = np.zeros((len(arrays), *shape), dtype=arrays[0].dtype)
+    for i, a in enumerate(arrays):
+        out[(i, *(slice(0, n) for n in a.shape))] = a
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -313,15 +326,21 @@ def pack_parameters(
             table.first_sample // n,
             period,
             K.MODEL_ORIGINAL if compliance is not None else K.MODEL_PRECALCULATED,
-            int(options.torque_profile is not None),
-            int(options.speed_profile is not None),
-            len(tables) if tables else 1,
         ],
         np.int64,
     )
+    d_int = np.zeros(K.N_DRIVE_INT, np.int64)
+    d_int[K.OP_TORQUE_VARIES] = int(options.torque_profile is not None)
+    d_int[K.OP_SPEED_VARIES] = int(options.speed_profile is not None)
+    d_int[K.OP_TABLES] = len(tables) if tables else 1
+    d_real = np.zeros(K.N_DRIVE_REAL)
+    d_real[K.OP_OMEGA] = omega
+    d_real[K.OP_SLIP_DT] = slip_dt
+    d_real[K.OP_TLOAD] = options.torque_nm
+    d_real[K.OP_KIN] = transmission.input_coupling.torsion_stiffness_n_m_per_rad
+    d_real[K.OP_CIN] = transmission.input_coupling.torsion_damping_n_m_s_per_rad
     m_real = np.zeros(K.N_MESH_REAL)
     face = min(transmission.gear1.face_width_m, transmission.gear2.face_width_m)
-    m_real[K.M_OMEGA] = omega
     m_real[K.M_DU] = table.step_rad
     m_real[K.M_PITCH] = table.pitch_rad
     m_real[K.M_RATIO] = ratio
@@ -334,10 +353,8 @@ def pack_parameters(
     m_real[K.M_RB2] = pair_geometry.tooth2.base_radius_m
     m_real[K.M_LOAX], m_real[K.M_LOAY] = loa
     m_real[K.M_HCUT] = SQUEEZE_CUTOFF_M
-    m_real[K.M_SLIP_DT] = slip_dt
-    m_real[K.M_TLOAD] = options.torque_nm
-    m_real[K.M_KIN] = transmission.input_coupling.torsion_stiffness_n_m_per_rad
-    m_real[K.M_CIN] = transmission.input_coupling.torsion_damping_n_m_s_per_rad
+    # the paper's mesh frame is the kernel's: line of centres along +y, the driver turning positively
+    m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND] = 1.0, 0.0, 1.0
     curves = np.swapaxes(table.curves[:, :, : K.N_FIELDS_USED, :], 2, 3)
     far = curves[..., 1] > K.FAR_SKIP_M  # gap field
     pad = np.concatenate([far[..., :1], far, far[..., -1:], far[..., -1:]], axis=-1)
@@ -363,11 +380,11 @@ def pack_parameters(
         ccurves = np.zeros((2, 1, 1, 1))
         guess = table.mesh_stiffness_mean_n_per_m
     ld, li, lp = _csr(np.hstack([lin.stiffness, lin.damping]))
-    mesh_dofs = np.array(
-        [[layout.index(node, c) for node in GEAR_NODES for c in ("x", "y", "theta")]], np.int64
-    )  # one mesh: gear 1 drives gear 2
-    slots = int(m_int[K.I_SLOTS])
-    row = row_layout(n_dof, n_bearings, slots)
+    # the meshes, each a row of the leading axis (the paper: one, gear 1 on 1R1 driving gear 2 on 2R1)
+    meshes = [(m_int, m_real, [layout.index(node, c) for node in GEAR_NODES for c in ("x", "y", "theta")])]
+    curve_list, compliance_list = [curves], [ccurves]
+    slot_counts = [int(mi[K.I_SLOTS]) for mi, _, _ in meshes]
+    row = row_layout(n_dof, n_bearings, slot_counts)
     params = K.Params(
         linear=K.Linear(
             minv=1.0 / lin.mass,
@@ -387,16 +404,17 @@ def pack_parameters(
         ),
         bearings=K.Bearings(ints=b_int, reals=b_real, slip=slip),
         mesh=K.Meshes(
-            ints=m_int,
-            reals=m_real,
-            dofs=mesh_dofs,
-            curves=curves,
-            compliance=ccurves,
+            ints=np.array([mi for mi, _, _ in meshes], np.int64),
+            reals=np.array([mr for _, mr, _ in meshes], float),
+            dofs=np.array([md for _, _, md in meshes], np.int64),
+            curves=stack_padded(curve_list),
+            compliance=stack_padded(compliance_list),
             table_torques=np.ascontiguousarray(grid),
         ),
+        drive=K.Drive(ints=d_int, reals=d_real),
         profiles=K.Profiles(torque=torque_prof, speed=speed_prof),
         rows=np.array([row.bearing, row.mesh, row.power, row.energy, row.jump, row.pairs, row.width], np.int64),
-        contact_work=np.zeros(K.contact_work_size(2 * slots)),
+        contact_work=np.zeros(K.contact_work_size(2 * max(slot_counts))),
     )
     return Packed(
         params=params,

@@ -93,12 +93,10 @@ def integrate_reference(
     final = sol_y[:, -1].copy()
     if not record:
         return None, final, True, t_end
-    slots = p.mesh.ints[K.I_SLOTS]
     out = np.empty((n_samples, p.rows[K.R_WIDTH]))
     balls_cs, mesh_cache = K.new_caches(p, 1)
     work = np.empty(y.shape[0])
-    housing = np.zeros((p.bearings.ints.shape[0], 2))
-    mdiag = np.zeros(K.N_MESH_DIAG + slots)
+    housing, mdiag = K.new_diagnostics(p)
     for k, t in enumerate(times):
         K.time_terms(t, p, balls_cs[0], mesh_cache[0])
         K.diagnostics(np.ascontiguousarray(sol_y[:, k]), p, balls_cs[0], mesh_cache[0], out[k], work, housing, mdiag)

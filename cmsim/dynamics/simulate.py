@@ -129,15 +129,9 @@ def output_row(packed: Packed, y: np.ndarray, t: float = 0.0) -> np.ndarray:
     out = np.empty(packed.row.width)
     balls, mesh = K.new_caches(packed.params, 1)
     K.time_terms(t, packed.params, balls[0], mesh[0])
+    housing, mdiag = K.new_diagnostics(packed.params)
     K.diagnostics(
-        np.ascontiguousarray(y, dtype=float),
-        packed.params,
-        balls[0],
-        mesh[0],
-        out,
-        np.empty(len(y)),
-        np.zeros((len(packed.bearing_nodes), 2)),
-        np.zeros(K.N_MESH_DIAG + packed.slots),
+        np.ascontiguousarray(y, dtype=float), packed.params, balls[0], mesh[0], out, np.empty(len(y)), housing, mdiag
     )
     return out
 
@@ -185,7 +179,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     add("dte_m", rel @ d + packed.base_radius2_m * (q[:, g2t] + packed.ratio * q[:, g1t]), "m")
     # the encoder pair's transmission error: the rotations alone, r_b1 theta_1 + r_b2 theta_2 about the
     # nominal motion (gear 2 turns clockwise, so theta_2's nominal -z1/z2 Phi cancels r_b1 Phi)
-    m_real = packed.params.mesh.reals
+    m_real, d_real = packed.params.mesh.reals[0], packed.params.drive.reals
     add("te_angular_m", m_real[K.M_RB1] * q[:, g1t] + m_real[K.M_RB2] * q[:, g2t], "m")
     add("mesh_force_n", out[:, row.mesh], "N")
     add("mesh_force_reverse_n", out[:, row.mesh + 1], "N")
@@ -206,7 +200,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     if options.speed_profile is None:
         input_torque = out[:, row.power] / (roles.speed_factor[i_in] * omega)
     else:  # the coupling's torque itself (the speed may pass through 0)
-        input_torque = -(m_real[K.M_KIN] * q[:, i_in] + m_real[K.M_CIN] * qd[:, i_in])
+        input_torque = -(d_real[K.OP_KIN] * q[:, i_in] + d_real[K.OP_CIN] * qd[:, i_in])
     add("input_torque_nm", input_torque, "N m")
     add("power_input_w", out[:, row.power], "W")
     add("power_output_w", out[:, row.power + 1], "W")
