@@ -7,7 +7,9 @@ shaft turns at -z1/z2 of the input speed.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -15,7 +17,7 @@ import pytest
 from cmsim.dynamics import _kernels as K
 from cmsim.dynamics.dofs import BEARING_NODES, paper_layout
 from cmsim.dynamics.options import RunOptions
-from cmsim.dynamics.pack import pack_parameters
+from cmsim.dynamics.pack import pack_parameters, stack_padded
 from cmsim.dynamics.simulate import output_row, prepare
 from cmsim.geometry.pair import pair_geometry
 from cmsim.stiffness.build import build_mesh_table
@@ -94,3 +96,64 @@ def test_the_packer_takes_its_roles_from_the_layout_it_is_given(paper):
     cage_other = other.params.bearings.reals[:, K.BR_CAGE_SPEED]
     np.testing.assert_array_equal(cage_other[:2], cage_plain[:2])  # shaft 1: as before
     np.testing.assert_allclose(cage_other[2:], 0.8 * cage_plain[2:], rtol=1e-14)  # shaft 2 turned at -1 before
+
+
+def test_the_mesh_group_has_a_leading_mesh_axis(paper, packed):
+    p = packed.params
+    assert p.mesh.ints.shape == (1, K.N_MESH_INT) and p.mesh.reals.shape == (1, K.N_MESH_REAL)
+    assert p.mesh.curves.shape[0] == 1 and p.mesh.compliance.shape[0] == 1
+    assert p.mesh.ints[0, K.I_SLOTS] == packed.slots and p.mesh.ints[0, K.I_Z1] == paper.gear1.teeth
+    # the paper's mesh frame is the kernel's: line of centres along +y, the driver turning positively
+    assert tuple(p.mesh.reals[0, [K.M_COS, K.M_SIN, K.M_HAND]]) == (1.0, 0.0, 1.0)
+    assert packed.params.contact_work.shape == (K.contact_work_size(2 * packed.slots),)
+    housing, diag = K.new_diagnostics(packed.params)
+    assert housing.shape == (4, 2) and diag.shape == (1, K.N_MESH_DIAG + packed.slots)
+    balls, caches = K.new_caches(packed.params, 3)
+    assert caches.shape[:4] == (3, 1, 2, packed.slots)
+
+
+def test_meshes_are_padded_to_the_largest_with_their_own_values_kept():
+    a = np.arange(6.0).reshape(2, 3)
+    b = -np.arange(4.0).reshape(4, 1)
+    stacked = stack_padded([a, b])
+    assert stacked.shape == (2, 4, 3)
+    np.testing.assert_array_equal(stacked[0, :2], a)
+    np.testing.assert_array_equal(stacked[1, :, :1], b)
+    assert not stacked[0, 2:].any() and not stacked[1, :, 1:].any()
+
+
+@pytest.mark.parametrize("angle_deg, hand", [(30.0, 1.0), (-115.0, 1.0), (0.0, -1.0), (60.0, -1.0)])
+def test_a_mesh_frame_turns_and_mirrors_the_slot_vectors(packed, angle_deg, hand):
+    """The mesh's frame at angle a from the kernel's, mirrored (x -> -x) for a driver turning negatively:
+    each slot's normal and contact points are R(a) diag(hand, 1) times the table's, its lever arms
+    hand times the table's (a moment changes sign under a mirror), at the same table angle."""
+    p = copy.deepcopy(packed.params)
+    p.mesh.reals[0, K.M_COS] = math.cos(math.radians(angle_deg))
+    p.mesh.reals[0, K.M_SIN] = math.sin(math.radians(angle_deg))
+    p.mesh.reals[0, K.M_HAND] = hand
+    # the driver's nominal rotation has the handedness' sign: the table angle hand s Phi stays Phi
+    driver = p.mesh.dofs[0, K.MD_T1]
+    p.roles.speed_factor[driver] *= hand
+    _, plain = K.new_caches(packed.params, 1)
+    _, turned = K.new_caches(p, 1)
+    t = 0.0021
+    K.mesh_terms(t, packed.params, plain[0])
+    K.mesh_terms(t, p, turned[0])
+    rot = np.array(
+        [
+            [math.cos(math.radians(angle_deg)), -math.sin(math.radians(angle_deg))],
+            [math.sin(math.radians(angle_deg)), math.cos(math.radians(angle_deg))],
+        ]
+    )
+    mirror = np.diag([hand, 1.0])
+    valid = plain[0, 0, :, :, K.C_VALID] > 0
+    assert valid.any()
+    np.testing.assert_array_equal(turned[0, 0, :, :, K.C_VALID] > 0, valid)
+    a, b = plain[0, 0][valid], turned[0, 0][valid]
+    for cx, cy in ((K.C_NX, K.C_NY), (K.C_P1X, K.C_P1Y), (K.C_P2X, K.C_P2Y)):
+        expected = (rot @ mirror @ np.stack([a[:, cx], a[:, cy]])).T
+        np.testing.assert_allclose(np.stack([b[:, cx], b[:, cy]], axis=1), expected, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(b[:, K.C_R1], hand * a[:, K.C_R1])
+    np.testing.assert_array_equal(b[:, K.C_R2], hand * a[:, K.C_R2])
+    for col in (K.C_GAP, K.C_K, K.C_SHIFT, K.C_REFF):  # scalars of the contact: unchanged
+        np.testing.assert_array_equal(b[:, col], a[:, col])
