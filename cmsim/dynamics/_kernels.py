@@ -74,6 +74,12 @@ one energy kernel per group: :func:`linear_forces` (its energy, with the kinetic
 energy, in :func:`mechanical_energy`), :func:`bearing_forces` and
 :func:`bearing_energy`, :func:`mesh_forces` and :func:`mesh_energy`.
 
+The hot functions that take the parameter tuple in the steady loop
+(:func:`rhs_cached_steady`, :func:`mesh_forces_steady`, :func:`mesh_forces`,
+:func:`mesh_terms_steady`) are inlined into their callers: a compiled call
+passes the tuple's arrays one by one, which cost the constant-speed kernel
+about 40 % of its speed (0.68 against 0.42 s per simulated second, measured).
+
 Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
 (pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
 :mod:`cmsim.stiffness.table`), or the load sharing of the original model: the forces
@@ -233,7 +239,7 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_di
             diag[5] += f_sq * vn - ff * vs
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
     """Add every mesh's forces to acc; diag (M, N_MESH_DIAG + slots) gets each mesh's diagnostics.
 
@@ -256,7 +262,7 @@ def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
         )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mesh_forces_steady(q, qd, acc, p, mesh_cache, diag, with_diag):
     """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
     if with_diag:
@@ -519,7 +525,7 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
                 acc[i] -= factor[i] * accel
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
     """:func:`rhs_cached` at constant torque and speed (the twin of :func:`mesh_terms_steady`)."""
     minv = p.linear.minv

@@ -430,7 +430,7 @@ def torque_jump(p):
     return -1.0, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def mesh_terms_steady(t, p, mesh_cache):
     """:func:`mesh_terms` of a run at constant torque and speed with the pre-calculated model: omega t.
 
