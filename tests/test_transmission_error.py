@@ -51,11 +51,11 @@ def test_in_the_rigid_support_limit_the_encoder_error_is_the_mesh_deflection(pap
     # with the centres held and the mesh far below its modes (three mesh periods at 100 rpm), the
     # encoder pair reads the static transmission error of the LTCA on average
     slow = dataclasses.replace(OPTIONS, speed_rpm=100.0, duration_s=3 * 60.0 / (100.0 * 28))
-    packed, _, _ = prepare(stiff, slow)
-    packed.params[9][:, 0] *= 1e5
-    q0 = static_equilibrium(packed)
-    quasi = simulate_prepared(stiff, slow, (packed, np.concatenate([q0, np.zeros(K.N_DOF)]), highest))
-    ste = float(np.mean(packed.table.transmission_error_m))
+    slow_packed, _, _ = prepare(stiff, slow)
+    slow_packed.params.bearings.reals[:, K.BR_HERTZ] *= 1e5
+    q_slow = static_equilibrium(slow_packed)
+    quasi = simulate_prepared(stiff, slow, (slow_packed, np.concatenate([q_slow, np.zeros(len(q_slow))]), highest))
+    ste = float(np.mean(slow_packed.table.transmission_error_m))
     assert float(np.mean(quasi["te_angular_m"])) == pytest.approx(ste, rel=0.01)
     # and both are r_b1 theta_1 + r_b2 theta_2 of the gears' rotations about the nominal motion
     m_real = packed.params.mesh.reals[0]
