@@ -238,7 +238,22 @@ class Shaft:
 
 
 @dataclass(frozen=True)
-class GearOnShaft:
+class _OnNode:
+    """An element placed on a node of a shaft: its name, the shaft and the node."""
+
+    name: str
+    shaft: str
+    node: str
+
+    def _check_place(self, element: Any, kind: type, field_name: str) -> None:
+        for name in ("name", "shaft", "node"):
+            _check_name(name, getattr(self, name))
+        if not isinstance(element, kind):
+            raise InputError(field_name, f"{describe(element)}, expected a {kind.__name__}")
+
+
+@dataclass(frozen=True)
+class GearOnShaft(_OnNode):
     """A spur gear on a node of a shaft (the node carries its mass and inertia).
 
     Parameters
@@ -251,17 +266,10 @@ class GearOnShaft:
         The gear.
     """
 
-    name: str
-    shaft: str
-    node: str
     gear: SpurGear
 
     def __post_init__(self) -> None:
-        _check_name("name", self.name)
-        _check_name("shaft", self.shaft)
-        _check_name("node", self.node)
-        if not isinstance(self.gear, SpurGear):
-            raise InputError("gear", f"{describe(self.gear)}, expected a SpurGear")
+        self._check_place(self.gear, SpurGear, "gear")
 
 
 @dataclass(frozen=True)
@@ -306,7 +314,7 @@ class Mesh:
 
 
 @dataclass(frozen=True)
-class BearingAt:
+class BearingAt(_OnNode):
     """A ball bearing at a node of a shaft (the node carries its node mass and inertia).
 
     Parameters
@@ -319,17 +327,10 @@ class BearingAt:
         The bearing.
     """
 
-    name: str
-    shaft: str
-    node: str
     bearing: BallBearing
 
     def __post_init__(self) -> None:
-        _check_name("name", self.name)
-        _check_name("shaft", self.shaft)
-        _check_name("node", self.node)
-        if not isinstance(self.bearing, BallBearing):
-            raise InputError("bearing", f"{describe(self.bearing)}, expected a BallBearing")
+        self._check_place(self.bearing, BallBearing, "bearing")
 
 
 @dataclass(frozen=True)
