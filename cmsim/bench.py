@@ -201,27 +201,35 @@ def run_benchmarks(progress: Callable[[str], None] | None = None) -> dict:
     return figures
 
 
+#: record length of the driver-memory cases [s]: short, and long enough for the features of 1000 rpm
+#: (the lowest mesh line, GMF - 2 sidebands at 433 Hz, above the 1 / duration resolution)
+MEMORY_RECORD_S = 0.004
+
+
+def bench_scenario(n_torques: int, repeats: int, duration_s: float, name: str):
+    """A healthy sweep of the paper's transmission at 1000 rpm, ``n_torques`` torques of 10-100 N m."""
+    from .engine.scenario import scenario_from_mapping
+
+    torques = [10.0 + 90.0 * i / max(1, n_torques - 1) for i in range(n_torques)]
+    return scenario_from_mapping(
+        {
+            "name": name,
+            "seed": 1,
+            "record": {"duration_s": duration_s, "settle_s": 0.0, "channels": ["housing_accel", "tacho"]},
+            "sweep": {"torque_nm": torques, "speed_rpm": [1000.0], "cage_slip": [0.01], "repeats": repeats},
+        }
+    )
+
+
 def bench_datasets(folder: Path) -> dict:
     """Records per minute with 1 and 2 workers, feature extraction rate, driver memory vs case count."""
     import numpy as np
 
     from .engine.runner import generate
-    from .engine.scenario import scenario_from_mapping
     from .features.extract import FeatureOptions, extract_features
     from .units import rpm_to_hz
 
-    def scenario(n_torques: int, repeats: int, duration: float, name: str):
-        torques = [10.0 + 90.0 * i / max(1, n_torques - 1) for i in range(n_torques)]
-        return scenario_from_mapping(
-            {
-                "name": name,
-                "seed": 1,
-                "record": {"duration_s": duration, "settle_s": 0.0, "channels": ["housing_accel", "tacho"]},
-                "sweep": {"torque_nm": torques, "speed_rpm": [1000.0], "cage_slip": [0.01], "repeats": repeats},
-            }
-        )
-
-    throughput = scenario(8, 6, 0.5, "bench_throughput")
+    throughput = bench_scenario(8, 6, 0.5, "bench_throughput")
     rates = {}
     for workers in (1, 2):
         # warm: tables in the cache, kernels loaded
@@ -249,7 +257,8 @@ def bench_datasets(folder: Path) -> dict:
     per_batch = min(_median_time(lambda: extract_features(signals, fs, **args), 1) for _ in range(3))
     memory = {}
     for cases in (100, 1000):
-        memory[cases] = _driver_peak_mb(scenario(cases // 2, 2, 0.002, f"bench_memory_{cases}"), folder / f"m{cases}")
+        scenario_m = bench_scenario(cases // 2, 2, MEMORY_RECORD_S, f"bench_memory_{cases}")
+        memory[cases] = _driver_peak_mb(scenario_m, folder / f"m{cases}")
     return {
         "records_per_minute_1_worker": rates[1],
         "records_per_minute_2_workers": rates[2],
