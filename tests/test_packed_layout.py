@@ -17,7 +17,7 @@ import pytest
 from cmsim.dynamics import _kernels as K
 from cmsim.dynamics.dofs import BEARING_NODES, paper_layout
 from cmsim.dynamics.options import RunOptions
-from cmsim.dynamics.pack import pack_parameters, stack_padded
+from cmsim.dynamics.pack import curves_in_kernel_frame, pack_parameters, stack_padded
 from cmsim.dynamics.simulate import output_row, prepare
 from cmsim.geometry.pair import pair_geometry
 from cmsim.stiffness.build import build_mesh_table
@@ -128,9 +128,10 @@ def test_a_mesh_frame_turns_and_mirrors_the_slot_vectors(packed, angle_deg, hand
     each slot's normal and contact points are R(a) diag(hand, 1) times the table's, its lever arms
     hand times the table's (a moment changes sign under a mirror), at the same table angle."""
     p = copy.deepcopy(packed.params)
-    p.mesh.reals[0, K.M_COS] = math.cos(math.radians(angle_deg))
-    p.mesh.reals[0, K.M_SIN] = math.sin(math.radians(angle_deg))
-    p.mesh.reals[0, K.M_HAND] = hand
+    cos, sin = math.cos(math.radians(angle_deg)), math.sin(math.radians(angle_deg))
+    p.mesh.reals[0, K.M_COS], p.mesh.reals[0, K.M_SIN], p.mesh.reals[0, K.M_HAND] = cos, sin, hand
+    # the packer turns the curves once (the paper's are in the kernel's frame already)
+    p.mesh.curves[0] = curves_in_kernel_frame(packed.params.mesh.curves[0], cos, sin, hand)
     # the driver's nominal rotation has the handedness' sign: the table angle hand s Phi stays Phi
     driver = p.mesh.dofs[0, K.MD_T1]
     p.roles.speed_factor[driver] *= hand
@@ -157,3 +158,11 @@ def test_a_mesh_frame_turns_and_mirrors_the_slot_vectors(packed, angle_deg, hand
     np.testing.assert_array_equal(b[:, K.C_R2], hand * a[:, K.C_R2])
     for col in (K.C_GAP, K.C_K, K.C_SHIFT, K.C_REFF):  # scalars of the contact: unchanged
         np.testing.assert_array_equal(b[:, col], a[:, col])
+
+
+def test_the_paper_frame_leaves_the_curves_as_the_table_holds_them(packed):
+    """The paper's mesh frame is the kernel's: the packed curves' vectors and levers are the table's."""
+    table = np.swapaxes(packed.table.curves, 2, 3)
+    curves = packed.params.mesh.curves[0, 0]
+    for f in (K.F_NX, K.F_NY, K.F_P1X, K.F_P1Y, K.F_P2X, K.F_P2Y, K.F_R1, K.F_R2):
+        np.testing.assert_array_equal(curves[..., f], table[..., f])

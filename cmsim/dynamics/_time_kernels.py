@@ -224,15 +224,17 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
     """The loop of :func:`mesh_terms` over the slots of mesh ``mesh`` (its cache ``mesh_cache``) at the
     input rotation phi: Catmull-Rom fields of each slot's pair curve at the mesh's table angle
     theta = hand s_driver phi, the stiffness and elastic gap between two torque tables (ta, weight
-    tw) when ``tables`` > 1, and the original model's local law and compliance row; the normal,
-    the contact points and the lever arms turned from the mesh's frame into the kernel's."""
+    tw) when ``tables`` > 1, and the original model's local law and compliance row. The curves'
+    normals, contact points and lever arms are in the kernel's frame already
+    (:func:`cmsim.dynamics.pack.curves_in_kernel_frame`: the turn is linear, so it commutes with the
+    interpolation, and is done once when packing); point 2 is cached from the driven gear's centre."""
     m_int, m_real, curves = p.mesh.ints[mesh], p.mesh.reals[mesh], p.mesh.curves[mesh]
     dofs = p.mesh.dofs[mesh]
     hand = m_real[M_HAND]
+    # the driven gear's centre in the kernel's frame, R (0, a): point 2 is cached from it
+    centre_x = -m_real[M_SIN] * m_real[M_CENTRE]
+    centre_y = m_real[M_COS] * m_real[M_CENTRE]
     theta = hand * p.roles.speed_factor[dofs[MD_T1]] * phi
-    rot_c = m_real[M_COS]
-    rot_s = m_real[M_SIN]
-    centre = m_real[M_CENTRE]
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]
@@ -283,22 +285,8 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
             for f in range(N_CACHED):
                 fi = CACHED_FIELDS[f]
                 c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
-            # into the kernel's frame: mirrored by the handedness, turned by the line of centres;
-            # point 2 from the driven gear's centre
-            vx = hand * c[C_NX]
-            vy = c[C_NY]
-            c[C_NX] = rot_c * vx - rot_s * vy
-            c[C_NY] = rot_s * vx + rot_c * vy
-            vx = hand * c[C_P1X]
-            vy = c[C_P1Y]
-            c[C_P1X] = rot_c * vx - rot_s * vy
-            c[C_P1Y] = rot_s * vx + rot_c * vy
-            vx = hand * c[C_P2X]
-            vy = c[C_P2Y] - centre
-            c[C_P2X] = rot_c * vx - rot_s * vy
-            c[C_P2Y] = rot_s * vx + rot_c * vy
-            c[C_R1] = hand * c[C_R1]
-            c[C_R2] = hand * c[C_R2]
+            c[C_P2X] -= centre_x
+            c[C_P2Y] -= centre_y
             egap = w0 * r0[F_EGAP] + w1 * r1[F_EGAP] + w2 * r2[F_EGAP] + w3 * r3[F_EGAP]
             if tables > 1:
                 low = curves[ta, flank, pair if ncurves > 1 else 0]

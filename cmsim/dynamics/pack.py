@@ -225,6 +225,44 @@ def pack_profiles(options: RunOptions) -> tuple[np.ndarray, np.ndarray]:
     return np.ascontiguousarray(torque, dtype=float), np.ascontiguousarray(speed, dtype=float)
 
 
+def curves_in_kernel_frame(curves: np.ndarray, cos: float, sin: float, hand: float) -> np.ndarray:
+    """A mesh's pair curves (..., samples, fields) with their vectors in the kernel's frame.
+
+    The table is in the mesh's own frame (driver at the origin turning
+    positively, the driven gear's centre at (0, centre_m)); the kernel's frame
+    is that one mirrored (x -> -x) when ``hand`` is -1 (a driver turning
+    negatively) and turned by the line of centres (cos, sin). Normals and
+    contact points (both from the driver's centre) turn as R diag(hand, 1) v;
+    lever arms, moments, change sign under the mirror. Every map is linear
+    and the interpolation's weights sum to 1, so turning the samples once
+    here equals turning every interpolated value (the kernel then measures
+    point 2 from the driven gear's centre, R (0, a)).
+
+    Parameters
+    ----------
+    curves : numpy.ndarray
+        Pair curves, the fields of :mod:`cmsim.stiffness.table` last [SI].
+    cos, sin : float
+        Direction of the mesh frame's +y in the kernel's frame, turned from the kernel's +y [-].
+    hand : float
+        +1, or -1 for a mirrored frame.
+
+    Returns
+    -------
+    numpy.ndarray
+        A turned copy.
+    """
+    out = np.array(curves, dtype=float, copy=True)
+    rot = np.array([[cos, -sin], [sin, cos]])
+    for fx, fy in ((K.F_NX, K.F_NY), (K.F_P1X, K.F_P1Y), (K.F_P2X, K.F_P2Y)):
+        v = np.stack([hand * curves[..., fx], curves[..., fy]], axis=-1)
+        turned = v @ rot.T
+        out[..., fx], out[..., fy] = turned[..., 0], turned[..., 1]
+    out[..., K.F_R1] = hand * curves[..., K.F_R1]
+    out[..., K.F_R2] = hand * curves[..., K.F_R2]
+    return out
+
+
 def pack_parameters(
     transmission,
     table: MeshTable | None,
@@ -360,6 +398,7 @@ def pack_parameters(
     pad = np.concatenate([far[..., :1], far, far[..., -1:], far[..., -1:]], axis=-1)
     far_all = pad[..., :-3] & pad[..., 1:-2] & pad[..., 2:-1] & pad[..., 3:]
     curves = np.concatenate([curves, far_all[..., None].astype(float)], axis=-1)
+    curves = curves_in_kernel_frame(curves, m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND])
     grid = np.array([options.torque_nm])
     if tables:
         grid = np.array([t for t, _ in tables], dtype=float)
