@@ -815,6 +815,10 @@ class Drivetrain:
         """:func:`dof_layout` of this train."""
         return _layout(self)
 
+    def as_transmission(self) -> Transmission | None:
+        """:func:`one_stage_transmission` of this train (None unless it has the seed's one-stage layout)."""
+        return one_stage_transmission(self)
+
     def mesh_pair(self, mesh_name: str) -> Transmission:
         """:func:`mesh_pair` of this train."""
         names = tuple(m.name for m in self.meshes)

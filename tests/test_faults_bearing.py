@@ -393,6 +393,8 @@ def test_labels():
         (lambda: RaceDefect("1b1", "inner", 1e-3, 7e-3), "bearing_faults[0].depth_m", "deeper than the ball radius"),
         (lambda: BallDefect("1b1", 1e-3, 1e-5, ball=9), "bearing_faults[0].ball", "allowed: >= 0 and <= 8"),
         (lambda: BallDefect("1b1", 25e-3, 1e-5), "bearing_faults[0].width_m", "a defect wider than"),
+        (lambda: RaceDefect("1B1", "outer", 1e-3, 1e-5), "bearing_faults[0].bearing", "did you mean '1b1'"),
+        (lambda: ExtraClearance("3b1", 1e-6), "bearing_faults[0].bearing", "allowed: 1b1, 1b2, 2b1, 2b2"),
         (lambda: Waviness("1b1", "outer", 8, 7e-3), "bearing_faults[0].amplitude_m", "half the ball diameter"),
     ],
 )
@@ -406,8 +408,8 @@ def test_faults_beyond_the_geometry_are_refused(paper, make, field, words):
 @pytest.mark.parametrize(
     "make, field, words",
     [
-        (lambda: RaceDefect("1B1", "outer", 1e-3, 1e-5), "bearing", "did you mean '1b1'"),
-        (lambda: ExtraClearance("3b1", 1e-6), "bearing", "allowed: 1b1, 1b2, 2b1, 2b2"),
+        (lambda: RaceDefect("1 b1", "outer", 1e-3, 1e-5), "bearing", "expected the name of a bearing"),
+        (lambda: ExtraClearance(3, 1e-6), "bearing", "allowed: 1b1, 1b2, 2b1, 2b2 on the seed's transmission"),
         (lambda: RaceDefect("1b1", "outter", 1e-3, 1e-5), "race", "did you mean 'outer'"),
         (lambda: RaceDefect("1b1", "outer", 0.0, 1e-5), "width_m", "allowed: > 0"),
         (lambda: BallDefect("1b1", 1e-3, -1e-5), "depth_m", "allowed: > 0"),

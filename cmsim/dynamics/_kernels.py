@@ -19,7 +19,9 @@ of ``_layout``:
   external forces.
 - p.roles: speed_factor (n,): each dof's nominal speed over the input speed
   (0 on lateral dofs); rotation (n,): True on rotations; input_dof, the dof
-  the input coupling acts on; load_dof, the dof the load torque acts on. The
+  the input coupling acts on; load_dof, the dof the load torque acts on;
+  load_sign, the load's generalised force per unit load torque (+1 on a load
+  turning negatively, -1 on one turning positively). The
   kinetic energy, the inertial term of the nominal acceleration, the powers
   and the divergence test use these, never the dof numbers.
 - p.rows: where the parts of an output row start (R_*) and its width.
@@ -511,7 +513,7 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
     d_int = p.drive.ints
     if d_int[OP_TORQUE_VARIES] != 0:  # the load torque of the profile instead of the constant one
         load = p.roles.load_dof
-        acc[load] += mesh_cache[0, 0, 0, C_TORQUE] - f_ext[load]
+        acc[load] += p.roles.load_sign * mesh_cache[0, 0, 0, C_TORQUE] - f_ext[load]
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
     mesh_forces(q, qd, acc, p, mesh_cache, mdiag, with_diag)
     for i in range(n):
@@ -619,7 +621,7 @@ def write_row(y, p, out, housing, mdiag, mesh_cache):
     out[d_power] = -(d_real[OP_KIN] * q[i_in] + d_real[OP_CIN] * qd[i_in]) * (factor[i_in] * omega)
     # output: the load torque T absorbs -T times the load's speed (nominal s omega plus its deviation)
     i_load = p.roles.load_dof
-    out[d_power + 1] = -mesh_cache[0, 0, 0, C_TORQUE] * (factor[i_load] * omega + qd[i_load])
+    out[d_power + 1] = -p.roles.load_sign * mesh_cache[0, 0, 0, C_TORQUE] * (factor[i_load] * omega + qd[i_load])
     for i in range(n):
         s = 0.0
         for k in range(cp[i], cp[i + 1]):

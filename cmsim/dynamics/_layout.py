@@ -29,12 +29,15 @@ class Linear(NamedTuple):
 
 class Roles(NamedTuple):
     """What each dof is: its nominal speed over the input speed (0 on lateral dofs), whether it is a
-    rotation, the dof the input coupling acts on and the dof the load torque acts on."""
+    rotation, the dof the input coupling acts on, the dof the load torque acts on and the sign of the
+    load's generalised force per unit load torque (+1 on a load turning negatively, -1 on one turning
+    positively: the load always opposes its nominal rotation)."""
 
     speed_factor: np.ndarray
     rotation: np.ndarray
     input_dof: int
     load_dof: int
+    load_sign: float
 
 
 class Bearings(NamedTuple):

@@ -37,19 +37,23 @@ def net_forces(packed: Packed, q: np.ndarray, t: float = 0.0) -> np.ndarray:
     return dydt[n:] / packed.params.linear.minv
 
 
-def mesh_vector(packed: Packed) -> np.ndarray:
-    """The mesh's relative displacement along the line of action per unit deviation of each dof, d (n,).
+def mesh_vector(packed: Packed, mesh: int = 0) -> np.ndarray:
+    """A mesh's relative displacement along its line of action per unit deviation of each dof, d (n,).
 
-    d . q = (u1 - u2) . n + r_b1 theta1 + r_b2 theta2 [m], n the unit line of
-    action from gear 1 into gear 2, u the gear centres' translations, theta
-    the rotation deviations (gear 2's counted so that a positive one closes
-    the working flanks): the approach of the working flanks, the ``dte_m``
-    channel without its gap (:func:`cmsim.dynamics.simulate.channels_from_output`).
+    d . q = (u1 - u2) . n + h (r_b1 theta1 + r_b2 theta2) [m], n the unit line
+    of action from the driver into the driven gear (in the kernel's frame), u
+    the gear centres' translations, theta the rotation deviations (the driven
+    gear's counted so that a positive one closes the working flanks), h the
+    mesh's handedness (-1 for a driver turning negatively): the approach of
+    the working flanks, the ``dte_m`` channel without its gap
+    (:func:`cmsim.dynamics.simulate.channels_from_output`).
 
     Parameters
     ----------
     packed : Packed
         The kernel arrays of a run (line of action, base radii).
+    mesh : int, optional
+        The mesh's row (default the first).
 
     Returns
     -------
@@ -61,24 +65,57 @@ def mesh_vector(packed: Packed) -> np.ndarray:
     .. [1] *A dynamic model for the study of gear transmissions* (the seed
        paper), section 2: the mesh deflection along the line of action.
     """
-    d = packed.line_of_action
-    g1x, g1y, g1t, g2x, g2y, g2t = (int(i) for i in packed.params.mesh.dofs[0])
+    m = packed.meshes[mesh]
+    g1x, g1y, g1t, g2x, g2y, g2t = m.dofs
     g = np.zeros(len(packed.params.linear.minv))
-    g[[g1x, g1y]] = d
-    g[g1t] = packed.base_radius1_m
-    g[[g2x, g2y]] = -d
-    g[g2t] = packed.base_radius2_m
+    g[[g1x, g1y]] = m.line_of_action
+    g[g1t] = m.hand * m.base_radius1_m
+    g[[g2x, g2y]] = -m.line_of_action
+    g[g2t] = m.hand * m.base_radius2_m
     return g
 
 
-def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: float) -> np.ndarray:
-    """Equilibrium with springs for the bearings and the mesh, then the bearing clearance taken up.
+def _mesh_order(packed: Packed) -> list[int]:
+    """The meshes in the order the drive reaches them: each mesh after the one that drives its driver's shaft."""
+    shaft_of = packed.layout.shaft_of
+    reached = {shaft_of[packed.params.roles.input_dof]}
+    order: list[int] = []
+    while len(order) < len(packed.meshes):
+        for k, m in enumerate(packed.meshes):
+            if k not in order and shaft_of[m.dofs[2]] in reached:
+                order.append(k)
+                reached.add(shaft_of[m.dofs[5]])
+                break
+        else:  # a mesh the drive does not reach (the train's check refuses it): keep the rest in order
+            order.extend(k for k in range(len(packed.meshes)) if k not in order)
+    return order
+
+
+def _downstream(packed: Packed, mesh: int) -> set[str]:
+    """The shafts the drive reaches through ``mesh``: its driven gear's shaft and those it drives on."""
+    shaft_of = packed.layout.shaft_of
+    found = {shaft_of[packed.meshes[mesh].dofs[5]]}
+    upstream = shaft_of[packed.meshes[mesh].dofs[2]]
+    changed = True
+    while changed:
+        changed = False
+        for m in packed.meshes:
+            a, b = shaft_of[m.dofs[2]], shaft_of[m.dofs[5]]
+            if a in found and b not in found and b != upstream:
+                found.add(b)
+                changed = True
+    return found
+
+
+def _linear_guess(packed: Packed, mesh_stiffness, bearing_stiffness: float) -> np.ndarray:
+    """Equilibrium with springs for the bearings and the meshes, then the bearing clearance taken up.
 
     The springs give the directions of the bearing loads; each bearing node is
     then moved along its load by the radial play plus the Hertz deflection of
     the most loaded ball (Stribeck: Q_max = 5 F / Z), the gears with their
-    shaft's bearings, and shaft 2 is turned so that the mesh approach stays as
-    the springs had it.
+    shaft's bearings, and each mesh's driven shaft (with the shafts it drives),
+    mesh after mesh from the drive, is turned so that the mesh approach stays
+    as the springs had it. ``mesh_stiffness``: one stiffness per mesh [N/m].
     """
     layout = packed.layout
     b_int, b_real = packed.params.bearings.ints, packed.params.bearings.reals
@@ -86,8 +123,9 @@ def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: floa
     for b in range(b_int.shape[0]):
         for i in (b_int[b, K.BI_DOF], b_int[b, K.BI_DOF] + 1):
             k[i, i] += bearing_stiffness
-    g = mesh_vector(packed)
-    k += mesh_stiffness * np.outer(g, g)
+    vectors = [mesh_vector(packed, m) for m in range(len(packed.meshes))]
+    for g, k_mesh in zip(vectors, np.atleast_1d(mesh_stiffness), strict=True):
+        k += k_mesh * np.outer(g, g)
     q = np.linalg.solve(k, packed.params.linear.f_ext)
     shift = {}  # x-dof of each bearing node -> its shift
     shaft_shifts: dict[str, list[np.ndarray]] = {}
@@ -103,19 +141,22 @@ def _linear_guess(packed: Packed, mesh_stiffness: float, bearing_stiffness: floa
             travel = b_real[b, K.BR_PLAY] + (q_max / b_real[b, K.BR_HERTZ]) ** (2.0 / 3.0)
             shift[ix] = disp / norm * travel - disp
         shaft_shifts.setdefault(layout.shaft_of[ix], []).append(shift[ix])
-    before = g @ q
+    before = [g @ q for g in vectors]
     # the other nodes of a shaft move with the mean of its bearings
     mean = {shaft: sum(values) / len(values) for shaft, values in shaft_shifts.items()}
     names = layout.names
     for ix in range(len(names)):
         if names[ix].endswith("_x") and layout.shaft_of[ix] in mean:
             q[ix : ix + 2] += shift.get(ix, mean[layout.shaft_of[ix]])
-    # turn the driven gear's shaft (and the output) so that the mesh approach is what the springs gave
-    turn = (before - g @ q) / packed.base_radius2_m
-    driven = layout.shaft_of[int(packed.params.mesh.dofs[0, K.MD_T2])]
-    for i in range(len(names)):
-        if layout.rotation[i] and layout.shaft_of[i] == driven:
-            q[i] += turn
+    # turn each driven gear's shaft (and what it drives, the load included) so that its mesh approach is
+    # what the springs gave, mesh after mesh from the drive
+    for m in _mesh_order(packed):
+        g = vectors[m]
+        turn = (before[m] - g @ q) / g[packed.meshes[m].dofs[5]]
+        shafts = _downstream(packed, m)
+        for i in range(len(names)):
+            if layout.rotation[i] and layout.shaft_of[i] in shafts:
+                q[i] += turn
     return q
 
 
@@ -161,7 +202,7 @@ def static_equilibrium(packed: Packed, *, tol_n: float = 1e-6, t: float = 0.0) -
     InputError
         If no strategy converges.
     """
-    k_mesh = packed.mesh_stiffness_guess_n_per_m
+    k_mesh = [m.stiffness_guess_n_per_m for m in packed.meshes]
     f_ext = packed.params.linear.f_ext
     tol = tol_n * max(1.0, float(np.abs(f_ext).max()))
     scale = _scales(packed)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -17,7 +18,12 @@ from .dofs import BEARING_NODES, GEAR_NODES, INPUT_NODE, paper_layout
 from .options import RunOptions
 
 __all__ = [
+    "BearingSite",
+    "MeshInput",
     "Packed",
+    "PackedMesh",
+    "bearing_sites",
+    "pack_model",
     "RowLayout",
     "ball_slip",
     "pack_bearing_faults",
@@ -69,13 +75,26 @@ def stack_padded(arrays) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True)
+class BearingSite:
+    """A bearing of the model: its name (a fault's ``bearing``), its node, the bearing, and its shaft's
+    nominal speed over the input speed [-]."""
+
+    name: str
+    node: str
+    bearing: object
+    speed_factor: float
+
+
 @dataclass(frozen=True, eq=False)
 class Packed:
     """The kernel's parameters (:class:`~cmsim.dynamics._layout.Params`) and what produced them.
 
     ``layout``: the dof layout they were packed from (names, ``index(node, component)``, rotation,
-    lateral, speed_factor, shaft_of); ``row``: the output row's layout; ``bearing_nodes``: the node of
-    each bearing, in the order of the bearing rows; ``mesh_dofs``: the six gear dofs of each mesh.
+    lateral, speed_factor, shaft_of); ``row``: the output row's layout; ``bearing_nodes``: the name of
+    each bearing, in the order of the bearing rows; ``meshes``: each mesh's :class:`PackedMesh`, in the
+    order of the mesh rows (``table``, ``slots``, ``line_of_action``, the base radii and ``ratio`` are
+    the first's).
     """
 
     params: K.Params
@@ -92,6 +111,8 @@ class Packed:
     layout: object = None
     row: RowLayout | None = None
     bearing_nodes: tuple[str, ...] = BEARING_NODES
+    meshes: tuple[PackedMesh, ...] = ()
+    names: object = None  # a drivetrain's channel naming (cmsim.dynamics.trains.TrainNames); None: the seed's
 
 
 def _csr(matrix: np.ndarray):
@@ -132,7 +153,17 @@ def ball_slip(
     return s, dt
 
 
-def pack_bearing_faults(transmission, options: RunOptions, layout=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def bearing_sites(transmission, layout) -> tuple[BearingSite, ...]:
+    """The four bearings of the seed's transmission as sites (named by their nodes, in BEARING_NODES order)."""
+    return tuple(
+        BearingSite(node, node, transmission.bearings[node], float(layout.speed_factor[layout.index(node, "theta")]))
+        for node in BEARING_NODES
+    )
+
+
+def pack_bearing_faults(
+    transmission, options: RunOptions, layout=None, sites: tuple[BearingSite, ...] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The faults of ``options.bearing_faults`` as kernel columns (layout in :mod:`cmsim.dynamics._kernels`).
 
     Returns the bearing_int columns from BI_FAULTS on (B, 1 + 2 F), the
@@ -141,16 +172,22 @@ def pack_bearing_faults(transmission, options: RunOptions, layout=None) -> tuple
     (extra clearance is not a fault term: it is added to the play). An
     outer-race defect without an angle gets NaN and the load-zone flag in its
     ball column: :func:`place_load_zone_defects` gives it its angle.
+    ``sites``: the bearings in the order of their rows (default: the seed's four, :func:`bearing_sites`);
+    a fault's ``bearing`` names one of them.
     """
-    faults = validate_bearing_faults(options.bearing_faults, transmission)
-    layout = paper_layout(transmission) if layout is None else layout
+    if sites is None:
+        sites = bearing_sites(transmission, paper_layout(transmission) if layout is None else layout)
+    names = [site.name for site in sites]
+    faults = validate_bearing_faults(
+        options.bearing_faults, SimpleNamespace(bearings=dict(zip(names, (s.bearing for s in sites), strict=True)))
+    )
     omega = options.speed_rad_s
-    play = np.zeros(len(BEARING_NODES))
-    terms: list[list[tuple[int, int, tuple[float, float, float, float]]]] = [[] for _ in BEARING_NODES]
+    play = np.zeros(len(sites))
+    terms: list[list[tuple[int, int, tuple[float, float, float, float]]]] = [[] for _ in sites]
     for fault in faults:
-        b = BEARING_NODES.index(fault.bearing)
-        brg = transmission.bearings[fault.bearing]
-        shaft_speed = layout.speed_factor[layout.index(fault.bearing, "theta")] * omega
+        b = names.index(fault.bearing)
+        brg = sites[b].bearing
+        shaft_speed = sites[b].speed_factor * omega
         if isinstance(fault, ExtraClearance):
             play[b] += fault.clearance_m
             continue
@@ -171,8 +208,8 @@ def pack_bearing_faults(transmission, options: RunOptions, layout=None) -> tuple
                 (K.FK_WAVINESS, 0, (deg_to_rad(fault.phase_deg), rate, float(fault.order), fault.amplitude_m))
             )
     most = max(len(t) for t in terms)
-    f_int = np.zeros((len(BEARING_NODES), 1 + 2 * most), np.int64)
-    f_real = np.zeros((len(BEARING_NODES), K.FAULT_REAL * most))
+    f_int = np.zeros((len(sites), 1 + 2 * most), np.int64)
+    f_real = np.zeros((len(sites), K.FAULT_REAL * most))
     for b, bearing_terms in enumerate(terms):
         f_int[b, 0] = len(bearing_terms)
         for f, (kind, ball, values) in enumerate(bearing_terms):
@@ -263,69 +300,84 @@ def curves_in_kernel_frame(curves: np.ndarray, cos: float, sin: float, hand: flo
     return out
 
 
-def pack_parameters(
-    transmission,
-    table: MeshTable | None,
-    options: RunOptions,
-    seed,
-    pair_geometry,
-    *,
-    tables: list | None = None,
-    compliance=None,
-    layout=None,
-) -> Packed:
-    """All kernel arrays for one run (see :mod:`cmsim.dynamics._kernels` for the layout).
+@dataclass(frozen=True)
+class MeshInput:
+    """What one mesh row is packed from: its pair (a one-stage ``Transmission``: gear1 the driver, gear2 the
+    driven gear), the pair's geometry, its table (or tables across a varying torque, or the compliance
+    table of the original model), the torque on its driver [N m] at the run's load torque, its gears'
+    six dofs, the orientation of its frame and its name and gears' names."""
 
-    ``seed`` (an int, a sequence of ints or a SeedSequence) gives two
-    independent streams: the cage phases of the four bearings, and the ball
-    slip, so that changing the slip leaves the phases as they were.
+    pair: object
+    geometry: object
+    table: MeshTable | None
+    tables: list | None = None
+    compliance: object = None
+    driver_torque_nm: float = 0.0
+    dofs: tuple[int, ...] = ()
+    cos: float = 1.0
+    sin: float = 0.0
+    hand: float = 1.0
+    name: str = "m1"
+    driver: str = "g1"
+    driven: str = "g2"
 
-    ``tables``: (load torque [N m], MeshTable) pairs, ascending, for a varying
-    torque with the pre-calculated model (``table`` is then the first);
-    ``compliance``: the :class:`~cmsim.stiffness.compliance_table.ComplianceTable`
-    of the original model (its geometric table replaces ``table``); ``layout``: the dof layout
-    (default :func:`cmsim.dynamics.dofs.paper_layout` of ``transmission``), whose ``speed_factor``,
-    ``rotation`` and ``index`` give the packed dof roles.
-    """
-    if layout is None:
-        layout = paper_layout(transmission)
-    n_dof = len(layout.names)
-    if compliance is not None:
-        table = compliance.mesh
+
+@dataclass(frozen=True, eq=False)
+class PackedMesh:
+    """One packed mesh: its name and gears, its table, pair slots, working line of action in the kernel's
+    frame (unit vector from the driver into the driven gear), base radii [m], tooth ratio z_driver /
+    z_driven, handedness, gear dofs and the stiffness that starts the static equilibrium [N/m]."""
+
+    name: str
+    driver: str
+    driven: str
+    table: MeshTable
+    slots: int
+    line_of_action: np.ndarray
+    base_radius1_m: float
+    base_radius2_m: float
+    ratio: float
+    hand: float
+    dofs: tuple[int, ...]
+    stiffness_guess_n_per_m: float
+    driver_teeth: int
+
+
+def _streams(seed) -> tuple[np.random.Generator, np.random.Generator]:
+    """Two independent streams of a run's seed: the cage phases, and the ball slip."""
     phase_seq, slip_seq = (
         np.random.SeedSequence(seed).spawn(2) if not isinstance(seed, np.random.SeedSequence) else seed.spawn(2)
     )
-    phase_rng, slip_rng = np.random.default_rng(phase_seq), np.random.default_rng(slip_seq)
-    lin = assemble(transmission)
+    return np.random.default_rng(phase_seq), np.random.default_rng(slip_seq)
+
+
+def _slip_span_s(options: RunOptions, omega: float, speed_prof: np.ndarray) -> float:
+    """The time the ball-slip processes must cover [s] (on tau = Phi(t) / omega_ref under a speed profile)."""
+    span = options.settle_s + options.duration_s + 1.0 / options.sample_rate_hz
+    if options.speed_profile is not None:
+        span = max(float(K.profile_integral(speed_prof, span)) / omega, 1.0 / options.sample_rate_hz)
+    return span
+
+
+def _pack_bearings(transmission, sites, layout, options: RunOptions, phase_rng, slip_rng, span: float):
+    """The bearing group (ints, reals, slip angles), the slip knots' spacing [s] and the cage speeds [rad/s]."""
     omega = options.speed_rad_s
-    z1, z2 = transmission.gear1.teeth, transmission.gear2.teeth
-    ratio = z1 / z2
-    load_dof = layout.index("out", "theta")
-    input_dof = layout.index(INPUT_NODE, "theta")
-    f_ext = np.zeros(n_dof)
-    f_ext[load_dof] = options.torque_nm  # the load opposes the output's (negative) rotation
-    cd, ci, cp = _csr(lin.damping)
-    # bearings
-    n_bearings = len(BEARING_NODES)
-    zmax = max(transmission.bearings[n].balls for n in BEARING_NODES)
-    f_int, f_real, extra_play = pack_bearing_faults(transmission, options, layout)
+    n_bearings = len(sites)
+    zmax = max(site.bearing.balls for site in sites)
+    f_int, f_real, extra_play = pack_bearing_faults(transmission, options, layout, sites)
     b_int = np.zeros((n_bearings, K.BI_FAULTS + f_int.shape[1]), np.int64)
     b_real = np.zeros((n_bearings, K.BR_FIRST + f_real.shape[1]))
     b_int[:, K.BI_FAULTS :] = f_int
     b_real[:, K.BR_FIRST :] = f_real
-    torque_prof, speed_prof = pack_profiles(options)
-    span = options.settle_s + options.duration_s + 1.0 / options.sample_rate_hz
-    if options.speed_profile is not None:  # the kinematic angles run on tau = Phi(t) / omega_ref
-        span = max(float(K.profile_integral(speed_prof, span)) / omega, 1.0 / options.sample_rate_hz)
-    slips, slip_dt = [], None
+    slips = []
     cage_speeds = np.zeros(n_bearings)
-    for b, node in enumerate(BEARING_NODES):
-        brg = transmission.bearings[node]
-        shaft_speed = layout.speed_factor[layout.index(node, "theta")] * omega
+    for b, site in enumerate(sites):
+        brg = site.bearing
+        shaft_speed = site.speed_factor * omega
         ftf = orders_of_bearing(brg, options.cage_slip_mean).ftf
         cage_speed = ftf * shaft_speed
         cage_speeds[b] = cage_speed
-        b_int[b, K.BI_DOF] = layout.index(node, "x")
+        b_int[b, K.BI_DOF] = layout.index(site.node, "x")
         b_int[b, K.BI_BALLS] = brg.balls
         b_real[b, K.BR_HERTZ] = brg.contact_stiffness_n_per_m1_5
         b_real[b, K.BR_PLAY] = brg.radial_play_m + extra_play[b]
@@ -346,8 +398,18 @@ def pack_parameters(
         t_own = np.arange(s.shape[1]) * dt
         for j in range(s.shape[0]):
             slip[b, j] = np.interp(grid, t_own, s[j])
-    # mesh
-    alpha = pair_geometry.working_pressure_angle_rad
+    return K.Bearings(ints=b_int, reals=b_real, slip=slip), slip_dt, cage_speeds
+
+
+def _pack_mesh(mesh: MeshInput, options: RunOptions):
+    """One mesh row: its ints, reals, table curves (T, 2, Q, S, fields) in the kernel's frame, the original
+    model's compliance curves, and its :class:`PackedMesh`."""
+    pair, geometry, table, tables, compliance = mesh.pair, mesh.geometry, mesh.table, mesh.tables, mesh.compliance
+    if compliance is not None:
+        table = compliance.mesh
+    z1, z2 = pair.gear1.teeth, pair.gear2.teeth
+    ratio = z1 / z2
+    alpha = geometry.working_pressure_angle_rad
     loa = np.array([-math.cos(alpha), math.sin(alpha)])
     n = table.positions_per_pitch
     samples = table.curves.shape[-1]
@@ -367,41 +429,28 @@ def pack_parameters(
         ],
         np.int64,
     )
-    d_int = np.zeros(K.N_DRIVE_INT, np.int64)
-    d_int[K.OP_TORQUE_VARIES] = int(options.torque_profile is not None)
-    d_int[K.OP_SPEED_VARIES] = int(options.speed_profile is not None)
-    d_int[K.OP_TABLES] = len(tables) if tables else 1
-    d_real = np.zeros(K.N_DRIVE_REAL)
-    d_real[K.OP_OMEGA] = omega
-    d_real[K.OP_SLIP_DT] = slip_dt
-    d_real[K.OP_TLOAD] = options.torque_nm
-    d_real[K.OP_KIN] = transmission.input_coupling.torsion_stiffness_n_m_per_rad
-    d_real[K.OP_CIN] = transmission.input_coupling.torsion_damping_n_m_s_per_rad
     m_real = np.zeros(K.N_MESH_REAL)
-    face = min(transmission.gear1.face_width_m, transmission.gear2.face_width_m)
+    face = min(pair.gear1.face_width_m, pair.gear2.face_width_m)
     m_real[K.M_DU] = table.step_rad
     m_real[K.M_PITCH] = table.pitch_rad
     m_real[K.M_RATIO] = ratio
-    m_real[K.M_FRICTION] = options.friction_of(transmission)
+    m_real[K.M_FRICTION] = options.friction_of(pair)
     m_real[K.M_V0] = options.friction_threshold_m_s
-    m_real[K.M_SQUEEZE] = 12.0 * math.pi * transmission.oil_viscosity_pa_s * face
+    m_real[K.M_SQUEEZE] = 12.0 * math.pi * pair.oil_viscosity_pa_s * face
     m_real[K.M_HMIN] = options.film_thickness_min_m
-    m_real[K.M_CENTRE] = pair_geometry.center_distance_m
-    m_real[K.M_RB1] = pair_geometry.tooth1.base_radius_m
-    m_real[K.M_RB2] = pair_geometry.tooth2.base_radius_m
+    m_real[K.M_CENTRE] = geometry.center_distance_m
+    m_real[K.M_RB1] = geometry.tooth1.base_radius_m
+    m_real[K.M_RB2] = geometry.tooth2.base_radius_m
     m_real[K.M_LOAX], m_real[K.M_LOAY] = loa
     m_real[K.M_HCUT] = SQUEEZE_CUTOFF_M
-    # the paper's mesh frame is the kernel's: line of centres along +y, the driver turning positively
-    m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND] = 1.0, 0.0, 1.0
+    m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND] = mesh.cos, mesh.sin, mesh.hand
     curves = np.swapaxes(table.curves[:, :, : K.N_FIELDS_USED, :], 2, 3)
     far = curves[..., 1] > K.FAR_SKIP_M  # gap field
     pad = np.concatenate([far[..., :1], far, far[..., -1:], far[..., -1:]], axis=-1)
     far_all = pad[..., :-3] & pad[..., 1:-2] & pad[..., 2:-1] & pad[..., 3:]
     curves = np.concatenate([curves, far_all[..., None].astype(float)], axis=-1)
     curves = curves_in_kernel_frame(curves, m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND])
-    grid = np.array([options.torque_nm])
     if tables:
-        grid = np.array([t for t, _ in tables], dtype=float)
         stack = np.repeat(curves[None], len(tables), axis=0)
         for i, (_, tab) in enumerate(tables):
             stack[i, ..., K.F_K] = tab.curves[:, :, K.F_K, :]
@@ -412,21 +461,83 @@ def pack_parameters(
     curves = np.ascontiguousarray(curves)
     if compliance is not None:
         ccurves = np.ascontiguousarray(np.swapaxes(compliance.curves, 2, 3))
-        guess = 1.6 * compliance.single_pair_stiffness_n_per_m(
-            options.torque_nm * ratio / pair_geometry.tooth1.base_radius_m
-        )
+        guess = 1.6 * compliance.single_pair_stiffness_n_per_m(mesh.driver_torque_nm / geometry.tooth1.base_radius_m)
     else:
         ccurves = np.zeros((2, 1, 1, 1))
         guess = table.mesh_stiffness_mean_n_per_m
-    ld, li, lp = _csr(np.hstack([lin.stiffness, lin.damping]))
-    # the meshes, each a row of the leading axis (the paper: one, gear 1 on 1R1 driving gear 2 on 2R1)
-    meshes = [(m_int, m_real, [layout.index(node, c) for node in GEAR_NODES for c in ("x", "y", "theta")])]
-    curve_list, compliance_list = [curves], [ccurves]
-    slot_counts = [int(mi[K.I_SLOTS]) for mi, _, _ in meshes]
-    row = row_layout(n_dof, n_bearings, slot_counts)
+    rot = np.array([[mesh.cos, -mesh.sin], [mesh.sin, mesh.cos]])
+    packed = PackedMesh(
+        name=mesh.name,
+        driver=mesh.driver,
+        driven=mesh.driven,
+        table=table,
+        slots=int(m_int[K.I_SLOTS]),
+        line_of_action=rot @ np.array([mesh.hand * loa[0], loa[1]]),
+        base_radius1_m=geometry.tooth1.base_radius_m,
+        base_radius2_m=geometry.tooth2.base_radius_m,
+        ratio=ratio,
+        hand=float(mesh.hand),
+        dofs=tuple(int(i) for i in mesh.dofs),
+        stiffness_guess_n_per_m=float(guess),
+        driver_teeth=int(z1),
+    )
+    return m_int, m_real, curves, ccurves, packed
+
+
+def pack_model(
+    machine,
+    linear: LinearSystem,
+    layout,
+    sites: tuple[BearingSite, ...],
+    meshes: list[MeshInput],
+    options: RunOptions,
+    seed,
+    *,
+    input_dof: int,
+    input_coupling,
+    table_torques=None,
+) -> Packed:
+    """All kernel arrays of a run of any layout (see :mod:`cmsim.dynamics._kernels` for the layout).
+
+    ``machine``: what the bearing faults are checked against (bearings, friction); ``linear``: its
+    assembled M, C, K; ``layout``: its dof layout (names, ``index(node, component)``, rotation,
+    speed_factor, shaft_of), with the load inertia's dof ``out_theta``; ``sites``: the bearings, in the
+    order of their rows; ``meshes``: one :class:`MeshInput` per mesh; ``input_dof`` and
+    ``input_coupling``: the dof the imposed input angle reaches and its coupling; ``table_torques``: the
+    load torques [N m] of the tables across a varying torque (shared by the meshes), default the run's.
+    ``seed`` (an int, a sequence of ints or a SeedSequence) gives two independent streams: the cage
+    phases of the bearings, and the ball slip, so that changing the slip leaves the phases as they were.
+    """
+    n_dof = len(layout.names)
+    phase_rng, slip_rng = _streams(seed)
+    omega = options.speed_rad_s
+    load_dof = layout.index("out", "theta")
+    # the load opposes the output's nominal rotation
+    load_sign = -1.0 if layout.speed_factor[load_dof] > 0.0 else 1.0
+    f_ext = np.zeros(n_dof)
+    f_ext[load_dof] = load_sign * options.torque_nm
+    cd, ci, cp = _csr(linear.damping)
+    torque_prof, speed_prof = pack_profiles(options)
+    span = _slip_span_s(options, omega, speed_prof)
+    bearings, slip_dt, cage_speeds = _pack_bearings(machine, sites, layout, options, phase_rng, slip_rng, span)
+    d_int = np.zeros(K.N_DRIVE_INT, np.int64)
+    d_int[K.OP_TORQUE_VARIES] = int(options.torque_profile is not None)
+    d_int[K.OP_SPEED_VARIES] = int(options.speed_profile is not None)
+    d_int[K.OP_TABLES] = len(meshes[0].tables) if meshes[0].tables else 1
+    d_real = np.zeros(K.N_DRIVE_REAL)
+    d_real[K.OP_OMEGA] = omega
+    d_real[K.OP_SLIP_DT] = slip_dt
+    d_real[K.OP_TLOAD] = options.torque_nm
+    d_real[K.OP_KIN] = input_coupling.torsion_stiffness_n_m_per_rad
+    d_real[K.OP_CIN] = input_coupling.torsion_damping_n_m_s_per_rad
+    rows = [_pack_mesh(mesh, options) for mesh in meshes]
+    grid = np.array([options.torque_nm]) if table_torques is None else np.asarray(table_torques, dtype=float)
+    ld, li, lp = _csr(np.hstack([linear.stiffness, linear.damping]))
+    slot_counts = [int(m_int[K.I_SLOTS]) for m_int, *_ in rows]
+    row = row_layout(n_dof, len(sites), slot_counts)
     params = K.Params(
         linear=K.Linear(
-            minv=1.0 / lin.mass,
+            minv=1.0 / linear.mass,
             kc_data=ld,
             kc_index=li,
             kc_pointer=lp,
@@ -440,14 +551,15 @@ def pack_parameters(
             rotation=np.ascontiguousarray(layout.rotation, dtype=np.bool_),
             input_dof=int(input_dof),
             load_dof=int(load_dof),
+            load_sign=load_sign,
         ),
-        bearings=K.Bearings(ints=b_int, reals=b_real, slip=slip),
+        bearings=bearings,
         mesh=K.Meshes(
-            ints=np.array([mi for mi, _, _ in meshes], np.int64),
-            reals=np.array([mr for _, mr, _ in meshes], float),
-            dofs=np.array([md for _, _, md in meshes], np.int64),
-            curves=stack_padded(curve_list),
-            compliance=stack_padded(compliance_list),
+            ints=np.array([r[0] for r in rows], np.int64),
+            reals=np.array([r[1] for r in rows], float),
+            dofs=np.array([mesh.dofs for mesh in meshes], np.int64),
+            curves=stack_padded([r[2] for r in rows]),
+            compliance=stack_padded([r[3] for r in rows]),
             table_torques=np.ascontiguousarray(grid),
         ),
         drive=K.Drive(ints=d_int, reals=d_real),
@@ -455,19 +567,74 @@ def pack_parameters(
         rows=np.array([row.bearing, row.mesh, row.power, row.energy, row.jump, row.pairs, row.width], np.int64),
         contact_work=np.zeros(K.contact_work_size(2 * max(slot_counts))),
     )
+    packed_meshes = tuple(r[4] for r in rows)
+    first = packed_meshes[0]
     return Packed(
         params=params,
-        linear=lin,
-        table=table,
-        slots=int(m_int[K.I_SLOTS]),
-        line_of_action=loa,
-        base_radius1_m=pair_geometry.tooth1.base_radius_m,
-        base_radius2_m=pair_geometry.tooth2.base_radius_m,
-        ratio=ratio,
+        linear=linear,
+        table=first.table,
+        slots=first.slots,
+        line_of_action=first.line_of_action,
+        base_radius1_m=first.base_radius1_m,
+        base_radius2_m=first.base_radius2_m,
+        ratio=first.ratio,
         bearing_cage_speed_rad_s=cage_speeds,
-        mesh_stiffness_guess_n_per_m=float(guess),
-        mesh_model="original" if compliance is not None else "precalculated",
+        mesh_stiffness_guess_n_per_m=first.stiffness_guess_n_per_m,
+        mesh_model="original" if meshes[0].compliance is not None else "precalculated",
         layout=layout,
         row=row,
-        bearing_nodes=BEARING_NODES,
+        bearing_nodes=tuple(site.name for site in sites),
+        meshes=packed_meshes,
+    )
+
+
+def pack_parameters(
+    transmission,
+    table: MeshTable | None,
+    options: RunOptions,
+    seed,
+    pair_geometry,
+    *,
+    tables: list | None = None,
+    compliance=None,
+    layout=None,
+) -> Packed:
+    """All kernel arrays for one run of the seed's transmission (see :mod:`cmsim.dynamics._kernels`).
+
+    ``seed`` (an int, a sequence of ints or a SeedSequence) gives two
+    independent streams: the cage phases of the four bearings, and the ball
+    slip, so that changing the slip leaves the phases as they were.
+
+    ``tables``: (load torque [N m], MeshTable) pairs, ascending, for a varying
+    torque with the pre-calculated model (``table`` is then the first);
+    ``compliance``: the :class:`~cmsim.stiffness.compliance_table.ComplianceTable`
+    of the original model (its geometric table replaces ``table``); ``layout``: the dof layout
+    (default :func:`cmsim.dynamics.dofs.paper_layout` of ``transmission``), whose ``speed_factor``,
+    ``rotation`` and ``index`` give the packed dof roles.
+    """
+    if layout is None:
+        layout = paper_layout(transmission)
+    ratio = transmission.gear1.teeth / transmission.gear2.teeth
+    # the paper's one mesh, gear 1 on 1R1 driving gear 2 on 2R1; its frame is the kernel's: line of
+    # centres along +y, the driver turning positively
+    mesh = MeshInput(
+        pair=transmission,
+        geometry=pair_geometry,
+        table=table,
+        tables=tables,
+        compliance=compliance,
+        driver_torque_nm=options.torque_nm * ratio,
+        dofs=tuple(layout.index(node, c) for node in GEAR_NODES for c in ("x", "y", "theta")),
+    )
+    return pack_model(
+        transmission,
+        assemble(transmission),
+        layout,
+        bearing_sites(transmission, layout),
+        [mesh],
+        options,
+        seed,
+        input_dof=layout.index(INPUT_NODE, "theta"),
+        input_coupling=transmission.input_coupling,
+        table_torques=[t for t, _ in tables] if tables else None,
     )

@@ -8,7 +8,6 @@ table (original model) -> kernel arrays -> static equilibrium -> settle
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -27,7 +26,9 @@ from .equilibrium import natural_frequencies_hz, static_equilibrium
 from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
 from .record import Record
+from .record_channels import add_powers, nominal_motion, tacho
 from .reference import integrate_reference
+from .trains import highest_mesh_order, is_drivetrain, pack_drivetrain, train_channels
 
 if TYPE_CHECKING:
     from ..stiffness.compliance_table import ComplianceTable
@@ -109,6 +110,14 @@ def prepare(
     terms (:func:`cmsim.dynamics.pack.place_load_zone_defects`); the
     equilibrium returned is that of the faulty bearings.
     """
+    if is_drivetrain(transmission):
+        one_stage = transmission.as_transmission()
+        if one_stage is None:
+            if table is not None:
+                raise InputError("table", "a drivetrain's mesh tables are obtained per mesh (get_table), not given")
+            packed = pack_drivetrain(transmission, options, get_table=get_table, get_compliance=get_compliance)
+            return _solved(packed)
+        transmission = one_stage
     validate_bearing_faults(options.bearing_faults, transmission)
     validate_gear_faults(options.gear_faults, transmission)
     pair = pair_geometry(transmission)
@@ -118,6 +127,12 @@ def prepare(
         transmission, options, table=table, get_table=get_table, get_compliance=get_compliance
     )
     packed = pack_parameters(transmission, table, options, options.seed, pair, tables=tables, compliance=compliance)
+    return _solved(packed)
+
+
+def _solved(packed: Packed) -> tuple[Packed, np.ndarray, float]:
+    """The packed run with its outer-race defects placed, its static equilibrium state and highest natural
+    frequency [Hz]."""
     place_load_zone_defects(packed, static_equilibrium)
     q0 = static_equilibrium(packed)
     highest = float(natural_frequencies_hz(packed, q0).max())
@@ -141,17 +156,9 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
 
     t0 is the absolute time of sample 0 of the record (the end of the settle time).
     """
-    n = out.shape[0]
-    fs = options.sample_rate_hz
-    t = t0 + (first + np.arange(n)) / fs
-    torque_prof, speed_prof = packed.params.profiles.torque, packed.params.profiles.speed
-    if options.speed_profile is None:
-        omega = options.speed_rad_s
-        angle = omega * t
-    else:
-        omega = K.profile_values(speed_prof, t, 0)
-        angle = K.profile_values(speed_prof, t, 1)
-    torque = options.torque_nm if options.torque_profile is None else K.profile_values(torque_prof, t, 0)
+    if packed.names is not None:
+        return train_channels(out, packed, options, t0, first)
+    t, omega, angle, torque = nominal_motion(packed, options, t0, first, out.shape[0])
     layout, row, roles = packed.layout, packed.row, packed.params.roles
     n_dof = len(layout.names)
     q, qd = out[:, :n_dof], out[:, n_dof : 2 * n_dof]
@@ -179,7 +186,7 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     add("dte_m", rel @ d + packed.base_radius2_m * (q[:, g2t] + packed.ratio * q[:, g1t]), "m")
     # the encoder pair's transmission error: the rotations alone, r_b1 theta_1 + r_b2 theta_2 about the
     # nominal motion (gear 2 turns clockwise, so theta_2's nominal -z1/z2 Phi cancels r_b1 Phi)
-    m_real, d_real = packed.params.mesh.reals[0], packed.params.drive.reals
+    m_real = packed.params.mesh.reals[0]
     add("te_angular_m", m_real[K.M_RB1] * q[:, g1t] + m_real[K.M_RB2] * q[:, g2t], "m")
     add("mesh_force_n", out[:, row.mesh], "N")
     add("mesh_force_reverse_n", out[:, row.mesh + 1], "N")
@@ -196,28 +203,10 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
         add(f"bearing_{node}_force_oloa_n", f @ perp, "N")
     for i in np.flatnonzero(layout.lateral):  # each node's x and y, in the order of the dofs
         add(f"{layout.names[i]}_m", q[:, i], "m")
-    i_in = roles.input_dof
-    if options.speed_profile is None:
-        input_torque = out[:, row.power] / (roles.speed_factor[i_in] * omega)
-    else:  # the coupling's torque itself (the speed may pass through 0)
-        input_torque = -(d_real[K.OP_KIN] * q[:, i_in] + d_real[K.OP_CIN] * qd[:, i_in])
-    add("input_torque_nm", input_torque, "N m")
-    add("power_input_w", out[:, row.power], "W")
-    add("power_output_w", out[:, row.power + 1], "W")
-    add("power_dissipated_w", out[:, row.power + 2], "W")
-    if options.energy_audit:
-        add("power_parametric_w", out[:, row.power + 3], "W")
-        add("mechanical_energy_j", out[:, row.energy], "J")
-        add("work_parametric_jump_j", out[:, row.jump], "J")
-    add("tacho1", _tacho(ch["gear1_angle_rad"]), "1")
-    add("tacho2", _tacho(-ch["gear2_angle_rad"]), "1")
+    add_powers(add, out, packed, options, q, qd, omega)
+    add("tacho1", tacho(ch["gear1_angle_rad"]), "1")
+    add("tacho2", tacho(-ch["gear2_angle_rad"]), "1")
     return ch, units
-
-
-def _tacho(angle_rad: np.ndarray, width: float = 0.02) -> np.ndarray:
-    """One rectangular pulse per revolution (the leading 2 % of each turn)."""
-    frac = np.mod(angle_rad / (2.0 * math.pi), 1.0)
-    return (frac < width).astype(np.float64)
 
 
 def simulate(
@@ -321,7 +310,7 @@ def simulate_prepared(
     packed, y, highest_hz = prepared
     y = y.copy()
     fs = options.sample_rate_hz
-    sub = options.substeps_per_sample(highest_hz, rpm_to_hz(transmission.gear1.teeth * options.highest_speed_rpm))
+    sub = options.substeps_per_sample(highest_hz, rpm_to_hz(highest_mesh_order(packed) * options.highest_speed_rpm))
     settle_samples = int(round(options.settle_s * fs)) + 1
     t0 = (settle_samples - 1) / fs
     channels: dict[str, np.ndarray] = {}
@@ -403,6 +392,11 @@ def simulate_prepared(
         "cage_slip": options.cage_slip,
         "cage_slip_mean": options.cage_slip_mean,
         "mesh_torque_nm": packed.table.torque_nm if options.mesh_model == "precalculated" else None,
+        **(
+            {"mesh_torques_nm": {m.name: m.table.torque_nm for m in packed.meshes}}
+            if packed.names is not None and options.mesh_model == "precalculated"
+            else {}
+        ),
         "mesh_model": options.mesh_model,
         "torque_profile": options.torque_profile.parameters() if options.torque_profile is not None else None,
         "speed_profile": options.speed_profile.parameters() if options.speed_profile is not None else None,

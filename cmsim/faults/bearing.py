@@ -68,6 +68,7 @@ amplitude [m], wear by the extra clearance [m].
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 from ..errors import InputError, did_you_mean
@@ -85,6 +86,8 @@ __all__ = [
 ]
 
 RACES = ("outer", "inner")
+#: a bearing's name: a letter or digit, then letters, digits, '_' or '-', at most 40 characters
+_BEARING_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]{0,39}")
 #: the largest extra clearance accepted [m]
 MAX_EXTRA_CLEARANCE_M = 1e-3
 #: the largest waviness order accepted
@@ -92,12 +95,13 @@ MAX_WAVINESS_ORDER = 1000
 
 
 def _check_node(value) -> str:
-    if not isinstance(value, str):
-        raise InputError("bearing", f"{describe(value)}, expected a bearing node; allowed: {', '.join(BEARING_NODES)}")
-    if value not in BEARING_NODES:
+    """A bearing's name: on the seed's transmission its node (1b1, 1b2, 2b1, 2b2), on a drivetrain the name
+    of one of its bearings (checked against the machine by :func:`validate_bearing_faults`)."""
+    if not isinstance(value, str) or not _BEARING_NAME.fullmatch(value):
         raise InputError(
             "bearing",
-            f"{value!r} is not a bearing node{did_you_mean(value, BEARING_NODES)}; allowed: {', '.join(BEARING_NODES)}",
+            f"{describe(value)}, expected the name of a bearing; allowed: {', '.join(BEARING_NODES)} on the "
+            "seed's transmission, a [[bearings]] name on a drivetrain",
         )
     return value
 
@@ -291,6 +295,13 @@ def validate_bearing_faults(faults, transmission, field: str = "bearing_faults")
     faults = check_fault_tuple(faults, field)
     for i, fault in enumerate(faults):
         where = f"{field}[{i}]"
+        if fault.bearing not in transmission.bearings:
+            names = tuple(transmission.bearings)
+            raise InputError(
+                f"{where}.bearing",
+                f"{fault.bearing!r} is not a bearing of the machine{did_you_mean(fault.bearing, names)}; "
+                f"allowed: {', '.join(names)}",
+            )
         brg = transmission.bearings[fault.bearing]
         z = brg.balls
         radius = 0.5 * brg.ball_diameter_m

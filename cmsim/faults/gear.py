@@ -33,6 +33,7 @@ again) and the dynamic model needs no special case:
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,21 +55,37 @@ __all__ = [
 ]
 
 
+#: a gear's name on a drivetrain: a letter or digit, then letters, digits, '_' or '-', at most 40 characters
+_GEAR_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]{0,39}")
+
+
 def _gear_tooth(obj, transmission=None):
-    object.__setattr__(obj, "gear", check_int("gear", obj.gear, ge=1, le=2))
+    """Check a fault's gear (1 or 2 of a one-stage pair, or a gear's name on a drivetrain) and tooth."""
+    if isinstance(obj.gear, str):
+        if not _GEAR_NAME.fullmatch(obj.gear):
+            raise InputError(
+                "gear", f"{obj.gear!r} is not a gear's name; allowed: 1 or 2, or the name of a drivetrain's gear"
+            )
+    else:
+        object.__setattr__(obj, "gear", check_int("gear", obj.gear, ge=1, le=2))
     if hasattr(obj, "tooth"):
         object.__setattr__(obj, "tooth", check_int("tooth", obj.tooth, ge=0))
-        if transmission is not None:
+        if transmission is not None and not isinstance(obj.gear, str):
             z = getattr(transmission, f"gear{obj.gear}").teeth
             if obj.tooth >= z:
                 raise range_error("tooth", obj.tooth, f"does not exist on gear {obj.gear}", ge=0, le=z - 1)
+
+
+def gear_label(gear) -> str:
+    """The label of a fault's gear: ``gear1`` for gear 1 of a pair, the name itself on a drivetrain."""
+    return gear if isinstance(gear, str) else f"gear{gear}"
 
 
 @dataclass(frozen=True)
 class RootCrack:
     """A root crack of ``depth_m`` at ``angle_deg`` to the tooth centre line."""
 
-    gear: int
+    gear: int | str
     tooth: int
     depth_m: float
     angle_deg: float = 45.0
@@ -79,14 +96,14 @@ class RootCrack:
         object.__setattr__(self, "angle_deg", check_real("angle_deg", self.angle_deg, gt=0.0, le=90.0))
 
     def label(self):
-        return "root_crack", f"gear{self.gear}:tooth{self.tooth}", self.depth_m, "m"
+        return "root_crack", f"{gear_label(self.gear)}:tooth{self.tooth}", self.depth_m, "m"
 
 
 @dataclass(frozen=True)
 class ToothSpall:
     """Pitting centred at ``radius_m`` on the working flank, ``width_m`` along the profile (radially)."""
 
-    gear: int
+    gear: int | str
     tooth: int
     radius_m: float
     width_m: float
@@ -101,14 +118,14 @@ class ToothSpall:
         object.__setattr__(self, "face_fraction", check_real("face_fraction", self.face_fraction, gt=0.0, le=1.0))
 
     def label(self):
-        return "spall", f"gear{self.gear}:tooth{self.tooth}", self.width_m, "m"
+        return "spall", f"{gear_label(self.gear)}:tooth{self.tooth}", self.width_m, "m"
 
 
 @dataclass(frozen=True)
 class ChippedTip:
     """The tip of one tooth lowered by ``height_m``."""
 
-    gear: int
+    gear: int | str
     tooth: int
     height_m: float
 
@@ -117,28 +134,28 @@ class ChippedTip:
         object.__setattr__(self, "height_m", check_real("height_m", self.height_m, gt=0.0))
 
     def label(self):
-        return "chipped_tip", f"gear{self.gear}:tooth{self.tooth}", self.height_m, "m"
+        return "chipped_tip", f"{gear_label(self.gear)}:tooth{self.tooth}", self.height_m, "m"
 
 
 @dataclass(frozen=True)
 class MissingTooth:
     """A broken-off tooth."""
 
-    gear: int
+    gear: int | str
     tooth: int
 
     def __post_init__(self):
         _gear_tooth(self)
 
     def label(self):
-        return "missing_tooth", f"gear{self.gear}:tooth{self.tooth}", 1.0, "1"
+        return "missing_tooth", f"{gear_label(self.gear)}:tooth{self.tooth}", 1.0, "1"
 
 
 @dataclass(frozen=True)
 class Eccentricity:
     """The gear's teeth centred ``eccentricity_m`` off its axis, towards ``phase_deg`` at rotation 0."""
 
-    gear: int
+    gear: int | str
     eccentricity_m: float
     phase_deg: float = 0.0
 
@@ -148,14 +165,14 @@ class Eccentricity:
         object.__setattr__(self, "phase_deg", check_real("phase_deg", self.phase_deg))
 
     def label(self):
-        return "eccentricity", f"gear{self.gear}", self.eccentricity_m, "m"
+        return "eccentricity", gear_label(self.gear), self.eccentricity_m, "m"
 
 
 @dataclass(frozen=True)
 class ProfileErrors:
     """Random pitch and profile-slope deviations of every tooth of a gear at an ISO 1328-1 grade."""
 
-    gear: int
+    gear: int | str
     quality_grade: int
     seed: int = 0
 
@@ -165,7 +182,7 @@ class ProfileErrors:
         object.__setattr__(self, "seed", check_int("seed", self.seed, ge=0))
 
     def label(self):
-        return "profile_errors", f"gear{self.gear}", float(self.quality_grade), "ISO 1328 grade"
+        return "profile_errors", gear_label(self.gear), float(self.quality_grade), "ISO 1328 grade"
 
 
 GEAR_FAULTS = (RootCrack, ToothSpall, ChippedTip, MissingTooth, Eccentricity, ProfileErrors)
@@ -219,6 +236,11 @@ def validate_gear_faults(faults, transmission) -> None:
     pair = None
     for i, f in enumerate(faults):
         where = f"faults[{i}]"
+        if isinstance(f.gear, str):
+            raise InputError(
+                f"{where}.gear",
+                f"{f.gear!r} names a drivetrain's gear; allowed on a one-stage transmission: 1 (the driver) or 2",
+            )
         try:
             _gear_tooth(f, transmission)
         except InputError as exc:

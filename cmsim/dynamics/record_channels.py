@@ -1,0 +1,52 @@
+"""Parts every record shares, whatever the machine: the nominal motion, the powers, the tacho pulses."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _kernels as K
+from .options import RunOptions
+
+__all__ = ["add_powers", "nominal_motion", "tacho"]
+
+
+def nominal_motion(packed, options: RunOptions, t0: float, first: int, count: int):
+    """Absolute times [s], the input's nominal speed [rad/s] and angle [rad], and the load torque [N m]
+    of samples first ... first + count - 1 of a record whose sample 0 is at t0 [s]."""
+    t = t0 + (first + np.arange(count)) / options.sample_rate_hz
+    torque_prof, speed_prof = packed.params.profiles.torque, packed.params.profiles.speed
+    if options.speed_profile is None:
+        omega = options.speed_rad_s
+        angle = omega * t
+    else:
+        omega = K.profile_values(speed_prof, t, 0)
+        angle = K.profile_values(speed_prof, t, 1)
+    torque = options.torque_nm if options.torque_profile is None else K.profile_values(torque_prof, t, 0)
+    return t, omega, angle, torque
+
+
+def add_powers(add, out: np.ndarray, packed, options: RunOptions, q: np.ndarray, qd: np.ndarray, omega) -> None:
+    """The input torque [N m], the powers [W] and (with the energy audit) the energy channels [J] of the
+    kernel's output rows, through ``add(name, values, unit)``."""
+    row, roles, d_real = packed.row, packed.params.roles, packed.params.drive.reals
+    i_in = roles.input_dof
+    if options.speed_profile is None:
+        input_torque = out[:, row.power] / (roles.speed_factor[i_in] * omega)
+    else:  # the coupling's torque itself (the speed may pass through 0)
+        input_torque = -(d_real[K.OP_KIN] * q[:, i_in] + d_real[K.OP_CIN] * qd[:, i_in])
+    add("input_torque_nm", input_torque, "N m")
+    add("power_input_w", out[:, row.power], "W")
+    add("power_output_w", out[:, row.power + 1], "W")
+    add("power_dissipated_w", out[:, row.power + 2], "W")
+    if options.energy_audit:
+        add("power_parametric_w", out[:, row.power + 3], "W")
+        add("mechanical_energy_j", out[:, row.energy], "J")
+        add("work_parametric_jump_j", out[:, row.jump], "J")
+
+
+def tacho(angle_rad: np.ndarray, width: float = 0.02) -> np.ndarray:
+    """One rectangular pulse per revolution (the leading 2 % of each turn) of a positive angle [rad]."""
+    frac = np.mod(angle_rad / (2.0 * math.pi), 1.0)
+    return (frac < width).astype(np.float64)

@@ -1,0 +1,361 @@
+"""A run of a drivetrain of any topology: its meshes' tables at their torques, its kernel arrays, its channels.
+
+A :class:`cmsim.drivetrain.Drivetrain` (passed in: the dynamics layer does not
+import the train module) is packed element by element: M, C, K assembled by
+dof index (:func:`cmsim.dynamics.assembly.assemble_drivetrain`), the train's
+bearings in its order, one mesh row per mesh with the mesh table of its pair
+(:meth:`~cmsim.drivetrain.Drivetrain.mesh_pair`) at the torque on its driver,
+its frame turned to its line of centres and mirrored where its driver turns
+negatively, the drive's coupling on the drive node and the load on the load
+inertia ``out_theta``.
+
+Torques. Every mesh carries the load's power (losses aside): the torque on the
+driver of mesh k is T_k = T_load |s_load / s_k|, s the shafts' nominal speed
+factors (:func:`mesh_torque_factors`); a mesh off the path from the drive to
+the load carries none, and is refused (its table has no load to be computed
+at).
+
+Channels (:func:`train_channels`), named by the train's elements: per gear
+``<gear>_angle_rad`` and ``<gear>_speed_rad_s``; per mesh ``<mesh>_dte_m``,
+``<mesh>_te_angular_m``, ``<mesh>_force_n``, ``<mesh>_force_reverse_n``,
+``<mesh>_squeeze_force_n``, ``<mesh>_friction_torque_driver_nm``,
+``<mesh>_friction_torque_driven_nm`` and ``<mesh>_force_pair<j>_n``; per
+bearing ``bearing_<name>_force_x_n`` and ``_y_n``; per node ``<node>_x_m`` and
+``<node>_y_m``; per shaft ``tacho_<shaft>``; and those of every run
+(``time_s``, ``torque_nm``, ``speed_rpm``, ``input_torque_nm``, the powers).
+A one-stage train in the seed's layout is run as its
+:class:`~cmsim.transmission.Transmission` instead, with the seed's channel names
+(:func:`cmsim.dynamics.simulate.simulate`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ..errors import InputError, did_you_mean
+from ..geometry.pair import pair_geometry
+from ..stiffness.build import build_mesh_table
+from ..units import deg_to_rad, rad_s_to_rpm
+from . import _kernels as K
+from .assembly import assemble_drivetrain
+from .options import RunOptions
+from .pack import BearingSite, MeshInput, Packed, pack_model
+from .record_channels import add_powers, nominal_motion, tacho
+
+__all__ = [
+    "TrainNames",
+    "is_drivetrain",
+    "mesh_torque_factors",
+    "mesh_gear_faults",
+    "pack_drivetrain",
+    "highest_mesh_order",
+    "train_channels",
+]
+
+
+def is_drivetrain(machine) -> bool:
+    """Whether ``machine`` is a drivetrain (shafts, gears, meshes) rather than a one-stage transmission."""
+    return hasattr(machine, "meshes") and hasattr(machine, "shafts") and hasattr(machine, "dof_layout")
+
+
+def _driving_mesh(train) -> dict[str, int]:
+    """The mesh that drives each shaft but the drive's: the first, in the train's order, that reaches it."""
+    reached = {train.drive.shaft}
+    driving: dict[str, int] = {}
+    changed = True
+    while changed:
+        changed = False
+        for k, m in enumerate(train.meshes):
+            a, b = train.gear(m.driver).shaft, train.gear(m.driven).shaft
+            if a in reached and b not in reached:
+                reached.add(b)
+                driving[b] = k
+                changed = True
+    return driving
+
+
+def mesh_torque_factors(train) -> dict[str, float]:
+    """Torque on each mesh's driver per unit load torque [-]: |s_load / s_driver|, s the speed factors.
+
+    The load's power passes through every mesh on the path from the drive to
+    the load (the meshes that drive the load's shaft, back to the drive's):
+    T_k omega_k = T_load omega_load without losses.
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+        The train.
+
+    Returns
+    -------
+    dict
+        Mesh name -> T_driver / T_load.
+
+    Raises
+    ------
+    InputError
+        At ``meshes[k]`` for a mesh off that path (it carries no torque).
+
+    References
+    ----------
+    .. [1] J. E. Shigley, C. R. Mischke & R. G. Budynas, *Mechanical
+       Engineering Design*, 7th ed., McGraw-Hill 2004, section 13-13 (gear
+       trains: speed ratios; power through the train).
+    """
+    factors = train.speed_factors()
+    driving = _driving_mesh(train)
+    path: list[int] = []
+    shaft = train.load.shaft
+    while shaft != train.drive.shaft:
+        k = driving[shaft]
+        path.append(k)
+        shaft = train.gear(train.meshes[k].driver).shaft
+    out: dict[str, float] = {}
+    s_load = factors[train.load.shaft]
+    for k, m in enumerate(train.meshes):
+        if k not in path:
+            raise InputError(
+                f"meshes[{k}]",
+                f"mesh '{m.name}' is not on the path from the drive's shaft '{train.drive.shaft}' to the load's "
+                f"'{train.load.shaft}', so it carries no torque to compute its mesh table at; allowed: trains whose "
+                "meshes all carry the load's power",
+            )
+        out[m.name] = abs(s_load / factors[train.gear(m.driver).shaft])
+    return out
+
+
+def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
+    """The gear faults of one mesh's table: those on its driver as gear 1, on its driven gear as gear 2.
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+    faults : tuple
+        Gear faults (:mod:`cmsim.faults.gear`) naming the train's gears (``gear = "g3"``).
+    mesh_name : str
+
+    Returns
+    -------
+    tuple
+        The faults of the mesh's two gears, each with ``gear`` 1 or 2 (a gear meshing twice, an idler,
+        has its faults in both meshes' tables).
+
+    Raises
+    ------
+    InputError
+        At ``faults[i].gear`` for a number or an unknown name, with the gears allowed.
+    """
+    names = tuple(g.name for g in train.gears)
+    mesh = train.mesh(mesh_name)
+    out = []
+    for i, f in enumerate(faults):
+        if not isinstance(f.gear, str) or f.gear not in names:
+            hint = did_you_mean(str(f.gear), names) if isinstance(f.gear, str) else ""
+            raise InputError(
+                f"faults[{i}].gear",
+                f"{f.gear!r} is not a gear of the train{hint}; allowed: {', '.join(names)}",
+            )
+        if f.gear in (mesh.driver, mesh.driven):
+            out.append(dataclasses.replace(f, gear=1 if f.gear == mesh.driver else 2))
+    return tuple(out)
+
+
+def _check_gear_faults(train, faults) -> None:
+    """Every fault on a gear of the train, its tooth on that gear (the pair's checks follow per mesh)."""
+    for mesh in train.meshes:
+        mesh_gear_faults(train, faults, mesh.name)
+    for i, f in enumerate(faults):
+        tooth = getattr(f, "tooth", None)
+        teeth = train.gear(f.gear).gear.teeth
+        if tooth is not None and tooth >= teeth:
+            raise InputError(
+                f"faults[{i}].tooth", f"{tooth} does not exist on gear '{f.gear}'; allowed: 0 to {teeth - 1}"
+            )
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainNames:
+    """What the channels of a train are named by: each gear's (name, theta dof, speed factor), each mesh's
+    name, each shaft's (name, a theta dof on it, speed factor), the lateral dofs."""
+
+    gears: tuple[tuple[str, int, float], ...]
+    meshes: tuple[str, ...]
+    shafts: tuple[tuple[str, int, float], ...]
+
+
+def _frame(deg: float, hand: float) -> tuple[float, float, float]:
+    """cos, sin of the turn from the kernel's +y to a line of centres at ``deg`` from +x, and the hand."""
+    turn = deg_to_rad(deg - 90.0)
+    return math.cos(turn), math.sin(turn), hand
+
+
+def pack_drivetrain(train, options: RunOptions, *, get_table=None, get_compliance=None) -> Packed:
+    """The kernel arrays of a run of ``train`` (module doc: torques, frames, bearings).
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+    options : RunOptions
+        As for :func:`cmsim.dynamics.simulate.simulate`; ``gear_faults`` name the train's gears,
+        ``bearing_faults`` its bearings; ``mesh_torque_nm`` (if given) is the first mesh's driver torque,
+        the others' in proportion.
+    get_table : callable, optional
+        ``get_table(mesh_name, pair, torque_nm, faults)``: the mesh table of a mesh's pair at its driver's
+        torque [N m] (default: built).
+    get_compliance : callable, optional
+        ``get_compliance(mesh_name, pair, faults)``: the compliance table (original model).
+
+    Returns
+    -------
+    Packed
+        With ``meshes`` one :class:`~cmsim.dynamics.pack.PackedMesh` per mesh and ``names`` the channel naming.
+    """
+    _check_gear_faults(train, options.gear_faults)
+    layout = train.dof_layout()
+    factors = train.speed_factors()
+    torque_factors = mesh_torque_factors(train)
+    if get_table is None:
+
+        def get_table(name, pair, torque, faults):
+            return build_mesh_table(pair, torque, positions=options.positions, faults=faults)
+
+    if get_compliance is None:
+
+        def get_compliance(name, pair, faults):
+            from ..stiffness.compliance_table import build_compliance_table
+
+            return build_compliance_table(pair, positions=options.positions, faults=faults)
+
+    first = train.meshes[0].name
+    scale = (
+        1.0 if options.mesh_torque_nm is None else options.mesh_torque_nm / (options.torque_nm * torque_factors[first])
+    )
+    grid = None
+    if options.torque_profile is not None and options.mesh_model == "precalculated":
+        low, high = options.torque_profile.minimum(), options.torque_profile.maximum()
+        if high <= low:
+            high = low * (1.0 + 1e-6)
+        grid = [float(v) for v in np.linspace(low, high, options.profile_tables)]
+    meshes = []
+    for m in train.meshes:
+        pair = train.mesh_pair(m.name)
+        faults = mesh_gear_faults(train, options.gear_faults, m.name)
+        factor = torque_factors[m.name]
+        table, tables, compliance = None, None, None
+        if options.mesh_model == "original":
+            compliance = get_compliance(m.name, pair, faults)
+        elif grid is not None:
+            tables = [(t, get_table(m.name, pair, t * factor, faults)) for t in grid]
+            table = tables[0][1]
+        else:
+            table = get_table(m.name, pair, options.torque_nm * factor * scale, faults)
+        driver, driven = train.gear(m.driver), train.gear(m.driven)
+        hand = 1.0 if factors[driver.shaft] > 0.0 else -1.0
+        cos, sin, hand = _frame(m.line_of_centres_deg, hand)
+        meshes.append(
+            MeshInput(
+                pair=pair,
+                geometry=pair_geometry(pair),
+                table=table,
+                tables=tables,
+                compliance=compliance,
+                driver_torque_nm=options.torque_nm * factor,
+                dofs=tuple(layout.index(g.node, c) for g in (driver, driven) for c in ("x", "y", "theta")),
+                cos=cos,
+                sin=sin,
+                hand=hand,
+                name=m.name,
+                driver=m.driver,
+                driven=m.driven,
+            )
+        )
+    sites = tuple(BearingSite(b.name, b.node, b.bearing, factors[b.shaft]) for b in train.bearings)
+    packed = pack_model(
+        train,
+        assemble_drivetrain(train),
+        layout,
+        sites,
+        meshes,
+        options,
+        options.seed,
+        input_dof=layout.index(train.drive.node, "theta"),
+        input_coupling=train.drive.coupling,
+        table_torques=grid,
+    )
+    names = TrainNames(
+        gears=tuple((g.name, layout.index(g.node, "theta"), factors[g.shaft]) for g in train.gears),
+        meshes=tuple(m.name for m in train.meshes),
+        shafts=tuple((s.name, _shaft_rotation_dof(train, layout, s), factors[s.name]) for s in train.shafts),
+    )
+    return dataclasses.replace(packed, names=names)
+
+
+def _shaft_rotation_dof(train, layout, shaft) -> int:
+    """The dof a shaft's tacho reads: the rotation of its first gear's node, else of its first node with one."""
+    for g in train.gears:
+        if g.shaft == shaft.name:
+            return layout.index(g.node, "theta")
+    for node in shaft.node_names:
+        try:
+            return layout.index(node, "theta")
+        except KeyError:
+            continue
+    raise InputError(f"shafts.{shaft.name}", "has no node with a rotation; allowed: a shaft with a gear or bearing")
+
+
+def highest_mesh_order(packed: Packed) -> float:
+    """The highest mesh frequency over the input's rotation frequency [-]: max z_driver |s_driver|."""
+    factor = packed.params.roles.speed_factor
+    return max(m.driver_teeth * abs(factor[m.dofs[2]]) for m in packed.meshes)
+
+
+def train_channels(out: np.ndarray, packed: Packed, options: RunOptions, t0: float, first: int = 0):
+    """Named channels and units of a train's run from the kernel's output rows (module doc: the names).
+
+    t0 is the absolute time of sample 0 of the record (the end of the settle time).
+    """
+    t, omega, angle, torque = nominal_motion(packed, options, t0, first, out.shape[0])
+    layout, row, names = packed.layout, packed.row, packed.names
+    n_dof = len(layout.names)
+    q, qd = out[:, :n_dof], out[:, n_dof : 2 * n_dof]
+    ch: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+
+    def add(name, values, unit):
+        ch[name] = np.asarray(values, dtype=np.float64)
+        units[name] = unit
+
+    add("time_s", t - t0, "s")
+    add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
+    add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
+    for name, i, s in names.gears:
+        add(f"{name}_angle_rad", s * angle + q[:, i], "rad")
+        add(f"{name}_speed_rad_s", s * omega + qd[:, i], "rad/s")
+    pairs = row.pairs
+    for k, m in enumerate(packed.meshes):
+        g1x, g1y, g1t, g2x, g2y, g2t = m.dofs
+        rel = q[:, [g1x, g1y]] - q[:, [g2x, g2y]]
+        angular = m.hand * (m.base_radius1_m * q[:, g1t] + m.base_radius2_m * q[:, g2t])
+        add(f"{m.name}_dte_m", rel @ m.line_of_action + angular, "m")
+        add(f"{m.name}_te_angular_m", angular, "m")
+        base = row.mesh + K.N_MESH_OUT * k
+        add(f"{m.name}_force_n", out[:, base], "N")
+        add(f"{m.name}_force_reverse_n", out[:, base + 1], "N")
+        add(f"{m.name}_squeeze_force_n", out[:, base + 2], "N")
+        add(f"{m.name}_friction_torque_driver_nm", out[:, base + 3], "N m")
+        add(f"{m.name}_friction_torque_driven_nm", out[:, base + 4], "N m")
+        for j in range(m.slots):
+            add(f"{m.name}_force_pair{j}_n", out[:, pairs + j], "N")
+        pairs += m.slots
+    for b, name in enumerate(packed.bearing_nodes):
+        add(f"bearing_{name}_force_x_n", out[:, row.bearing + 2 * b], "N")
+        add(f"bearing_{name}_force_y_n", out[:, row.bearing + 2 * b + 1], "N")
+    for i in np.flatnonzero(layout.lateral):
+        add(f"{layout.names[i]}_m", q[:, i], "m")
+    add_powers(add, out, packed, options, q, qd, omega)
+    for name, i, s in names.shafts:
+        add(f"tacho_{name}", tacho(math.copysign(1.0, s) * (s * angle + q[:, i])), "1")
+    return ch, units
