@@ -37,6 +37,7 @@ The limits:
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -118,7 +119,7 @@ class StaticState:
 
 @functools.lru_cache(maxsize=64)
 def static_state(transmission, torque_nm: float, speed_rpm: float, friction: float = 0.0) -> StaticState:
-    """Static equilibrium of the healthy transmission at a load torque [N m] and input speed [rpm].
+    """Static equilibrium of the healthy transmission (or drivetrain) at a load torque [N m] and input speed [rpm].
 
     A coarse mesh table (16 positions, analytic compliance) at the run's gear-1 torque; the deviations
     are means over the mesh cycle, which is what the limits compare.
@@ -133,13 +134,19 @@ def static_state(transmission, torque_nm: float, speed_rpm: float, friction: flo
     from .equilibrium import natural_frequencies_hz, static_equilibrium
     from .options import RunOptions
     from .pack import pack_parameters
+    from .trains import is_drivetrain, pack_drivetrain
 
     options = RunOptions(
         torque_nm=torque_nm, speed_rpm=speed_rpm, duration_s=1.0, friction=friction, positions=_CHECK_POSITIONS
     )
-    gear1 = torque_nm * transmission.gear1.teeth / transmission.gear2.teeth
-    table = build_mesh_table(transmission, gear1, positions=_CHECK_POSITIONS)
-    packed = pack_parameters(transmission, table, options, 0, pair_geometry(transmission))
+    if is_drivetrain(transmission) and transmission.as_transmission() is None:
+        packed = pack_drivetrain(transmission, dataclasses.replace(options, seed=0))
+    else:
+        if is_drivetrain(transmission):
+            transmission = transmission.as_transmission()
+        gear1 = torque_nm * transmission.gear1.teeth / transmission.gear2.teeth
+        table = build_mesh_table(transmission, gear1, positions=_CHECK_POSITIONS)
+        packed = pack_parameters(transmission, table, options, 0, pair_geometry(transmission))
     q = static_equilibrium(packed)
     rot = packed.params.roles.rotation
     it = int(np.argmax(np.where(rot, 0.0, np.abs(q))))

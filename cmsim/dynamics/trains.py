@@ -20,7 +20,10 @@ Channels (:func:`train_channels`), named by the train's elements: per gear
 ``<mesh>_te_angular_m``, ``<mesh>_force_n``, ``<mesh>_force_reverse_n``,
 ``<mesh>_squeeze_force_n``, ``<mesh>_friction_torque_driver_nm``,
 ``<mesh>_friction_torque_driven_nm`` and ``<mesh>_force_pair<j>_n``; per
-bearing ``bearing_<name>_force_x_n`` and ``_y_n``; per node ``<node>_x_m`` and
+bearing ``bearing_<name>_force_x_n``, ``_y_n``, ``_loa_n`` and ``_oloa_n``
+(along and across the line of action of the first mesh, in the train's
+order, with a gear on its shaft, as the seed's bearings are along and across
+theirs); per node ``<node>_x_m`` and
 ``<node>_y_m``; per shaft ``tacho_<shaft>``; and those of every run
 (``time_s``, ``torque_nm``, ``speed_rpm``, ``input_torque_nm``, the powers).
 A one-stage train in the seed's layout is run as its
@@ -32,6 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -53,6 +57,7 @@ __all__ = [
     "pack_drivetrain",
     "highest_mesh_order",
     "train_channels",
+    "validate_train_faults",
 ]
 
 
@@ -163,17 +168,32 @@ def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
     return tuple(out)
 
 
-def _check_gear_faults(train, faults) -> None:
-    """Every fault on a gear of the train, its tooth on that gear (the pair's checks follow per mesh)."""
+def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
+    """Check faults against a train: gear faults name its gears (teeth that exist, and each mesh's pair
+    checks of :func:`cmsim.faults.gear.validate_gear_faults`), bearing faults its bearings
+    (:func:`cmsim.faults.bearing.validate_bearing_faults`).
+
+    Raises
+    ------
+    InputError
+        At ``faults[i].<field>`` or ``bearing_faults[i].<field>``, naming what is allowed.
+    """
+    from ..faults.bearing import validate_bearing_faults
+    from ..faults.gear import validate_gear_faults
+
     for mesh in train.meshes:
-        mesh_gear_faults(train, faults, mesh.name)
-    for i, f in enumerate(faults):
+        mesh_gear_faults(train, gear_faults, mesh.name)
+    for i, f in enumerate(gear_faults):
         tooth = getattr(f, "tooth", None)
         teeth = train.gear(f.gear).gear.teeth
         if tooth is not None and tooth >= teeth:
             raise InputError(
                 f"faults[{i}].tooth", f"{tooth} does not exist on gear '{f.gear}'; allowed: 0 to {teeth - 1}"
             )
+    for mesh in train.meshes:
+        validate_gear_faults(mesh_gear_faults(train, gear_faults, mesh.name), train.mesh_pair(mesh.name))
+    bearings = SimpleNamespace(bearings={b.name: b.bearing for b in train.bearings})
+    validate_bearing_faults(bearing_faults, bearings)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -184,6 +204,7 @@ class TrainNames:
     gears: tuple[tuple[str, int, float], ...]
     meshes: tuple[str, ...]
     shafts: tuple[tuple[str, int, float], ...]
+    bearing_directions: tuple[tuple[float, float], ...] = ()
 
 
 def _frame(deg: float, hand: float) -> tuple[float, float, float]:
@@ -213,7 +234,7 @@ def pack_drivetrain(train, options: RunOptions, *, get_table=None, get_complianc
     Packed
         With ``meshes`` one :class:`~cmsim.dynamics.pack.PackedMesh` per mesh and ``names`` the channel naming.
     """
-    _check_gear_faults(train, options.gear_faults)
+    validate_train_faults(train, options.gear_faults, options.bearing_faults)
     layout = train.dof_layout()
     factors = train.speed_factors()
     torque_factors = mesh_torque_factors(train)
@@ -285,10 +306,17 @@ def pack_drivetrain(train, options: RunOptions, *, get_table=None, get_complianc
         input_coupling=train.drive.coupling,
         table_torques=grid,
     )
+    directions = []
+    for b in train.bearings:
+        k = next(
+            k for k, m in enumerate(train.meshes) if b.shaft in (train.gear(m.driver).shaft, train.gear(m.driven).shaft)
+        )
+        directions.append(tuple(float(v) for v in packed.meshes[k].line_of_action))
     names = TrainNames(
         gears=tuple((g.name, layout.index(g.node, "theta"), factors[g.shaft]) for g in train.gears),
         meshes=tuple(m.name for m in train.meshes),
         shafts=tuple((s.name, _shaft_rotation_dof(train, layout, s), factors[s.name]) for s in train.shafts),
+        bearing_directions=tuple(directions),
     )
     return dataclasses.replace(packed, names=names)
 
@@ -351,8 +379,12 @@ def train_channels(out: np.ndarray, packed: Packed, options: RunOptions, t0: flo
             add(f"{m.name}_force_pair{j}_n", out[:, pairs + j], "N")
         pairs += m.slots
     for b, name in enumerate(packed.bearing_nodes):
-        add(f"bearing_{name}_force_x_n", out[:, row.bearing + 2 * b], "N")
-        add(f"bearing_{name}_force_y_n", out[:, row.bearing + 2 * b + 1], "N")
+        f = out[:, row.bearing + 2 * b : row.bearing + 2 * b + 2]
+        d = np.array(names.bearing_directions[b])
+        add(f"bearing_{name}_force_x_n", f[:, 0], "N")
+        add(f"bearing_{name}_force_y_n", f[:, 1], "N")
+        add(f"bearing_{name}_force_loa_n", f @ d, "N")
+        add(f"bearing_{name}_force_oloa_n", f @ np.array([d[1], -d[0]]), "N")
     for i in np.flatnonzero(layout.lateral):
         add(f"{layout.names[i]}_m", q[:, i], "m")
     add_powers(add, out, packed, options, q, qd, omega)

@@ -12,16 +12,15 @@ import numpy as np
 from ..dynamics.options import RunOptions
 from ..dynamics.record import Record
 from ..dynamics.simulate import simulate
-from ..features.extract import FeatureOptions, extract_features
-from ..geometry.bearing import orders_of_bearing
+from ..features.extract import BEARING_KEYS, FeatureOptions, extract_features
 from ..io.mesh_tables import table_getters
-from ..nodes import BEARING_NODES
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from ..units import rpm_to_hz
 from ..validation import field_default
 from .cases import Case
 from .channels import expand_channels, kept_channels
 from .faults import build_faults
+from .machine import reference_frequencies
 from .scenario import Scenario
 
 __all__ = [
@@ -31,7 +30,9 @@ __all__ = [
     "feature_options",
     "omitted_features",
     "reference_frequencies",
+    "bearing_of_channel",
     "run_case",
+    "shaft_of_channel",
     "tsa_enabled",
     "tsa_revolutions",
 ]
@@ -42,7 +43,7 @@ TSA_MIN_REVOLUTIONS = 2.0
 
 def channel_names(scenario: Scenario, available) -> list[str]:
     """The channels a dataset of ``scenario`` keeps."""
-    return expand_channels(scenario.channels, available)
+    return expand_channels(scenario.channels, available, scenario.catalogue)
 
 
 def recorded_speed_rpm(scenario: Scenario, params: dict) -> float:
@@ -58,25 +59,10 @@ def recorded_speed_rpm(scenario: Scenario, params: dict) -> float:
     return float((rpm_s[1] - rpm_s[0]) / (t1 - t0))
 
 
-def reference_frequencies(transmission, params: dict) -> dict[str, float]:
-    """Shaft, mesh and bearing frequencies [Hz] of an operating point, nominal and slipped."""
-    shaft1 = rpm_to_hz(params["speed_rpm"])
-    shaft2 = shaft1 * transmission.gear1.teeth / transmission.gear2.teeth
-    out = {"shaft1_hz": shaft1, "shaft2_hz": shaft2, "gmf_hz": transmission.gear1.teeth * shaft1}
-    for node in BEARING_NODES:
-        shaft = shaft1 if node[0] == "1" else shaft2
-        nominal = orders_of_bearing(transmission.bearings[node]).hz(shaft)
-        slipped = orders_of_bearing(transmission.bearings[node], params.get("cage_slip_mean") or 0.0).hz(shaft)
-        for key, value in nominal.items():
-            out[f"{node}_{key}"] = value
-            out[f"{node}_{key.replace('_hz', '_slipped_hz')}"] = slipped[key]
-    return out
-
-
 def run_options(scenario: Scenario, case: Case) -> RunOptions:
     p = case.params
     model = scenario.model
-    gear_faults, bearing_faults = build_faults(p["fault"], scenario.transmission, seed=case.case_uid % 2**63)
+    gear_faults, bearing_faults = build_faults(p["fault"], scenario.machine, seed=case.case_uid % 2**63)
     profiles = scenario.profiles
     return RunOptions(
         mesh_model=model.get("mesh_model", field_default(RunOptions, "mesh_model")),
@@ -103,10 +89,10 @@ def run_options(scenario: Scenario, case: Case) -> RunOptions:
 
 
 def add_sensors(record: Record, scenario: Scenario, rng: np.random.Generator) -> None:
-    """Add ``accel_<node>_m_s2`` channels (in place) from each bearing's force."""
+    """Add ``accel_<bearing>_m_s2`` channels (in place) from each bearing's force."""
     s = scenario.sensors
     path = TransferPath(s["resonance_hz"], s["damping_ratio"], s["effective_mass_kg"])
-    for node in BEARING_NODES:
+    for node in (b.name for b in scenario.view.bearings):
         force = record.channels[f"bearing_{node}_force_{s['direction']}_n"].astype(np.float64)
         accel = housing_acceleration(force, record.sample_rate_hz, path)
         if s["noise"]:
@@ -138,15 +124,17 @@ def tsa_revolutions(scenario: Scenario) -> tuple[float | None, int]:
         slowest = profile.minimum()
     else:
         slowest = speed.low if speed.is_range else min(speed.values)
-    z1, z2 = scenario.transmission.gear1.teeth, scenario.transmission.gear2.teeth
-    shaft = 2 if z1 < z2 else 1
-    return rpm_to_hz(scenario.duration_s * slowest * min(1.0, z1 / z2)), shaft
+    view = scenario.view
+    shaft = min(view.shafts, key=lambda s: (abs(s.speed_factor), s.name != view.shafts[0].name))
+    return rpm_to_hz(scenario.duration_s * slowest * abs(shaft.speed_factor)), _shaft_label(view, shaft.name)
 
 
 def _missing_tachos(scenario: Scenario) -> list[str]:
     """The tacho channels the TSA of the feature channels needs and the record does not keep."""
-    kept = kept_channels(scenario.channels)
-    needed = {f"tacho{_shaft_of_channel(c)}" for c in kept_channels(scenario.features["channels"])}
+    catalogue, view = scenario.catalogue, scenario.view
+    kept = kept_channels(scenario.channels, catalogue)
+    shafts = {shaft_of_channel(view, c) for c in kept_channels(scenario.features["channels"], catalogue)}
+    needed = {view.shaft(s).tacho for s in shafts}
     return sorted(needed - set(kept))
 
 
@@ -187,9 +175,9 @@ def omitted_features(scenario: Scenario) -> dict[str, str]:
 def feature_channels(scenario: Scenario, available) -> list[str]:
     """The channels whose features are computed: channels measured at a bearing, kept by the record
     (checked at load: :func:`cmsim.engine.scenario.scenario_from_mapping`)."""
-    channels = expand_channels(scenario.features["channels"], available)
+    channels = expand_channels(scenario.features["channels"], available, scenario.catalogue)
     for name in channels:
-        if _node_of_channel(name) is None:
+        if bearing_of_channel(scenario.view, name) is None:
             from ..errors import InputError
 
             raise InputError(
@@ -199,62 +187,77 @@ def feature_channels(scenario: Scenario, available) -> list[str]:
     return channels
 
 
-def case_features(record: Record, scenario: Scenario, transmission, params: dict) -> dict[str, float]:
-    """Features of one record (see :mod:`cmsim.features.extract`)."""
+def case_features(record: Record, scenario: Scenario, params: dict) -> dict[str, float]:
+    """Features of one record (see :mod:`cmsim.features.extract`): per shaft, its bearings' channels with
+    the mesh lines of its gears (one-stage: the seed's names; a train: per mesh, sidebands at both
+    shafts' speeds) and the TSA on the shaft's tacho."""
+    view = scenario.view
     options = feature_options(scenario)
-    freqs = reference_frequencies(transmission, {**params, "speed_rpm": recorded_speed_rpm(scenario, params)})
+    freqs = reference_frequencies(view, {**params, "speed_rpm": recorded_speed_rpm(scenario, params)})
     channels = feature_channels(scenario, record.channels)
     out: dict[str, float] = {}
     tsa = tsa_enabled(scenario)
-    for shaft, teeth in ((1, transmission.gear1.teeth), (2, transmission.gear2.teeth)):
-        chans = [c for c in channels if _shaft_of_channel(c) == shaft]
+    for shaft in view.shafts:
+        chans = [c for c in channels if shaft_of_channel(view, c) == shaft.name]
         if not chans:
             continue
         bearing_hz = {}
         for c in chans:
-            node = _node_of_channel(c)
-            bearing_hz[c] = (
-                {
-                    k: np.array([freqs[f"{node}_{k}_hz"]])
-                    for k in (
-                        "ftf",
-                        "bpfo",
-                        "bpfi",
-                        "bsf",
-                        "ftf_slipped",
-                        "bpfo_slipped",
-                        "bpfi_slipped",
-                        "bsf_slipped",
-                    )
-                }
-                if node
-                else {}
-            )
+            node = bearing_of_channel(view, c)
+            bearing_hz[c] = {k: np.array([freqs[f"{node}_{k}_hz"]]) for k in BEARING_KEYS}
         signals = {c: np.asarray(record.channels[c], dtype=np.float64)[None, :] for c in chans}
-        tacho = np.asarray(record.channels[f"tacho{shaft}"], dtype=np.float64)[None, :] if tsa else None
-        values = extract_features(
-            signals,
-            record.sample_rate_hz,
-            shaft_hz=np.array([freqs[f"shaft{shaft}_hz"]]),
-            teeth=teeth,
-            bearing_hz=bearing_hz,
-            tacho=tacho,
-            options=options,
-        )
+        tacho = np.asarray(record.channels[shaft.tacho], dtype=np.float64)[None, :] if tsa else None
+        if view.is_train:
+            from ..features.extract import MeshLines
+
+            meshes = [
+                MeshLines(
+                    name=m.prefix,
+                    teeth=m.teeth_on(shaft.name),
+                    shaft_hz=np.array([freqs[shaft.column]]),
+                    sidebands_hz={
+                        s: np.array([freqs[view.shaft(s).column]])
+                        for s in dict.fromkeys((m.driver_shaft, m.driven_shaft))
+                    },
+                    tacho=tacho,
+                )
+                for m in view.meshes_on(shaft.name)
+            ]
+            values = extract_features(
+                signals, record.sample_rate_hz, bearing_hz=bearing_hz, options=options, meshes=meshes
+            )
+        else:
+            mesh = view.meshes[0]
+            values = extract_features(
+                signals,
+                record.sample_rate_hz,
+                shaft_hz=np.array([freqs[shaft.column]]),
+                teeth=mesh.teeth_on(shaft.name),
+                bearing_hz=bearing_hz,
+                tacho=tacho,
+                options=options,
+            )
         out.update({k: float(v[0]) for k, v in values.items()})
     return out
 
 
-def _node_of_channel(name: str) -> str | None:
-    for node in BEARING_NODES:
-        if f"_{node}_" in f"_{name}_":
-            return node
+def bearing_of_channel(view, name: str) -> str | None:
+    """The bearing a channel measures (``bearing_<b>_force_*_n``, ``accel_<b>_m_s2``), or None."""
+    for b in view.bearings:
+        if name == f"accel_{b.name}_m_s2" or name.startswith(f"bearing_{b.name}_force_"):
+            return b.name
     return None
 
 
-def _shaft_of_channel(name: str) -> int:
-    node = _node_of_channel(name)
-    return int(node[0]) if node else 1
+def shaft_of_channel(view, name: str) -> str:
+    """The shaft of the bearing a channel measures (the input shaft for a channel on no bearing)."""
+    node = bearing_of_channel(view, name)
+    return view.bearing(node).shaft if node else view.shafts[0].name
+
+
+def _shaft_label(view, shaft: str):
+    """A shaft as messages name it: 1 or 2 on the seed's transmission, its name on a train."""
+    return int(shaft) if not view.is_train else shaft
 
 
 def compliance_options(scenario: Scenario) -> dict:
@@ -266,20 +269,32 @@ def compliance_options(scenario: Scenario) -> dict:
     return {"method": "fe", "fe": FESettings(density=scenario.model["fe_density"])}
 
 
+def _table_getters(scenario: Scenario, options: RunOptions):
+    """The cached mesh-table readers of the run: for a transmission (get_table(torque), get_compliance()),
+    for a train (get_table(mesh, pair, torque, faults), get_compliance(mesh, pair, faults)), each pair's
+    tables cached on disk as a one-stage transmission's."""
+    settings = {"positions": options.positions, "plane": scenario.model["plane"], **compliance_options(scenario)}
+    if scenario.train is None:
+        return table_getters(scenario.transmission, faults=options.gear_faults, **settings)
+
+    def get_table(mesh, pair, torque_nm, faults):
+        return table_getters(pair, faults=faults, **settings)[0](torque_nm)
+
+    def get_compliance(mesh, pair, faults):
+        return table_getters(pair, faults=faults, **settings)[1]()
+
+    return get_table, get_compliance
+
+
 def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:
     """Record (kept channels only) and features of one case."""
-    transmission = scenario.transmission
     options = run_options(scenario, case)
-    get_table, get_compliance = table_getters(
-        transmission,
-        positions=options.positions,
-        plane=scenario.model["plane"],
-        faults=options.gear_faults,
-        **compliance_options(scenario),
+    get_table, get_compliance = _table_getters(scenario, options)
+    record = simulate(
+        scenario.machine, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance
     )
-    record = simulate(transmission, options, case=case.record_id, get_table=get_table, get_compliance=get_compliance)
     add_sensors(record, scenario, np.random.default_rng(case.seed(scenario.seed, 1)))
-    features = case_features(record, scenario, transmission, case.params)
+    features = case_features(record, scenario, case.params)
     keep = channel_names(scenario, record.channels)
     kept = Record(
         sample_rate_hz=record.sample_rate_hz,

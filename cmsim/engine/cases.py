@@ -91,7 +91,7 @@ def _points(scenario: Scenario) -> list[dict]:
         for fault in scenario.faults:
             params = {name: row.get(name, DEFAULTS.get(name)) for name in AXES}
             if params["friction"] is None:
-                params["friction"] = scenario.transmission.friction_coefficient
+                params["friction"] = scenario.machine.friction_coefficient
             for name in ("torque_nm", "speed_rpm"):
                 if name in scenario.profiles:  # the nominal value of a profile: its largest
                     params[name] = float(scenario.profiles[name].maximum())

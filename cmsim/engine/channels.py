@@ -8,11 +8,16 @@ tables (:func:`pair_slot_count`). :data:`CHANNELS` lists every other channel a r
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 
 from ..nodes import BEARING_NODES, NODES
 
 __all__ = [
     "BEARING_CHANNEL_GROUPS",
+    "Catalogue",
+    "PAPER_CATALOGUE",
+    "catalogue_of",
+    "train_catalogue",
     "CHANNELS",
     "CHANNEL_GROUPS",
     "MESH_FORCE_CHANNELS",
@@ -70,14 +75,89 @@ def pair_slot_count() -> int:
     return len(set(pair_slots()[0].tolist()))
 
 
-def expand_channels(names, available) -> list[str]:
+@dataclass(frozen=True, eq=False)
+class Catalogue:
+    """The channels a machine's records can keep: the groups of [record].channels, every channel but the
+    per-pair mesh forces, the pattern of those (its group 1 the pair slot) and the pair-channel prefix of
+    each mesh, the groups measured at a bearing."""
+
+    groups: dict
+    channels: tuple[str, ...]
+    pair_channel: re.Pattern
+    mesh_prefixes: tuple[str, ...]
+    resultants: tuple[str, ...]
+
+    def pair_channels(self) -> list[str]:
+        """Every per-pair mesh force channel: each mesh's, slot by slot."""
+        return [f"{p}{j}_n" for p in self.mesh_prefixes for j in range(pair_slot_count())]
+
+    def bearing_channels(self) -> list[str]:
+        """The channels measured at a bearing (of the groups BEARING_CHANNEL_GROUPS)."""
+        return [c for g in BEARING_CHANNEL_GROUPS for c in self.groups[g]]
+
+
+#: the seed's one-stage transmission
+PAPER_CATALOGUE = Catalogue(CHANNEL_GROUPS, CHANNELS, PAIR_CHANNEL, ("mesh_force_pair",), MESH_FORCE_CHANNELS)
+
+
+def train_catalogue(view) -> Catalogue:
+    """The channels of a drivetrain of several meshes (:mod:`cmsim.dynamics.trains`), from its
+    :class:`~cmsim.engine.machine.MachineView`: per gear, mesh, bearing, node and shaft."""
+    train = view.train
+    layout = train.dof_layout()
+    meshes = [m.name for m in view.meshes]
+    resultants = tuple(f"{m}_{k}" for m in meshes for k in ("force_n", "force_reverse_n"))
+    groups = {
+        "bearing_forces": tuple(
+            f"bearing_{b.name}_force_{c}_n" for b in view.bearings for c in ("x", "y", "loa", "oloa")
+        ),
+        "housing_accel": tuple(f"accel_{b.name}_m_s2" for b in view.bearings),
+        "dte": tuple(f"{m}_{k}" for m in meshes for k in ("dte_m", "te_angular_m")),
+        "tacho": tuple(s.tacho for s in view.shafts),
+        "mesh_forces": resultants,
+        "orbits": tuple(f"{layout.names[i]}_m" for i in range(len(layout.names)) if layout.lateral[i]),
+        "speeds": tuple(f"{g.name}_{k}" for g in train.gears for k in ("angle_rad", "speed_rad_s")),
+        "power": CHANNEL_GROUPS["power"],
+        "operating": CHANNEL_GROUPS["operating"],
+    }
+    kinds = ("squeeze_force_n", "friction_torque_driver_nm", "friction_torque_driven_nm")
+    others = tuple(f"{m}_{k}" for m in meshes for k in kinds)
+    channels = (
+        "time_s",
+        *groups["operating"],
+        *groups["speeds"],
+        *groups["dte"],
+        *resultants,
+        *others,
+        *groups["power"],
+        *groups["tacho"],
+        *groups["bearing_forces"],
+        *groups["housing_accel"],
+        *groups["orbits"],
+    )
+    names = "|".join(re.escape(m) for m in meshes)
+    pattern = re.compile(rf"(?:{names})_force_pair(0|[1-9][0-9]*)_n")
+    return Catalogue(groups, channels, pattern, tuple(f"{m}_force_pair" for m in meshes), resultants)
+
+
+def catalogue_of(machine) -> Catalogue:
+    """The :class:`Catalogue` of a scenario's machine (a transmission or a drivetrain; None: the seed's)."""
+    if machine is None:
+        return PAPER_CATALOGUE
+    from .machine import machine_view
+
+    view = machine_view(machine)
+    return PAPER_CATALOGUE if not view.is_train else train_catalogue(view)
+
+
+def expand_channels(names, available, catalogue: Catalogue = PAPER_CATALOGUE) -> list[str]:
     """Channel names from groups and exact names, in a stable order, checked against ``available``."""
     out: list[str] = []
     for name in names:
         if name == "mesh_forces":
-            group = [*MESH_FORCE_CHANNELS, *sorted(a for a in available if a.startswith("mesh_force_pair"))]
+            group = [*catalogue.resultants, *sorted(a for a in available if catalogue.pair_channel.fullmatch(a))]
         else:
-            group = CHANNEL_GROUPS.get(name, [name])
+            group = catalogue.groups.get(name, [name])
         for g in group:
             if g not in available:
                 from ..errors import InputError, did_you_mean
@@ -90,7 +170,6 @@ def expand_channels(names, available) -> list[str]:
     return out
 
 
-def kept_channels(names) -> list[str]:
+def kept_channels(names, catalogue: Catalogue = PAPER_CATALOGUE) -> list[str]:
     """The channel names that [record].channels ``names`` (groups and names, checked) expand to."""
-    pairs = [f"mesh_force_pair{j}_n" for j in range(pair_slot_count())]
-    return expand_channels(names, [*CHANNELS, *pairs])
+    return expand_channels(names, [*catalogue.channels, *catalogue.pair_channels()], catalogue)

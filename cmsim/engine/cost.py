@@ -44,7 +44,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputError
-from .channels import CHANNELS, kept_channels, pair_slot_count
+from .channels import kept_channels
 from .scenario import Scenario
 
 __all__ = [
@@ -127,9 +127,10 @@ def _points(scenario: Scenario) -> int:
 def estimate_cost(scenario: Scenario, *, records_per_shard: int | None = None) -> CostEstimate:
     """The cost of ``scenario`` (module doc), from its settings alone."""
     samples = round(scenario.duration_s * scenario.sample_rate_hz)
-    kept = len(kept_channels(scenario.channels))
-    features = len(kept_channels(scenario.features["channels"]))
-    internal = len(CHANNELS) + pair_slot_count()
+    catalogue = scenario.catalogue
+    kept = len(kept_channels(scenario.channels, catalogue))
+    features = len(kept_channels(scenario.features["channels"], catalogue))
+    internal = len(catalogue.channels) + len(catalogue.pair_channels())
     record_bytes = samples * kept * 4  # float32 in memory
     shard = records_per_shard * record_bytes if records_per_shard else max(SHARD_TARGET_BYTES, record_bytes)
     memory = (

@@ -75,6 +75,8 @@ _SI_FIELDS = {("clearance", "extra_um"): "clearance_m", ("spall", "position"): "
 
 
 def _value(path: str, key: str, value):
+    if key == "gear" and isinstance(value, str):  # a drivetrain's gear by name (checked against the machine)
+        return value
     if key in _INTS:
         return check_int(path, value, ge=0)
     if key in _STRINGS:
@@ -235,9 +237,10 @@ def _objects(variant: dict, transmission, seed: int):
     if kind == "spall":
         from ..geometry.pair import pair_geometry
 
-        pair = pair_geometry(transmission)
-        tooth = pair.tooth1 if v["gear"] == 1 else pair.tooth2
-        sap = pair.sap_radius_1_m if v["gear"] == 1 else pair.sap_radius_2_m
+        one_stage, index = _pair_of_gear(transmission, v["gear"])
+        pair = pair_geometry(one_stage)
+        tooth = pair.tooth1 if index == 1 else pair.tooth2
+        sap = pair.sap_radius_1_m if index == 1 else pair.sap_radius_2_m
         radius = sap + v["position"] * (tooth.involute_end_radius_m - sap)
         return [ToothSpall(v["gear"], v["tooth"], radius, v["width_mm"], v["depth_um"], v["face_fraction"])]
     if kind == "chipped_tip":
@@ -259,6 +262,20 @@ def _objects(variant: dict, transmission, seed: int):
     if kind == "compound":
         return [obj for part in variant["parts"] for obj in _objects(part, transmission, seed)]
     return []
+
+
+def _pair_of_gear(machine, gear) -> tuple:
+    """(the one-stage pair, 1 or 2) a gear is read in: on a drivetrain the first mesh (in its order) with
+    that gear, gear 1 as its driver; on a transmission the transmission and the gear number."""
+    if not hasattr(machine, "meshes"):
+        return machine, gear
+    names = [g.name for g in machine.gears]
+    if gear not in names:
+        raise InputError(
+            "gear", f"{gear!r} is not a gear of the train{did_you_mean(str(gear), names)}; allowed: {', '.join(names)}"
+        )
+    mesh = next(m for m in machine.meshes if gear in (m.driver, m.driven))
+    return machine.mesh_pair(mesh.name), 1 if gear == mesh.driver else 2
 
 
 def build_faults(variant: dict, transmission, seed: int = 0) -> tuple[tuple, tuple]:
@@ -323,8 +340,13 @@ def _validate(variant: dict, transmission, path: str, key_paths: dict | None = N
         where = f"{path}.parts[{j}]" if compound else path
         try:
             gear, bearing = build_faults(part, transmission)
-            validate_gear_faults(gear, transmission)
-            validate_bearing_faults(bearing, transmission)
+            if hasattr(transmission, "meshes"):
+                from ..dynamics.trains import validate_train_faults
+
+                validate_train_faults(transmission, gear, bearing)
+            else:
+                validate_gear_faults(gear, transmission)
+                validate_bearing_faults(bearing, transmission)
         except InputError as exc:
             raise _in_user_terms(exc, part, where, key_paths or {}) from None
 

@@ -229,7 +229,7 @@ def _check_scenario(manifest: dict, bad: set[str], problems: list[str]) -> None:
         lacking = []
         for group in scenario.channels:
             try:
-                expand_channels([group], names)
+                expand_channels([group], names, scenario.catalogue)
             except InputError:
                 lacking.append(group)
         if lacking:
@@ -238,7 +238,7 @@ def _check_scenario(manifest: dict, bad: set[str], problems: list[str]) -> None:
                 "record.channels names"
             )
             return
-        expected = expand_channels(scenario.channels, names)
+        expected = expand_channels(scenario.channels, names, scenario.catalogue)
         if expected != names:
             problems.append(
                 f"{m}: 'channels' are {', '.join(names)}; the stored scenario's record.channels give "

@@ -34,8 +34,9 @@ import math
 
 from ..errors import InputError
 from ..units import rpm_to_hz, rpm_to_rad_s
-from .case_run import _shaft_of_channel, reference_frequencies, tsa_enabled
+from .case_run import bearing_of_channel, shaft_of_channel, tsa_enabled
 from .channels import kept_channels
+from .machine import reference_frequencies
 from .scenario import Scenario
 
 __all__ = ["check_limits", "inertial_torque_nm"]
@@ -86,6 +87,16 @@ def inertial_torque_nm(scenario: Scenario) -> float:
     rate = rpm_to_rad_s(profile.max_rate())  # rad/s^2 of shaft 1 (from rpm/s)
     if not math.isfinite(rate):
         return 0.0
+    if scenario.train is not None:  # every rotation off the input shaft, reduced to the load's shaft
+        layout = scenario.train.dof_layout()
+        s_load = abs(layout.speed_factor[layout.index("out", "theta")])
+        drive = scenario.train.drive.shaft
+        reduced = sum(
+            layout.mass[i] * layout.speed_factor[i] ** 2
+            for i in range(len(layout.names))
+            if layout.rotation[i] and layout.shaft_of[i] != drive
+        )
+        return _SUDDEN_LOAD_FACTOR * reduced / s_load * rate
     t = scenario.transmission
     inertia = t.gear2.inertia_kg_m2 + t.output_inertia_kg_m2
     inertia += t.bearings["2b1"].node_inertia_kg_m2 + t.bearings["2b2"].node_inertia_kg_m2
@@ -118,10 +129,12 @@ def _check_torques(scenario: Scenario) -> float:
     """The torque checks of the module doc; returns the largest effective load torque [N m]."""
     from ..dynamics.limits import contact_torque_limit_nm
 
+    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
+    if scenario.train is not None:
+        return _check_train_torques(scenario, why)
     t = scenario.transmission
     ratio = t.gear1.teeth / t.gear2.teeth
     limit1 = contact_torque_limit_nm(t)  # gear 1
-    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
     mesh = _largest(scenario, "mesh_torque_nm")
     if mesh is not None and mesh[1] > limit1:
         raise InputError(mesh[0], f"{_user(mesh[1])} N m on gear 1 is above {limit1:.6g} N m; {why}")
@@ -140,9 +153,86 @@ def _check_torques(scenario: Scenario) -> float:
     return torque + inertial
 
 
-def _check_mesh_lines(scenario: Scenario, shafts: set[int], key: str, rpm: float) -> None:
+def _check_train_torques(scenario: Scenario, why: str) -> float:
+    """The torque checks of a train: each mesh's driver torque (the load's times its torque factor) within
+    its pair's contact law; a first-mesh ``mesh_torque_nm`` within the first pair's."""
+    from ..dynamics.limits import contact_torque_limit_nm
+    from ..dynamics.trains import mesh_torque_factors
+
+    train = scenario.train
+    factors = mesh_torque_factors(train)
+    limits = {m.name: contact_torque_limit_nm(train.mesh_pair(m.name)) for m in train.meshes}
+    first = train.meshes[0]
+    mesh = _largest(scenario, "mesh_torque_nm")
+    if mesh is not None and mesh[1] > limits[first.name]:
+        raise InputError(
+            mesh[0], f"{_user(mesh[1])} N m on gear '{first.driver}' is above {limits[first.name]:.6g} N m; {why}"
+        )
+    key, torque = _largest(scenario, "torque_nm")
+    inertial = inertial_torque_nm(scenario)
+    for m in train.meshes:
+        allowed = limits[m.name] / factors[m.name]
+        if torque > allowed:
+            raise InputError(
+                key,
+                f"{_user(torque)} N m is above the limit {allowed:.6g} N m of this train (mesh '{m.name}', "
+                f"{limits[m.name]:.6g} N m on gear '{m.driver}'); {why}",
+            )
+        if torque + inertial > allowed:
+            raise InputError(
+                "profile.speed_rpm",
+                f"its fastest change puts {inertial:.6g} N m of inertial torque on the load's shaft, "
+                f"{torque + inertial:.6g} N m with the load, above the limit {allowed:.6g} N m of mesh '{m.name}'; "
+                "allowed: a slower change",
+            )
+    return torque + inertial
+
+
+def _check_train_mesh_lines(scenario: Scenario, shafts: set[str], key: str, rpm: float) -> None:
+    """The mesh-line checks of a train: each mesh with a gear on a feature shaft, its sidebands at both
+    of its shafts' speeds (the faster spacing is the one that reaches farthest)."""
     from ..features.limits import mesh_line_limit_hz
 
+    view = scenario.view
+    fs = scenario.sample_rate_hz
+    nyquist = mesh_line_limit_hz(fs)
+    harmonics, sidebands = scenario.features["gmf_harmonics"], scenario.features["sidebands"]
+    resolution = fs / round(scenario.duration_s * fs)
+    meshes = [m for m in view.meshes if {m.driver_shaft, m.driven_shaft} & shafts]
+    for m in meshes:
+        gmf = m.driver_teeth * view.shaft_hz(m.driver_shaft, rpm)
+        spacing = max(view.shaft_hz(m.driver_shaft, rpm), view.shaft_hz(m.driven_shaft, rpm))
+        lowest = gmf - sidebands * spacing
+        if lowest < resolution * (1.0 - 1e-12):
+            fewest = min(m.driver_teeth, m.driven_teeth)
+            raise InputError(
+                key if sidebands < fewest else "features.sidebands",
+                f"at {_user(rpm)} rpm the lowest line of mesh '{m.name}' (GMF1 - {sidebands} sidebands of its faster "
+                f"shaft) is at {lowest:.6g} Hz, below the {resolution:.6g} Hz resolution of a "
+                f"{scenario.duration_s:g} s record; allowed: fewer sidebands (< {fewest}), a higher speed or a longer "
+                "record",
+            )
+        top = harmonics * gmf + sidebands * spacing
+        if top >= nyquist * (1.0 - 1e-12):
+            fit = math.floor((nyquist * (1.0 - 1e-12) - sidebands * spacing) / gmf)
+            what = (
+                f"{harmonics} GMF harmonics with {sidebands} sidebands of mesh '{m.name}' reach {top:.6g} Hz at "
+                f"{_user(rpm)} rpm, above the Nyquist frequency {nyquist:g} Hz of record.sample_rate_hz {fs:g}"
+            )
+            faster = f"speed_rpm < {rpm * nyquist / top:.6g}, or sample_rate_hz > {2.0 * top:.6g}"
+            if fit >= 1:
+                raise InputError(
+                    "features.gmf_harmonics", f"{what} ({key}); allowed: <= {fit} at this speed, or {faster}"
+                )
+            raise InputError(key, f"{what}; allowed: {faster}")
+
+
+def _check_mesh_lines(scenario: Scenario, shafts: set, key: str, rpm: float) -> None:
+    from ..features.limits import mesh_line_limit_hz
+
+    if scenario.train is not None:
+        return _check_train_mesh_lines(scenario, shafts, key, rpm)
+    shafts = {int(s) for s in shafts}
     t = scenario.transmission
     fs = scenario.sample_rate_hz
     nyquist = mesh_line_limit_hz(fs)
@@ -192,7 +282,7 @@ def _check_envelope_lines(scenario: Scenario, nodes: set[str], key: str, rpm: fl
     slip = _largest(scenario, "cage_slip_mean")
     worst = None
     for cage_slip in {0.0, slip[1] if slip else 0.0}:
-        freqs = reference_frequencies(scenario.transmission, {"speed_rpm": rpm, "cage_slip_mean": cage_slip})
+        freqs = reference_frequencies(scenario.view, {"speed_rpm": rpm, "cage_slip_mean": cage_slip})
         for node in sorted(nodes):
             for name, k, mult in (*_BEARING_LINES, ("2BSF", "bsf", 2.0)):
                 for suffix in ("", "_slipped"):
@@ -209,10 +299,10 @@ def _check_envelope_lines(scenario: Scenario, nodes: set[str], key: str, rpm: fl
 
 
 def _check_features(scenario: Scenario) -> None:
-    channels = kept_channels(scenario.features["channels"])
+    channels = kept_channels(scenario.features["channels"], scenario.catalogue)
     if not channels:
         return
-    from .case_run import _node_of_channel
+    view = scenario.view
 
     key, rpm = _feature_speed(scenario)
     if not rpm > 0.0:
@@ -222,13 +312,12 @@ def _check_features(scenario: Scenario) -> None:
             f"[{scenario.settle_s:g}, {scenario.settle_s + scenario.duration_s:g}] s; allowed: a speed > 0 there "
             "(the features read lines at the shaft's frequencies), or features.channels = []",
         )
-    shafts = {_shaft_of_channel(c) for c in channels}
+    shafts = {shaft_of_channel(view, c) for c in channels}
     _check_mesh_lines(scenario, shafts, key, rpm)
-    _check_envelope_lines(scenario, {_node_of_channel(c) for c in channels}, key, rpm)
+    _check_envelope_lines(scenario, {bearing_of_channel(view, c) for c in channels}, key, rpm)
     if tsa_enabled(scenario):
         points = scenario.features["tsa_points_per_rev"]
-        t = scenario.transmission
-        teeth = max(t.gear1.teeth if s == 1 else t.gear2.teeth for s in shafts)
+        teeth = max(m.teeth_on(s) for s in shafts for m in view.meshes_on(s))
         if points // 2 < teeth:
             raise InputError(
                 "features.tsa_points_per_rev",
@@ -247,7 +336,7 @@ def _check_static(scenario: Scenario, torque_nm: float) -> None:
     from ..dynamics.simulate import DIVERGENCE_LIMIT_M, DIVERGENCE_LIMIT_RAD
 
     max_step = RunOptions.max_step_s  # the default largest step (a dataclass field default)
-    t = scenario.transmission
+    t = scenario.machine
     key = _largest(scenario, "torque_nm")[0]
     if "speed_rpm" in scenario.profiles and inertial_torque_nm(scenario) > 0.5 * torque_nm:
         key = "profile.speed_rpm"
@@ -283,7 +372,9 @@ def _check_static(scenario: Scenario, torque_nm: float) -> None:
     impulsive = any(_has_type(v, _IMPULSIVE) for v in scenario.faults)
     mode_step = (0.75 if impulsive else 1.5) / omega if omega > 0 else math.inf
     run_speed = _largest(scenario, "speed_rpm")
-    mesh_step = 60.0 / (STEPS_PER_MESH_PERIOD * t.gear1.teeth * run_speed[1])
+    view = scenario.view
+    order = max(m.driver_teeth * abs(view.shaft(m.driver_shaft).speed_factor) for m in view.meshes)
+    mesh_step = 60.0 / (STEPS_PER_MESH_PERIOD * order * run_speed[1])
     needed = explicit or math.ceil(1.0 / (fs * min(mode_step, mesh_step, max_step)) - 1e-9)
     if needed * fs > MAX_STEP_RATE_HZ:
         if explicit is not None:

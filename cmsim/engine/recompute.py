@@ -37,7 +37,7 @@ def recompute_features(path) -> int:
             rec = Record(ds.sample_rate_hz, {c: a[i] for c, a in arrays.items()}, units)
             c = by_id.loc[rid]
             params = {"speed_rpm": float(c["speed_rpm"]), "cage_slip_mean": float(c["cage_slip_mean"])}
-            rows.append({"record_id": rid, **case_features(rec, scenario, scenario.transmission, params)})
+            rows.append({"record_id": rid, **case_features(rec, scenario, params)})
     feats = pd.DataFrame(rows)
     labels = cases.drop(columns=["case_uid", "root_seed"], errors="ignore")
     out = labels.merge(feats, on="record_id", how="inner").sort_values("record_id").reset_index(drop=True)

@@ -79,6 +79,20 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
     from ..dynamics.profiles import profile_labels
 
     mesh_model = scenario.model.get("mesh_model", field_default(RunOptions, "mesh_model"))
+    if scenario.train is None:
+        t = scenario.transmission
+
+        def first_mesh_torque(p):
+            return p["torque_nm"] * t.gear1.teeth / t.gear2.teeth
+
+    else:
+        from ..dynamics.trains import mesh_torque_factors
+
+        factor = mesh_torque_factors(scenario.train)[scenario.train.meshes[0].name]
+
+        def first_mesh_torque(p):
+            return p["torque_nm"] * factor
+
     rows = []
     for c in cases:
         p = c.params
@@ -88,25 +102,21 @@ def cases_frame(scenario: Scenario, cases: list[Case]) -> pd.DataFrame:
             "group_id": c.group_id,
             "repeat": c.repeat,
             "split": c.split,
-            **fault_labels(p["fault"], scenario.transmission),
+            **fault_labels(p["fault"], scenario.machine),
             "torque_nm": p["torque_nm"],
             "speed_rpm": p["speed_rpm"],
             "friction": p["friction"],
             "cage_slip": p["cage_slip"],
             "cage_slip_mean": p["cage_slip_mean"],
             # the torque of the mesh table: the option's, or the load's on gear 1 (0: no single
-            # table: the original model, or tables across a torque profile)
+            # table: the original model, or tables across a torque profile); a train's first mesh
             "mesh_torque_nm": p["mesh_torque_nm"]
             if p["mesh_torque_nm"] is not None
-            else (
-                0.0
-                if mesh_model == "original" or "torque_nm" in scenario.profiles
-                else p["torque_nm"] * scenario.transmission.gear1.teeth / scenario.transmission.gear2.teeth
-            ),
+            else (0.0 if mesh_model == "original" or "torque_nm" in scenario.profiles else first_mesh_torque(p)),
             "mesh_model": mesh_model,
             **profile_labels(scenario.profiles.get("torque_nm"), "torque"),
             **profile_labels(scenario.profiles.get("speed_rpm"), "speed"),
-            **reference_frequencies(scenario.transmission, {**p, "speed_rpm": recorded_speed_rpm(scenario, p)}),
+            **reference_frequencies(scenario.view, {**p, "speed_rpm": recorded_speed_rpm(scenario, p)}),
             "root_seed": scenario.seed,
             "case_uid": str(c.case_uid),
         }

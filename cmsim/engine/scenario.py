@@ -51,12 +51,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..drivetrain import Drivetrain
 from ..errors import InputError
 from ..io.toml_files import read_toml
+from ..io.transmission_file import load_drivetrain
 from ..transmission import Transmission
-from ..transmission_config import transmission_from_mapping, transmission_to_mapping
+from ..transmission_config import (
+    drivetrain_from_mapping,
+    drivetrain_to_mapping,
+    is_drivetrain_mapping,
+    transmission_from_mapping,
+    transmission_to_mapping,
+)
 from ..validation import check_int, check_keys, describe, field_default
-from .channels import CHANNEL_GROUPS
+from .channels import CHANNEL_GROUPS, Catalogue, catalogue_of
+from .machine import MachineView, machine_view
 from .scenario_sections import (
     AXES,
     FeatureSection,
@@ -98,7 +107,7 @@ class Scenario:
 
     name: str
     seed: int
-    transmission: Transmission
+    transmission: Transmission | None
     duration_s: float
     sample_rate_hz: float
     settle_s: float
@@ -119,6 +128,23 @@ class Scenario:
     resolved: dict = field(default_factory=dict, compare=False)
     # [profile]: "torque_nm" / "speed_rpm" -> OperatingProfile, "tables" -> int
     profiles: dict = field(default_factory=dict, compare=False)
+    # a drivetrain of several meshes (then ``transmission`` is None)
+    train: Drivetrain | None = None
+
+    @property
+    def machine(self):
+        """What the scenario runs: its drivetrain of several meshes, else its one-stage transmission."""
+        return self.train if self.train is not None else self.transmission
+
+    @property
+    def view(self) -> MachineView:
+        """The machine's shafts, meshes and bearings as the engine names them (:mod:`cmsim.engine.machine`)."""
+        return machine_view(self.machine)
+
+    @property
+    def catalogue(self) -> Catalogue:
+        """The channels the machine's records can keep (:mod:`cmsim.engine.channels`)."""
+        return catalogue_of(self.machine)
 
     @property
     def hash(self) -> str:
@@ -171,24 +197,30 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
     trans_table = data.get("transmission", {"preset": "paper"})
     if not isinstance(trans_table, dict):
         raise InputError("transmission", f"{describe(trans_table)}, expected a table")
-    transmission = transmission_from_mapping(trans_table, path="transmission")
-    record = RecordSection.from_mapping(data)
+    transmission, train = _machine(trans_table, folder)
+    machine = train if train is not None else transmission
+    catalogue = catalogue_of(machine)
+    record = RecordSection.from_mapping(data, catalogue)
     sweep = SweepSection.from_mapping(data, folder)
     split = SplitSection.from_mapping(data, sweep.axes)
     sensors = SensorSection.from_mapping(data, record.sample_rate_hz).resolved()
-    features = FeatureSection.from_mapping(data, record).resolved()
-    model = ModelSection.from_mapping(data, transmission, sweep)
+    features = FeatureSection.from_mapping(data, record, catalogue).resolved()
+    model = ModelSection.from_mapping(data, machine, sweep)
     faults_t = data.get("faults", [dict(f) for f in field_default(Scenario, "faults")])
     from .faults import parse_faults
 
-    faults = parse_faults(faults_t, transmission)
+    faults = parse_faults(faults_t, machine)
     model.check_faults(faults)
 
     resolved = {
         "name": name,
         "seed": seed,
         "description": description,
-        "transmission": {"preset": "paper", **transmission_to_mapping(transmission)},
+        "transmission": (
+            drivetrain_to_mapping(train)
+            if train is not None
+            else {"preset": "paper", **transmission_to_mapping(transmission)}
+        ),
         "record": record.resolved(),
         "sweep": sweep.resolved(),
         "split": split.resolved(),
@@ -222,11 +254,40 @@ def scenario_from_mapping(data: dict, *, source: str = "scenario", folder=None) 
         description=description,
         resolved=_json_safe(resolved),
         profiles=sweep.profiles,
+        train=train,
     )
     from .limits import check_limits
 
     check_limits(scenario)
     return scenario
+
+
+def _machine(table: dict, folder) -> tuple[Transmission | None, Drivetrain | None]:
+    """The [transmission] table as (a one-stage transmission, None) or (None, a drivetrain of several meshes).
+
+    The table is a preset with overrides, a train written inline (``[[transmission.shafts]]`` ...), or
+    ``file = "PATH"``: a transmission file of either form (README, "Describing a drivetrain"), a relative
+    path taken from the scenario's folder. A train of the seed's one-stage layout is its transmission.
+    """
+    if "file" in table:
+        check_keys(table, ("file",), "transmission")
+        name = table["file"]
+        if not isinstance(name, str) or not name:
+            raise InputError("transmission.file", f"{describe(name)}, expected the path of a transmission file")
+        path = Path(name)
+        if not path.is_absolute() and folder is not None:
+            path = Path(folder) / path
+        try:
+            train = load_drivetrain(path)
+        except InputError as exc:
+            where = exc.field if exc.field.startswith("transmission") else "transmission.file"
+            raise InputError(where, f"{exc.reason} (in {_short(name)})") from None
+    elif is_drivetrain_mapping(table):
+        train = drivetrain_from_mapping(table, path="transmission")
+    else:
+        return transmission_from_mapping(table, path="transmission"), None
+    one_stage = train.as_transmission()
+    return (one_stage, None) if one_stage is not None else (None, train)
 
 
 def _json_safe(obj):

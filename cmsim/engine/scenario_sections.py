@@ -16,9 +16,8 @@ from typing import Any
 
 from ..dynamics.options import MESH_MODELS, REAL_BOUNDS, SWEPT_BOUNDS, RunOptions
 from ..errors import InputError
-from ..transmission import Transmission
 from ..validation import check_int, check_keys, check_real, check_table, describe, field_default
-from .channels import BEARING_CHANNEL_GROUPS, CHANNEL_GROUPS, CHANNELS, PAIR_CHANNEL, kept_channels, pair_slot_count
+from .channels import BEARING_CHANNEL_GROUPS, PAPER_CATALOGUE, Catalogue, kept_channels, pair_slot_count
 
 __all__ = [
     "AXES",
@@ -73,24 +72,26 @@ def _string(path: str, value: Any, allowed: tuple[str, ...] | None = None) -> st
     return value
 
 
-def _channel(path: str, name, bearing_only: bool = False) -> str:
-    """A channel or group name of [record].channels / [features].channels, checked."""
+def _channel(path: str, name, bearing_only: bool = False, catalogue: Catalogue = PAPER_CATALOGUE) -> str:
+    """A channel or group name of [record].channels / [features].channels, checked against the machine's
+    ``catalogue``."""
     from ..errors import did_you_mean
 
     value = _string(path, name)
-    groups = tuple(BEARING_CHANNEL_GROUPS if bearing_only else CHANNEL_GROUPS)
-    names = [c for c in CHANNELS if not bearing_only or c.startswith(("bearing_", "accel_"))]
+    groups = tuple(BEARING_CHANNEL_GROUPS if bearing_only else catalogue.groups)
+    names = catalogue.bearing_channels() if bearing_only else list(catalogue.channels)
     if value in groups or value in names:
         return value
-    pair = None if bearing_only else PAIR_CHANNEL.fullmatch(value)
+    pair = None if bearing_only else catalogue.pair_channel.fullmatch(value)
     if pair is not None:
         slots = pair_slot_count()
         if int(pair.group(1)) < slots:
             return value
+        prefix = value[: value.rindex("_force_pair")] if catalogue is not PAPER_CATALOGUE else "mesh"
         raise InputError(
             path,
             f"'{_short(value)}' is not a channel: the mesh tables have {slots} tooth-pair slots; "
-            f"allowed: mesh_force_pair0_n ... mesh_force_pair{slots - 1}_n",
+            f"allowed: {prefix}_force_pair0_n ... {prefix}_force_pair{slots - 1}_n",
         )
     value = _short(value)
     allowed = f"groups {', '.join(groups)} or a channel name"
@@ -155,7 +156,7 @@ class RecordSection:
     channels: tuple[str, ...] = ("bearing_forces", "housing_accel", "dte", "tacho")
 
     @classmethod
-    def from_mapping(cls, data: dict) -> RecordSection:
+    def from_mapping(cls, data: dict, catalogue: Catalogue = PAPER_CATALOGUE) -> RecordSection:
         table = check_table(data, "record", "", _RECORD)
         default = cls()
         duration = check_real(
@@ -170,7 +171,7 @@ class RecordSection:
         channels = table.get("channels", list(default.channels))
         if not isinstance(channels, list) or not channels:
             raise InputError("record.channels", f"{describe(channels)}, expected a non-empty list of channel names")
-        channels = tuple(_channel(f"record.channels[{i}]", c) for i, c in enumerate(channels))
+        channels = tuple(_channel(f"record.channels[{i}]", c, catalogue=catalogue) for i, c in enumerate(channels))
         return cls(duration, fs, settle, channels)
 
     def resolved(self) -> dict:
@@ -339,7 +340,7 @@ class FeatureSection:
     tsa_points_per_rev: int
 
     @classmethod
-    def from_mapping(cls, data: dict, record: RecordSection) -> FeatureSection:
+    def from_mapping(cls, data: dict, record: RecordSection, catalogue: Catalogue = PAPER_CATALOGUE) -> FeatureSection:
         from ..features.extract import FeatureOptions
 
         table = check_table(data, "features", "", _FEATURES)
@@ -351,7 +352,7 @@ class FeatureSection:
         band = [check_real(f"features.envelope_band_hz[{i}]", b, gt=0.0, lt=fs / 2) for i, b in enumerate(band)]
         if band[1] <= band[0]:
             raise InputError("features.envelope_band_hz[1]", f"{band[1]!r} is not above the low edge {band[0]!r}")
-        channels = _feature_channels(table, record.channels)
+        channels = _feature_channels(table, record.channels, catalogue)
         return cls(
             channels=tuple(channels),
             gmf_harmonics=check_int("features.gmf_harmonics", given["gmf_harmonics"], ge=1, le=50),
@@ -385,7 +386,7 @@ class ModelSection:
     mesh_model: str = field_default(RunOptions, "mesh_model")
 
     @classmethod
-    def from_mapping(cls, data: dict, transmission: Transmission, sweep: SweepSection) -> ModelSection:
+    def from_mapping(cls, data: dict, transmission, sweep: SweepSection) -> ModelSection:
         table = check_table(data, "model", "", _MODEL)
         default = cls()
         positions = check_int("model.positions", table.get("positions", default.positions), ge=8, le=4096)
@@ -412,9 +413,15 @@ class ModelSection:
 
             density = table.get("fe_density", field_default(FESettings, "density"))
             fe_density = check_int("model.fe_density", density, ge=1, le=16)
-            pair = pair_geometry(transmission)
-            for tooth, gear in ((pair.tooth1, transmission.gear1), (pair.tooth2, transmission.gear2)):
-                check_fe_density(tooth, gear.bore_radius_m, fe_density, "model.fe_density")
+            pairs = (
+                [transmission.mesh_pair(m.name) for m in transmission.meshes]
+                if hasattr(transmission, "meshes")
+                else [transmission]
+            )
+            for one in pairs:
+                geometry = pair_geometry(one)
+                for tooth, gear in ((geometry.tooth1, one.gear1), (geometry.tooth2, one.gear2)):
+                    check_fe_density(tooth, gear.bore_radius_m, fe_density, "model.fe_density")
         elif "fe_density" in table:
             raise InputError("model.fe_density", "is only for model.compliance 'fe'")
         mesh_model = default.mesh_model
@@ -456,25 +463,25 @@ def _has_root_crack(variant: dict) -> bool:
     return variant.get("type") == "root_crack" or any(_has_root_crack(p) for p in variant.get("parts", ()))
 
 
-def _feature_channels(table: dict, record_channels) -> list[str]:
+def _feature_channels(table: dict, record_channels, catalogue: Catalogue = PAPER_CATALOGUE) -> list[str]:
     """[features].channels: bearing channels (or their groups) that the record keeps.
 
     Features are computed from the kept channels (so that ``cmsim features`` recomputes them from the
     records). Not given: the housing accelerations the record keeps (``["housing_accel"]`` when it
     keeps all four), none if it keeps none. An empty list computes no features.
     """
-    kept = kept_channels(record_channels)
+    kept = kept_channels(record_channels, catalogue)
     if "channels" not in table:
         accel = [c for c in kept if c.startswith("accel_")]
-        return ["housing_accel"] if len(accel) == len(kept_channels(["housing_accel"])) else accel
+        return ["housing_accel"] if len(accel) == len(kept_channels(["housing_accel"], catalogue)) else accel
     names = table["channels"]
     if not isinstance(names, list):
         raise InputError("features.channels", f"{describe(names)}, expected a list of bearing channels")
     out = []
     for i, c in enumerate(names):
         path = f"features.channels[{i}]"
-        name = _channel(path, c, bearing_only=True)
-        lacking = [k for k in kept_channels([name]) if k not in kept]
+        name = _channel(path, c, bearing_only=True, catalogue=catalogue)
+        lacking = [k for k in kept_channels([name], catalogue) if k not in kept]
         if lacking:
             offer = [k for k in kept if k.startswith(("accel_", "bearing_"))]
             raise InputError(
