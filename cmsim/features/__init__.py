@@ -1,7 +1,7 @@
 """Features of records: statistics, spectra, harmonics, envelope lines and gear metrics."""
 
 from .envelope import envelope_line_amplitudes, envelope_signal, envelope_spectrum
-from .extract import BEARING_KEYS, FeatureOptions, extract_features, feature_definitions
+from .extract import BEARING_KEYS, FeatureOptions, MeshLines, extract_features, feature_definitions
 from .resonance import contact_loss_fraction, dte_fluctuation_rms, dynamic_factor, resonance_figures
 from .spectrum import amplitude_spectrum, gear_mesh_amplitudes, harmonic_amplitudes, line_amplitudes
 from .statistics import waveform_statistics
@@ -10,6 +10,7 @@ from .tsa import gear_metrics, rising_edges, time_synchronous_average, tsa_compo
 __all__ = [
     "BEARING_KEYS",
     "FeatureOptions",
+    "MeshLines",
     "amplitude_spectrum",
     "contact_loss_fraction",
     "dte_fluctuation_rms",
