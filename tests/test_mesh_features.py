@@ -185,6 +185,19 @@ def test_names_and_order_equal_the_definitions():
     assert defs["acc_mid__m1_GMF2"].endswith("[m/s^2]") and "61" in defs["acc_mid__m1_GMF2"]
     assert "mesh 'm2'" in with_tsa["acc_mid__m2_FM4"] and with_tsa["acc_mid__m2_FM4"].endswith("[1]")
     assert all(text.endswith("]") for text in with_tsa.values())
+    # channels of two shafts in one table: meshes per channel give each channel its shaft's definitions
+    f_out = _speeds(f_in)[2]
+    out_meshes = [MeshLines("m2", Z4, f_out, {"mid": 1.0, "out": 1.0}, True)]  # placeholders: only names are read
+    by_channel = feature_definitions(
+        ["acc_mid", "acc_out"], opts, meshes={"acc_mid": _intermediate_meshes(f_in, tacho), "acc_out": out_meshes}
+    )
+    expected = {**feature_definitions(["acc_mid"], opts, meshes=_intermediate_meshes(f_in, tacho))}
+    expected.update(feature_definitions(["acc_out"], opts, meshes=out_meshes))
+    assert list(by_channel) == list(expected) and by_channel == expected
+    assert "53-tooth gear" in by_channel["acc_out__m2_NA4"]
+    with pytest.raises(InputError) as err:
+        feature_definitions(["acc_mid", "acc_out"], opts, meshes={"acc_mid": out_meshes})
+    assert err.value.field == "meshes" and "acc_out" in str(err.value)
 
 
 def _refusal_cases():

@@ -255,7 +255,7 @@ def feature_definitions(
     *,
     tsa: bool = True,
     units: Mapping[str, str] | None = None,
-    meshes: Sequence[MeshLines] | None = None,
+    meshes: Sequence[MeshLines] | Mapping[str, Sequence[MeshLines]] | None = None,
 ) -> dict[str, str]:
     """One-line definition and unit of every feature :func:`extract_features` returns.
 
@@ -272,10 +272,12 @@ def feature_definitions(
     units : mapping of str to str, optional
         Unit of each channel (e.g. ``{"accel_1b1_m_s2": "m/s^2"}``); a channel
         not in it is described with "unit of the channel".
-    meshes : sequence of MeshLines, optional
-        The meshes of the extraction (as given to :func:`extract_features`);
-        only their names, teeth, sideband suffixes and whether they have a
-        tacho are read, so ``shaft_hz`` and the spacings may be placeholders.
+    meshes : sequence of MeshLines, or mapping of str to sequence of MeshLines, optional
+        The meshes of the extraction (as given to :func:`extract_features`),
+        for every channel, or per channel (channel name to its meshes: the
+        channels of several shafts in one table). Only their names, teeth,
+        sideband suffixes and whether their ``tacho`` is None are read, so
+        ``shaft_hz``, the spacings and the tacho may be placeholders.
 
     Returns
     -------
@@ -289,10 +291,19 @@ def feature_definitions(
     ------
     InputError
         Naming the field, for meshes that are not MeshLines, a mesh name or a
-        sideband suffix that is not a name, two meshes of one name, teeth < 1.
+        sideband suffix that is not a name, two meshes of one name, teeth < 1,
+        a channel without an entry in a mapping of meshes.
     """
-    if meshes is not None:
-        meshes = _check_meshes(meshes)
+    channels = [str(ch) for ch in channels]
+    per_channel = None
+    if isinstance(meshes, Mapping):
+        per_channel = {}
+        for ch in channels:
+            if ch not in meshes:
+                raise InputError("meshes", f"has no entry for channel '{ch}'{did_you_mean(ch, map(str, meshes))}")
+            per_channel[ch] = _check_meshes(meshes[ch])
+    elif meshes is not None:
+        per_channel = dict.fromkeys(channels, _check_meshes(meshes))
     units = dict(units or {})
     lo, hi = options.envelope_band_hz
     band = f"band {lo:g}-{hi:g} Hz"
@@ -300,6 +311,7 @@ def feature_definitions(
     peak = "flat-top spectrum, peak within +-1 bin"
     out = {}
     for ch in channels:
+        meshes = None if per_channel is None else per_channel[ch]
         u = units.get(ch, "unit of the channel")
         d = {
             "RMS": f"RMS of the mean-removed signal (its standard deviation) [{u}]",
