@@ -161,13 +161,22 @@ def build_mesh_table(
     periods = math.lcm(z1, z2) if model.faults is not None else 1
     curves = None
     ste, rotation, loaded, torque_error = [], [], [], []
+    solved: dict = {}  # the solve of each distinct placement of the faulty teeth (see _placement)
+    slots = None
     for m in range(periods):
-        res = model.solve(theta, float(torque_nm), pitch_offset=m)
+        key = _placement(model, slots, m)
+        if key in solved:
+            res, values = solved[key]
+        else:
+            res = model.solve(theta, float(torque_nm), pitch_offset=m)
+            values = table_fields(res, z1 / z2, pair.center_distance_m)
+            onset = _onset_stiffness(model, res, m)
+            k_index = FIELDS.index("stiffness_n_per_m")
+            values[..., k_index] = np.where(res.force_n <= 0, onset, values[..., k_index])
+            slots = res.geometry
+            if key is not None:
+                solved[_placement(model, slots, m)] = res, values
         geo = res.geometry
-        values = table_fields(res, z1 / z2, pair.center_distance_m)
-        onset = _onset_stiffness(model, res, m)
-        k_index = FIELDS.index("stiffness_n_per_m")
-        values[..., k_index] = np.where(res.force_n <= 0, onset, values[..., k_index])
         offsets = np.unique(geo.tooth1)
         first = int(offsets.min()) * positions
         samples = (int(offsets.max()) - int(offsets.min()) + 1) * positions
@@ -204,6 +213,32 @@ def build_mesh_table(
             "faults": [repr(f) for f in faults],
             **({"fe": dataclasses.asdict(model.fe_settings)} if model.fe_settings is not None else {}),
         },
+    )
+
+
+def _placement(model: ContactModel, slots, pitch_offset: int):
+    """Where the faulty teeth stand among the candidate contacts at a pitch offset, or None.
+
+    With faults of single teeth only (a root crack, a spall, a chipped tip, a
+    missing tooth: :class:`~cmsim.contact.tooth_faults.ToothFaults` changes
+    nothing else), the contact analysis at pitch offset m depends on m only
+    through which candidate holds which faulty tooth: every healthy tooth is
+    the same. The placement, for each candidate the physical tooth of each
+    gear where it is a faulty one (-1 where healthy), is then the key under
+    which a solve is reused; over the lcm(z1, z2) pitches of a hunting-tooth
+    pair the faulty teeth take few placements (one tooth: about the candidate
+    count of them, and one where it is out of the window). None (no reuse)
+    with faults of a whole gear (eccentricity, profile errors) or before the
+    first solve gave the candidates (``slots``).
+    """
+    if slots is None or model.faults is None or not all(hasattr(f, "tooth") for f in model.faults.faults):
+        return None
+    faulty = {1: set(), 2: set()}
+    for f in model.faults.faults:
+        faulty[f.gear].add(f.tooth)
+    teeth1, teeth2 = model.physical_teeth(slots, pitch_offset)
+    return tuple(int(t) if int(t) in faulty[1] else -1 for t in teeth1) + tuple(
+        int(t) if int(t) in faulty[2] else -1 for t in teeth2
     )
 
 
