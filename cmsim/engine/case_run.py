@@ -27,6 +27,7 @@ __all__ = [
     "channel_names",
     "expand_channels",
     "feature_channels",
+    "feature_meshes",
     "feature_options",
     "omitted_features",
     "reference_frequencies",
@@ -208,21 +209,7 @@ def case_features(record: Record, scenario: Scenario, params: dict) -> dict[str,
         signals = {c: np.asarray(record.channels[c], dtype=np.float64)[None, :] for c in chans}
         tacho = np.asarray(record.channels[shaft.tacho], dtype=np.float64)[None, :] if tsa else None
         if view.is_train:
-            from ..features.extract import MeshLines
-
-            meshes = [
-                MeshLines(
-                    name=m.prefix,
-                    teeth=m.teeth_on(shaft.name),
-                    shaft_hz=np.array([freqs[shaft.column]]),
-                    sidebands_hz={
-                        s: np.array([freqs[view.shaft(s).column]])
-                        for s in dict.fromkeys((m.driver_shaft, m.driven_shaft))
-                    },
-                    tacho=tacho,
-                )
-                for m in view.meshes_on(shaft.name)
-            ]
+            meshes = _mesh_lines(view, shaft.name, lambda column: np.array([freqs[column]]), tacho)
             values = extract_features(
                 signals, record.sample_rate_hz, bearing_hz=bearing_hz, options=options, meshes=meshes
             )
@@ -239,6 +226,37 @@ def case_features(record: Record, scenario: Scenario, params: dict) -> dict[str,
             )
         out.update({k: float(v[0]) for k, v in values.items()})
     return out
+
+
+def _mesh_lines(view, shaft: str, frequency, tacho) -> list:
+    """The :class:`~cmsim.features.extract.MeshLines` of the meshes with a gear on ``shaft``: GMF from that
+    gear's teeth and the shaft's frequency, sidebands at each of the mesh's shafts' (suffix: the shaft's
+    name); ``frequency(column)`` reads a cases column's frequency [Hz]."""
+    from ..features.extract import MeshLines
+
+    return [
+        MeshLines(
+            name=m.prefix,
+            teeth=m.teeth_on(shaft),
+            shaft_hz=frequency(view.shaft(shaft).column),
+            sidebands_hz={s: frequency(view.shaft(s).column) for s in dict.fromkeys((m.driver_shaft, m.driven_shaft))},
+            tacho=tacho,
+        )
+        for m in view.meshes_on(shaft)
+    ]
+
+
+def feature_meshes(scenario: Scenario, available) -> dict | None:
+    """Per feature channel, the mesh lines its features read (for their definitions); None on the seed's
+    transmission (its features are named without a mesh)."""
+    view = scenario.view
+    if not view.is_train:
+        return None
+    tacho = True if tsa_enabled(scenario) else None
+    return {
+        c: _mesh_lines(view, shaft_of_channel(view, c), lambda column: 1.0, tacho)
+        for c in feature_channels(scenario, available)
+    }
 
 
 def bearing_of_channel(view, name: str) -> str | None:

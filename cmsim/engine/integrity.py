@@ -49,7 +49,7 @@ from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
 from .channels import expand_channels
 from .scenario import scenario_from_mapping
 
-__all__ = ["CASES_COLUMNS", "Inspection", "channel_values", "inspect_dataset", "shown"]
+__all__ = ["CASES_COLUMNS", "FREQUENCY_COLUMNS", "Inspection", "channel_values", "inspect_dataset", "shown"]
 
 #: columns of cases.parquet the reading commands use (name -> "text" or "number")
 CASES_COLUMNS = {
@@ -62,9 +62,9 @@ CASES_COLUMNS = {
     "torque_nm": "number",
     "speed_rpm": "number",
     "cage_slip_mean": "number",
-    "shaft1_hz": "number",
-    "gmf_hz": "number",
 }
+#: the input shaft's and the first mesh's frequency columns: the seed's transmission's, or a train's (any names)
+FREQUENCY_COLUMNS = (("shaft1_hz", "gmf_hz"), (re.compile(r"shaft_.+_hz"), re.compile(r"gmf_.+_hz")))
 #: columns of cases.parquet that features.parquet does not repeat
 NOT_REPEATED = ("case_uid", "root_seed")
 #: largest manifest read [bytes]
@@ -302,7 +302,15 @@ def _check_cases(cases: pd.DataFrame, problems: list[str]) -> bool:
         problems.append(problem)
         return False
     usable = True
-    for column, kind in CASES_COLUMNS.items():
+    (shaft, gmf), (shaft_train, gmf_train) = FREQUENCY_COLUMNS
+    required = dict(CASES_COLUMNS)
+    train = next((c for c in cases.columns if isinstance(c, str) and shaft_train.fullmatch(c)), None)
+    mesh = next((c for c in cases.columns if isinstance(c, str) and gmf_train.fullmatch(c)), None)
+    if shaft in cases or gmf in cases or train is None or mesh is None:
+        required.update({shaft: "number", gmf: "number"})
+    else:
+        required.update({train: "number", mesh: "number"})
+    for column, kind in required.items():
         if column not in cases:
             problems.append(f"{layout.CASES}: column '{column}' is missing")
             usable = False

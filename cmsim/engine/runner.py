@@ -35,6 +35,7 @@ from ..io.ownership import claim_directory, release_claim
 from ..validation import field_default
 from .case_run import (
     feature_channels,
+    feature_meshes,
     feature_options,
     recorded_speed_rpm,
     reference_frequencies,
@@ -361,7 +362,11 @@ def _run_and_finalize(
     failures = [f for e in ordered for f in e.get("failures", [])]
     channels, units, samples = done[0]["channels"], done[0]["units"], done[0]["samples"]
     definitions = feature_definitions(
-        feature_channels(scenario, channels), feature_options(scenario), tsa=tsa_enabled(scenario), units=units
+        feature_channels(scenario, channels),
+        feature_options(scenario),
+        tsa=tsa_enabled(scenario),
+        units=units,
+        meshes=feature_meshes(scenario, channels),
     )
     finalize_dataset(
         root, scenario, cases_frame(scenario, cases), ordered, channels, units, samples, definitions, failures

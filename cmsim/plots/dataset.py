@@ -16,12 +16,13 @@ __all__ = ["plot_dataset", "mean_spectra_by_torque"]
 def mean_spectra_by_torque(ds, channel: str, max_order: float = 12.0):
     """Mean amplitude spectrum of ``channel`` per torque, frequency in GMF orders (streams the shards)."""
     cases = ds.cases.set_index("record_id")
+    gmf_column, shaft_column = _mesh_columns(cases)
     sums, counts, orders = {}, {}, None
     harmonics = {}
     for ids, arrays in ds.iter_records([channel]):
         for rid, x in zip(ids, arrays[channel], strict=True):
-            gmf = float(cases.loc[rid, "gmf_hz"])
-            shaft = float(cases.loc[rid, "shaft1_hz"])
+            gmf = float(cases.loc[rid, gmf_column])
+            shaft = float(cases.loc[rid, shaft_column])
             torque = float(cases.loc[rid, "torque_nm"])
             f, a = amplitude_spectrum(x, ds.sample_rate_hz)
             grid = np.linspace(0.0, max_order, 2400)
@@ -41,6 +42,16 @@ def mean_spectra_by_torque(ds, channel: str, max_order: float = 12.0):
         np.array([sums[t] / counts[t] for t in torques]),
         {t: np.mean(harmonics[t], axis=0) for t in torques},
     )
+
+
+def _mesh_columns(cases) -> tuple[str, str]:
+    """The GMF and shaft columns the spectra are read in: the seed's ``gmf_hz`` and ``shaft1_hz``, or a
+    train's first mesh (``gmf_<mesh>_hz``) and its input shaft (the first ``shaft_<s>_hz``)."""
+    if "gmf_hz" in cases:
+        return "gmf_hz", "shaft1_hz"
+    gmf = next(c for c in cases.columns if c.startswith("gmf_") and c.endswith("_hz"))
+    shaft = next(c for c in cases.columns if c.startswith("shaft_") and c.endswith("_hz"))
+    return gmf, shaft
 
 
 def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
