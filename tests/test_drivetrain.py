@@ -11,6 +11,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import fnmatch
+import json
 import math
 import re
 import tomllib
@@ -467,7 +468,13 @@ def test_geometry_of_the_paper_toml_is_the_default(capsys):
     assert capsys.readouterr().out == default
 
 
-def test_generate_refuses_a_scenario_with_a_train(tmp_path, capsys):
+def test_generate_runs_a_scenario_with_an_inline_train(tmp_path, capsys):
+    """A train written inline in [transmission] generates a dataset named by its elements: GMF columns
+    z_driver x the driver shaft's frequency (23 x 1000 rpm / 60; 19 x 23/61 of it), a tacho per shaft."""
+    import pandas as pd
+
+    from cmsim.engine.verify import verify_dataset
+
     text = TWO_STAGE.read_text()
     for header in ("[[shafts]]", "[[gears]]", "[[meshes]]", "[[bearings]]"):
         text = text.replace(header, f"[[transmission.{header[2:-2]}]]")
@@ -479,10 +486,16 @@ def test_generate_refuses_a_scenario_with_a_train(tmp_path, capsys):
     )
     path = tmp_path / "train.toml"
     path.write_text(scenario)
-    assert run(["generate", str(path), "-o", str(tmp_path / "out")]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "transmission: train 'two_stage' of 2 meshes" in err
-    assert not (tmp_path / "out").exists()
+    out = tmp_path / "out"
+    assert run(["generate", str(path), "-o", str(out)]) == 0
+    capsys.readouterr()
+    assert verify_dataset(out) == []
+    cases = pd.read_parquet(out / "cases.parquet")
+    assert cases["gmf_m1_hz"].iloc[0] == pytest.approx(23 * 1000 / 60, rel=1e-12)
+    assert cases["gmf_m2_hz"].iloc[0] == pytest.approx(19 * 1000 / 60 * 23 / 61, rel=1e-12)
+    assert cases["shaft_out_hz"].iloc[0] == pytest.approx(1000 / 60 * 23 / 61 * 19 / 53, rel=1e-12)
+    names = {c["name"] for c in json.loads((out / "manifest.json").read_text())["channels"]}
+    assert {"accel_out_b1_m_s2", "tacho_mid", "m2_dte_m", "bearing_mid_b2_force_x_n"} <= names
 
 
 def test_segment_frequency_limit_at_the_hand_computed_stiffness(two_stage):

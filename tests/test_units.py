@@ -19,7 +19,7 @@ PACKAGE = Path(units.__file__).resolve().parent
 #: replacement by a call of cmsim.units would change a float's last bit stays as it is written
 ALLOWED_INLINE = {
     # 60 / (N z n) is not bit for bit 1 / rpm_to_hz(N z n)
-    "mesh_step = 60.0 / (STEPS_PER_MESH_PERIOD * t.gear1.teeth * run_speed[1])": "bits",
+    "mesh_step = 60.0 / (STEPS_PER_MESH_PERIOD * order * run_speed[1])": "bits",
     "revolution = 60.0 / self.speed_rpm": "bits",
     # not a speed: records per second to records per minute, a benchmark's figure
     "rates[workers] = result.records / (time.perf_counter() - t0) * 60.0": "not rpm",
