@@ -285,6 +285,8 @@ def test_the_shipped_scenarios_are_all_listed():
         "fault_library",
         "threshold_study",
         "resonance_sweep",
+        "two_stage",
+        "idler",
     } <= set(SHIPPED)
 
 

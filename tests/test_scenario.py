@@ -108,6 +108,8 @@ def test_shipped_scenarios_parse():
         "fault_library",
         "threshold_study",
         "resonance_sweep",
+        "two_stage",
+        "idler",
     ):
         s = load_scenario(f"scenarios/{name}.toml")
         assert s.name == name and expand_cases(s)
