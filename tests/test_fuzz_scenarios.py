@@ -484,6 +484,8 @@ def _check_accepted(out: Path) -> str | None:
 def test_fuzzed_scenarios_refuse_in_one_line_or_give_a_valid_dataset(scenario, tmp_path, capsys):
     rng = random.Random(f"{SEED}:{scenario.stem}")
     raw = tomllib.loads(scenario.read_text())
+    if "file" in raw.get("transmission", {}):  # a transmission file, relative to the scenario's folder
+        raw["transmission"]["file"] = str((scenario.parent / raw["transmission"]["file"]).resolve())
     failures, outcomes, runs_left = [], {"refused": 0, "accepted": 0, "loaded": 0}, TRANSMISSION_RUNS
     i = ran = 0
     while ran < MUTATIONS:

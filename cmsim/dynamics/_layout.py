@@ -122,11 +122,12 @@ N_DRIVE_INT = 3
 # friction coefficient, its velocity threshold [m/s], squeeze-film constant, film threshold and cut-off [m],
 # centre distance [m], base radii [m], the working line of action (x, y) in the mesh's frame, and the
 # orientation of the mesh's frame in the kernel's: cos and sin of the angle from the kernel's +y to its line
-# of centres, and its handedness (+1, or -1 for a driver turning negatively: the table mirrored)
+# of centres, and its handedness (+1, or -1 for a driver turning negatively: the table mirrored), and the
+# table angle at t = 0 [rad] (the mesh's phase: where a gear's teeth stand as another of its meshes placed them)
 M_DU, M_PITCH, M_RATIO, M_FRICTION, M_V0, M_SQUEEZE, M_HMIN = 0, 1, 2, 3, 4, 5, 6
 M_CENTRE, M_RB1, M_RB2, M_LOAX, M_LOAY, M_HCUT = 7, 8, 9, 10, 11, 12
-M_COS, M_SIN, M_HAND = 13, 14, 15
-N_MESH_REAL = 16
+M_COS, M_SIN, M_HAND, M_PHASE = 13, 14, 15, 16
+N_MESH_REAL = 17
 # mesh_int columns (a row per mesh)
 I_N, I_SAMPLES, I_SLOTS, I_CURVES, I_Z1, I_JMIN, I_PERIOD, I_MODEL = 0, 1, 2, 3, 4, 5, 6, 7
 N_MESH_INT = 8

@@ -223,7 +223,7 @@ def _between_tables(low, high, field, km1, k, kp2, w0, w1, w2, w3, tw):
 def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
     """The loop of :func:`mesh_terms` over the slots of mesh ``mesh`` (its cache ``mesh_cache``) at the
     input rotation phi: Catmull-Rom fields of each slot's pair curve at the mesh's table angle
-    theta = hand s_driver phi, the stiffness and elastic gap between two torque tables (ta, weight
+    theta = hand s_driver phi + phase, the stiffness and elastic gap between two torque tables (ta, weight
     tw) when ``tables`` > 1, and the original model's local law and compliance row. The curves'
     normals, contact points and lever arms are in the kernel's frame already
     (:func:`cmsim.dynamics.pack.curves_in_kernel_frame`: the turn is linear, so it commutes with the
@@ -234,7 +234,7 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
     # the driven gear's centre in the kernel's frame, R (0, a): point 2 is cached from it
     centre_x = -m_real[M_SIN] * m_real[M_CENTRE]
     centre_y = m_real[M_COS] * m_real[M_CENTRE]
-    theta = hand * p.roles.speed_factor[dofs[MD_T1]] * phi
+    theta = hand * p.roles.speed_factor[dofs[MD_T1]] * phi + m_real[M_PHASE]
     n = m_int[I_N]
     samples = m_int[I_SAMPLES]
     slots = m_int[I_SLOTS]

@@ -305,7 +305,7 @@ class MeshInput:
     """What one mesh row is packed from: its pair (a one-stage ``Transmission``: gear1 the driver, gear2 the
     driven gear), the pair's geometry, its table (or tables across a varying torque, or the compliance
     table of the original model), the torque on its driver [N m] at the run's load torque, its gears'
-    six dofs, the orientation of its frame and its name and gears' names."""
+    six dofs, the orientation of its frame, its table angle at t = 0 (its phase) and its name and gears' names."""
 
     pair: object
     geometry: object
@@ -317,6 +317,7 @@ class MeshInput:
     cos: float = 1.0
     sin: float = 0.0
     hand: float = 1.0
+    phase_rad: float = 0.0
     name: str = "m1"
     driver: str = "g1"
     driven: str = "g2"
@@ -444,6 +445,7 @@ def _pack_mesh(mesh: MeshInput, options: RunOptions):
     m_real[K.M_LOAX], m_real[K.M_LOAY] = loa
     m_real[K.M_HCUT] = SQUEEZE_CUTOFF_M
     m_real[K.M_COS], m_real[K.M_SIN], m_real[K.M_HAND] = mesh.cos, mesh.sin, mesh.hand
+    m_real[K.M_PHASE] = mesh.phase_rad
     curves = np.swapaxes(table.curves[:, :, : K.N_FIELDS_USED, :], 2, 3)
     far = curves[..., 1] > K.FAR_SKIP_M  # gap field
     pad = np.concatenate([far[..., :1], far, far[..., -1:], far[..., -1:]], axis=-1)

@@ -54,6 +54,8 @@ __all__ = [
     "is_drivetrain",
     "mesh_torque_factors",
     "mesh_gear_faults",
+    "mesh_phases",
+    "tooth_signs",
     "pack_drivetrain",
     "highest_mesh_order",
     "train_channels",
@@ -145,16 +147,21 @@ def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
     Returns
     -------
     tuple
-        The faults of the mesh's two gears, each with ``gear`` 1 or 2 (a gear meshing twice, an idler,
-        has its faults in both meshes' tables).
+        The faults of the mesh's two gears, each with ``gear`` 1 or 2 and its tooth (and an
+        eccentricity's phase) in the numbering of the mesh's table (:func:`tooth_signs`): a gear meshing
+        twice, an idler, has its faults in both meshes' tables, but a spall only in its first mesh's (the
+        flank that mesh loads; the other mesh loads the tooth's other flank).
 
     Raises
     ------
     InputError
         At ``faults[i].gear`` for a number or an unknown name, with the gears allowed.
     """
+    from ..faults.gear import Eccentricity, ToothSpall
+
     names = tuple(g.name for g in train.gears)
     mesh = train.mesh(mesh_name)
+    signs = tooth_signs(train)
     out = []
     for i, f in enumerate(faults):
         if not isinstance(f.gear, str) or f.gear not in names:
@@ -163,8 +170,18 @@ def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
                 f"faults[{i}].gear",
                 f"{f.gear!r} is not a gear of the train{hint}; allowed: {', '.join(names)}",
             )
-        if f.gear in (mesh.driver, mesh.driven):
-            out.append(dataclasses.replace(f, gear=1 if f.gear == mesh.driver else 2))
+        if f.gear not in (mesh.driver, mesh.driven):
+            continue
+        first = next(m for m in train.meshes if f.gear in (m.driver, m.driven))
+        if isinstance(f, ToothSpall) and first.name != mesh_name:
+            continue  # a spall is on the flank its gear's first mesh loads; the next mesh loads the other flank
+        changes = {"gear": 1 if f.gear == mesh.driver else 2}
+        sign = signs[(f.gear, mesh_name)]
+        if hasattr(f, "tooth"):
+            changes["tooth"] = (sign * f.tooth) % train.gear(f.gear).gear.teeth
+        if isinstance(f, Eccentricity):  # its direction from tooth 0 (body +y at rotation 0), mirrored with it
+            changes["phase_deg"] = 90.0 + sign * (f.phase_deg - 90.0)
+        out.append(dataclasses.replace(f, **changes))
     return tuple(out)
 
 
@@ -190,6 +207,16 @@ def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
             raise InputError(
                 f"faults[{i}].tooth", f"{tooth} does not exist on gear '{f.gear}'; allowed: 0 to {teeth - 1}"
             )
+    from ..faults.gear import ProfileErrors
+
+    for i, f in enumerate(gear_faults):
+        meshes = [m.name for m in train.meshes if f.gear in (m.driver, m.driven)]
+        if isinstance(f, ProfileErrors) and len(meshes) > 1:
+            raise InputError(
+                f"faults[{i}].gear",
+                f"'{f.gear}' meshes in {' and '.join(meshes)}; profile errors are drawn per mesh table, so a gear "
+                "of two meshes would have two sets; allowed: a gear of one mesh",
+            )
     for mesh in train.meshes:
         validate_gear_faults(mesh_gear_faults(train, gear_faults, mesh.name), train.mesh_pair(mesh.name))
     bearings = SimpleNamespace(bearings={b.name: b.bearing for b in train.bearings})
@@ -205,6 +232,89 @@ class TrainNames:
     meshes: tuple[str, ...]
     shafts: tuple[tuple[str, int, float], ...]
     bearing_directions: tuple[tuple[float, float], ...] = ()
+
+
+def tooth_signs(train) -> dict:
+    """(gear, mesh) -> +1 or -1: the sign that turns a gear's tooth numbers (those of its first mesh, in the
+    train's order) into the numbers of a mesh's table; -1 where exactly one of the two tables is mirrored
+    (its driver turns negatively: :func:`mesh_phases`), as an idler's two tables are."""
+    factors = train.speed_factors()
+    first: dict[str, float] = {}
+    out = {}
+    for m in train.meshes:
+        hand = 1.0 if factors[train.gear(m.driver).shaft] > 0.0 else -1.0
+        for gear in (m.driver, m.driven):
+            first.setdefault(gear, hand)
+            out[(gear, m.name)] = int(hand * first[gear])
+    return out
+
+
+def mesh_phases(train, starts: dict, geometries: dict) -> dict:
+    """Table angles at t = 0 that put every gear's teeth where its first mesh puts them.
+
+    In mesh X's table (its pair's frame: driver at the origin turning
+    positively, driven gear at (0, a)) the driver's tooth i points at
+    90 deg + rho1 + 2 pi i / z1 and the driven gear's tooth k at
+    90 deg + rho2(rho1) + 2 pi k / z2, rho1 = start_X + theta the driver's
+    rotation at table angle theta and rho2 the driven gear's rotation in mesh
+    (:func:`cmsim.geometry.pair.gear2_rotation_rad`, linear in rho1 with slope
+    -z1 / z2). In the kernel's frame the frame is turned by psi_X (the line of
+    centres from +y) and mirrored where the driver turns negatively (hand
+    h_X = -1): a tooth at body angle rho + 2 pi j / z points at
+    psi_X + 90 deg + h_X (rho + 2 pi j / z). A gear in several meshes (an
+    idler: driven in one, driving in the next) is one body: its teeth take, in
+    every later mesh, the directions its first mesh gives them at t = 0. The
+    later mesh's table angle at t = 0, theta_X, solves that for the gear's
+    tooth 0 (both rates agree: the speed factors are consistent), and the
+    gear's tooth j of its first mesh is tooth sigma j of mesh X, sigma =
+    h_X h_first (a mirrored frame numbers the teeth the other way round:
+    :func:`tooth_signs`).
+    A mesh whose gears both appear first in it starts at theta = 0; a mesh
+    whose two gears were both placed before (a loop) follows its driver.
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+    starts : dict
+        Mesh name -> its table's first rotation ``start_rad`` (rho1 at theta = 0) [rad].
+    geometries : dict
+        Mesh name -> the pair geometry of the mesh (:func:`cmsim.geometry.pair.pair_geometry`).
+
+    Returns
+    -------
+    dict
+        Mesh name -> its table angle at t = 0 [rad] (0 for the first mesh).
+
+    References
+    ----------
+    .. [1] R. G. Parker & J. Lin, "Mesh phasing relationships in planetary and
+       epicyclic gears", J. Mech. Des. 126 (2004) 365-370,
+       doi:10.1115/1.1667892 (the relative phase of the meshes of one gear
+       follows from the angle between them and its tooth count).
+    """
+    from ..geometry.pair import gear2_rotation_rad
+
+    factors = train.speed_factors()
+    placed: dict[str, float] = {}  # gear -> the direction of its tooth 0 at t = 0, less 90 deg
+    phase = {}
+    two_pi = 2.0 * math.pi
+    for m in train.meshes:
+        d, g = train.gear(m.driver), train.gear(m.driven)
+        z_d, z_g = d.gear.teeth, g.gear.teeth
+        hand = 1.0 if factors[d.shaft] > 0.0 else -1.0
+        psi = deg_to_rad(m.line_of_centres_deg - 90.0)
+        start = starts[m.name]
+        rho2_start = gear2_rotation_rad(geometries[m.name], start)
+        theta = 0.0
+        if d.name in placed:  # psi + h (start + theta) = placed direction (mod 2 pi)
+            theta = (hand * (placed[d.name] - psi) - start) % two_pi
+        elif g.name in placed:  # psi + h (rho2(start) - z_d / z_g theta) = placed direction (mod 2 pi)
+            turn = (rho2_start - hand * (placed[g.name] - psi)) % two_pi
+            theta = turn * z_g / z_d
+        phase[m.name] = theta
+        for gear, rho in ((d, start + theta), (g, rho2_start - z_d / z_g * theta)):
+            placed.setdefault(gear.name, psi + hand * rho)
+    return phase
 
 
 def _frame(deg: float, hand: float) -> tuple[float, float, float]:
@@ -260,7 +370,7 @@ def pack_drivetrain(train, options: RunOptions, *, get_table=None, get_complianc
         if high <= low:
             high = low * (1.0 + 1e-6)
         grid = [float(v) for v in np.linspace(low, high, options.profile_tables)]
-    meshes = []
+    obtained = {}
     for m in train.meshes:
         pair = train.mesh_pair(m.name)
         faults = mesh_gear_faults(train, options.gear_faults, m.name)
@@ -273,21 +383,32 @@ def pack_drivetrain(train, options: RunOptions, *, get_table=None, get_complianc
             table = tables[0][1]
         else:
             table = get_table(m.name, pair, options.torque_nm * factor * scale, faults)
+        obtained[m.name] = pair, table, tables, compliance
+    geometries = {name: pair_geometry(pair) for name, (pair, *_) in obtained.items()}
+    starts = {
+        name: (compliance.mesh if compliance is not None else table).start_rad
+        for name, (_, table, _, compliance) in obtained.items()
+    }
+    phases = mesh_phases(train, starts, geometries)
+    meshes = []
+    for m in train.meshes:
+        pair, table, tables, compliance = obtained[m.name]
         driver, driven = train.gear(m.driver), train.gear(m.driven)
         hand = 1.0 if factors[driver.shaft] > 0.0 else -1.0
         cos, sin, hand = _frame(m.line_of_centres_deg, hand)
         meshes.append(
             MeshInput(
                 pair=pair,
-                geometry=pair_geometry(pair),
+                geometry=geometries[m.name],
                 table=table,
                 tables=tables,
                 compliance=compliance,
-                driver_torque_nm=options.torque_nm * factor,
+                driver_torque_nm=options.torque_nm * torque_factors[m.name],
                 dofs=tuple(layout.index(g.node, c) for g in (driver, driven) for c in ("x", "y", "theta")),
                 cos=cos,
                 sin=sin,
                 hand=hand,
+                phase_rad=phases[m.name],
                 name=m.name,
                 driver=m.driver,
                 driven=m.driven,
