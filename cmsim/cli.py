@@ -394,7 +394,7 @@ def _echo_mesh_summary(s: dict, prefix: str = "") -> None:
     )
 
 
-@cli.command(short_help="Integrate the 19-dof model at one operating point and write its record.")
+@cli.command(short_help="Integrate the dynamic model (the seed's pair or a train) at one operating point.")
 @click.option("--torque-nm", type=float, default=None, help="Load torque on the output [N m] (or --torque-profile).")
 @click.option("--speed-rpm", type=float, default=None, help="Imposed input speed [rpm] (or --speed-profile).")
 @click.option(
@@ -476,7 +476,20 @@ def simulate(
         speed_profile=profiles.get("--speed-rpm"),
         **run,
     )
-    transmission = _load_transmission(transmission_file)
+    transmission = _load_transmission(transmission_file, allow_train=True)
+    from .drivetrain import Drivetrain
+
+    if isinstance(transmission, Drivetrain):
+        _simulate_train(
+            transmission,
+            options,
+            limit_option="--torque-profile" if "--torque-nm" in profiles else "--torque-nm",
+            compliance=compliance,
+            out_path=out_path,
+            as_json=as_json,
+            plot_dir=plot_dir,
+        )
+        return
     from .dynamics.limits import contact_torque_limit_nm
 
     limit_nm = contact_torque_limit_nm(transmission) * transmission.gear2.teeth / transmission.gear1.teeth
@@ -522,6 +535,69 @@ def simulate(
     click.echo(
         "GMF harmonics of bearing 1b1 (LOA): " + ", ".join(f"{a:.2f}" for a in summary["gmf_harmonics_n"]) + " N"
     )
+    if out_path is not None:
+        click.echo(f"record written to {out_path}")
+
+
+def _check_train_torque(train, options, limit_option: str) -> None:
+    """Refuse a load torque (or a first-mesh table torque) beyond the contact law of a train's meshes."""
+    from .dynamics.limits import contact_torque_limit_nm
+    from .dynamics.trains import train_torque_limit_nm
+
+    limit_nm, mesh_name = train_torque_limit_nm(train)
+    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
+    if options.torque_nm > limit_nm:
+        driver = train.mesh(mesh_name).driver
+        raise InputError(
+            limit_option,
+            f"{options.torque_nm!r} N m is above the limit {limit_nm:.6g} N m of this train (mesh '{mesh_name}', "
+            f"on gear '{driver}'); {why}",
+        )
+    first = train.meshes[0]
+    if options.mesh_torque_nm is not None:
+        first_limit = contact_torque_limit_nm(train.mesh_pair(first.name))
+        if options.mesh_torque_nm > first_limit:
+            raise InputError(
+                "--mesh-torque-nm",
+                f"{options.mesh_torque_nm!r} N m on gear '{first.driver}' is above {first_limit:.6g} N m; {why}",
+            )
+
+
+def _simulate_train(train, options, *, limit_option: str, compliance: str, out_path, as_json: bool, plot_dir):
+    """``cmsim simulate`` on a drivetrain of several meshes: run, summary per mesh, record, figures."""
+    from .dynamics.simulate import simulate as run_simulation
+    from .features.record_summary import train_record_summary
+    from .io.mesh_tables import train_table_getters
+
+    _check_train_torque(train, options, limit_option)
+    get_table, get_compliance = train_table_getters(positions=options.positions, method=compliance)
+    record = run_simulation(train, options, get_table=get_table, get_compliance=get_compliance)
+    summary = train_record_summary(record, train, options.speed_rpm)
+    if out_path is not None:
+        from .io.records import write_records
+
+        write_records(out_path, [record], ["0"])
+    if plot_dir is not None:
+        from .plots.dynamics import plot_train_record
+
+        plot_train_record(record, train, Path(plot_dir), speed_rpm=options.speed_rpm, torque_nm=options.torque_nm)
+    if as_json:
+        _emit_json(summary)
+        return
+    click.echo(
+        f"{record.samples} samples at {record.sample_rate_hz:g} Hz in {summary['wall_s']:.2f} s, "
+        f"{len(summary['meshes'])} meshes:"
+    )
+    for name, m in summary["meshes"].items():
+        click.echo(
+            f"mesh {name} ({m['driver']} -> {m['driven']}, GMF {m['gmf_hz']:.2f} Hz): mean force "
+            f"{m['mesh_force_mean_n']:.2f} N, DTE mean {m['dte_mean_m'] * 1e6:.3f} um, p-p {m['dte_pp_m'] * 1e6:.3f} um"
+        )
+        click.echo(
+            f"  GMF harmonics of bearing {m['bearing']} (LOA): "
+            + ", ".join(f"{a:.2f}" for a in m["gmf_harmonics_n"])
+            + " N"
+        )
     if out_path is not None:
         click.echo(f"record written to {out_path}")
 

@@ -420,7 +420,6 @@ def test_the_python_model_refuses_like_the_mapping(two_stage):
 @pytest.mark.parametrize(
     "args",
     [
-        ["simulate", "--torque-nm", "10", "--speed-rpm", "1000", "--duration-s", "0.01"],
         ["modes", "--torque-nm", "10"],
     ],
     ids=lambda a: a[0],

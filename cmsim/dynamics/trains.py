@@ -57,6 +57,7 @@ __all__ = [
     "pack_drivetrain",
     "highest_mesh_order",
     "train_channels",
+    "train_torque_limit_nm",
     "validate_train_faults",
 ]
 
@@ -130,6 +131,47 @@ def mesh_torque_factors(train) -> dict[str, float]:
             )
         out[m.name] = abs(s_load / factors[train.gear(m.driver).shaft])
     return out
+
+
+def train_torque_limit_nm(train) -> tuple[float, str]:
+    """The largest load torque a train carries within each mesh's tooth contact law, and the mesh that limits it.
+
+    Mesh k's driver carries T_load x its torque factor (:func:`mesh_torque_factors`);
+    its pair's contact law holds up to :func:`cmsim.dynamics.limits.contact_torque_limit_nm`
+    on that driver, so the load may reach ``min_k limit_k / factor_k``.
+
+    Parameters
+    ----------
+    train : cmsim.drivetrain.Drivetrain
+        The train.
+
+    Returns
+    -------
+    limit_nm : float
+        Load torque limit [N m] (inf if no contact limits it).
+    mesh_name : str
+        The mesh whose limit is the lowest (the first one in the train's order on a tie).
+
+    Raises
+    ------
+    InputError
+        As :func:`mesh_torque_factors`, for a mesh that carries no torque.
+
+    References
+    ----------
+    .. [1] C. Weber & K. Banaschek, *Formänderung und Profilrücknahme bei
+       gerad- und schrägverzahnten Rädern*, Schriftenreihe Antriebstechnik 11,
+       Vieweg 1953 (the local contact law whose range bounds the torque).
+    """
+    from .limits import contact_torque_limit_nm
+
+    factors = mesh_torque_factors(train)
+    best, name = math.inf, train.meshes[0].name
+    for m in train.meshes:
+        allowed = contact_torque_limit_nm(train.mesh_pair(m.name)) / factors[m.name]
+        if allowed < best:
+            best, name = allowed, m.name
+    return best, name
 
 
 def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:

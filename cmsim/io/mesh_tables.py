@@ -34,6 +34,7 @@ __all__ = [
     "mesh_table",
     "mesh_table_inputs",
     "table_getters",
+    "train_table_getters",
 ]
 
 
@@ -249,5 +250,37 @@ def table_getters(transmission, *, positions: int, plane: str = "plane_strain", 
 
     def get_compliance():
         return compliance_table(transmission, positions=positions, plane=plane, faults=faults, **compliance)[0]
+
+    return get_table, get_compliance
+
+
+def train_table_getters(*, positions: int, plane: str = "plane_strain", **compliance):
+    """``(get_table, get_compliance)`` of a drivetrain's run, each mesh's pair cached on disk as a transmission.
+
+    The getters have the signatures :func:`cmsim.dynamics.trains.pack_drivetrain` calls:
+    ``get_table(mesh_name, pair, torque_nm, faults)`` (the mesh table of the pair at its driver's torque [N m]
+    through :func:`mesh_table`) and ``get_compliance(mesh_name, pair, faults)`` (:func:`compliance_table`). The
+    cache key is the pair and its faults, not the mesh's name: two meshes of equal pairs share their tables.
+
+    Parameters
+    ----------
+    positions : int
+        Positions per mesh period, >= 8.
+    plane : {"plane_strain", "plane_stress"}
+        Plane model of the tooth.
+    **compliance
+        ``method`` ("analytic" or "fe"), ``fe``, ``spacing_m``, ``cache``, ``folder``: as for :func:`mesh_table`.
+
+    Returns
+    -------
+    tuple
+        ``(get_table, get_compliance)``.
+    """
+
+    def get_table(mesh_name, pair, torque_nm, faults):
+        return mesh_table(pair, torque_nm, positions=positions, plane=plane, faults=tuple(faults), **compliance)[0]
+
+    def get_compliance(mesh_name, pair, faults):
+        return compliance_table(pair, positions=positions, plane=plane, faults=tuple(faults), **compliance)[0]
 
     return get_table, get_compliance

@@ -1,4 +1,4 @@
-"""Figures of a record, as in the seed: DTE, orbits, per-pair mesh forces, bearing-force spectrum."""
+"""Figures of a record, as in the seed: DTE, orbits, per-pair mesh forces, bearing-force spectrum; a train's too."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from ..features.spectrum import amplitude_spectrum
 from ..nodes import BEARING_NODES
 from ._common import new_figure, save_figure
 
-__all__ = ["plot_record"]
+__all__ = ["plot_record", "plot_train_record"]
 
 
 def plot_record(
@@ -72,6 +72,109 @@ def plot_record(
     ax.set_xlabel("frequency / GMF")
     ax.set_ylabel("amplitude [N]")
     ax.set_title("spectrum of the bearing 1b1 force along the line of action")
+    ax.grid(alpha=0.3, which="both")
+    paths.append(save_figure(fig, folder / "spectrum.png"))
+    return paths
+
+
+def plot_train_record(record: Record, train, folder: Path, *, speed_rpm: float, torque_nm: float) -> list[Path]:
+    """Write the four figures of a drivetrain's record to ``folder``: dte.png, orbits.png, pair_forces.png,
+    spectrum.png.
+
+    Parameters
+    ----------
+    record : Record
+        A record of ``train`` (the channel names of :mod:`cmsim.dynamics.trains`).
+    train : cmsim.drivetrain.Drivetrain
+        The train run.
+    folder : Path
+        An existing folder.
+    speed_rpm : float
+        Input speed [rpm] (the GMFs).
+    torque_nm : float
+        Load torque [N m]; each mesh's pair forces are drawn over T_driver / r_b1 of that mesh, T_driver the
+        load times the mesh's torque factor (:func:`cmsim.dynamics.trains.mesh_torque_factors`).
+
+    Returns
+    -------
+    list of Path
+        The four files: the DTE of each mesh over six cycles of the slowest mesh; the orbit of every bearing
+        node in a grid, each with its clearance circle; each mesh's tooth-pair forces over four of its cycles;
+        the spectrum of the force along the line of action of the first bearing on the first mesh's driver
+        shaft, the first GMF harmonics of every mesh marked.
+    """
+    from ..dynamics.trains import mesh_torque_factors
+    from ..features.record_summary import mesh_frequencies_hz
+    from ..geometry.pair import pair_geometry
+
+    folder = Path(folder)
+    fs = record.sample_rate_hz
+    t = record["time_s"]
+    gmfs = mesh_frequencies_hz(train, speed_rpm)
+    factors = mesh_torque_factors(train)
+    colours = [f"C{k % 10}" for k in range(len(train.meshes))]
+    paths = []
+
+    fig, ax = new_figure(figsize=(8, 4))
+    slowest = min(gmfs.values())
+    span = min(len(t), int(round(6 * fs / slowest)))
+    for m, colour in zip(train.meshes, colours, strict=True):
+        ax.plot(t[:span] * 1e3, record[f"{m.name}_dte_m"][:span] * 1e6, color=colour, label=m.name)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel("DTE [um]")
+    ax.set_title("dynamic transmission error of each mesh over six cycles of the slowest mesh")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    paths.append(save_figure(fig, folder / "dte.png"))
+
+    bearings = train.bearings
+    cols = min(3, len(bearings))
+    rows = -(-len(bearings) // cols)
+    fig, axes = new_figure(rows, cols, figsize=(3.6 * cols, 3.6 * rows), squeeze=False)
+    circle = np.linspace(0, 2 * np.pi, 200)
+    for ax, b in zip(axes.ravel(), bearings, strict=False):
+        c = b.bearing.radial_play_m * 1e6
+        ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label="clearance")
+        ax.plot(record[f"{b.node}_x_m"] * 1e6, record[f"{b.node}_y_m"] * 1e6, lw=0.6, label="orbit")
+        ax.set_aspect("equal")
+        ax.set_title(f"bearing {b.name}")
+        ax.set_xlabel("x [um]")
+        ax.set_ylabel("y [um]")
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(bearings) :]:
+        ax.set_visible(False)
+    axes[0, 0].legend(fontsize=8)
+    paths.append(save_figure(fig, folder / "orbits.png"))
+
+    fig, axes = new_figure(len(train.meshes), 1, figsize=(8, 2.8 * len(train.meshes)), squeeze=False)
+    for ax, m in zip(axes[:, 0], train.meshes, strict=True):
+        norm = torque_nm * factors[m.name] / pair_geometry(train.mesh_pair(m.name)).tooth1.base_radius_m
+        span = min(len(t), int(round(4 * fs / gmfs[m.name])))
+        prefix = f"{m.name}_force_pair"
+        for name in sorted(n for n in record.names if n.startswith(prefix)):
+            ax.plot(t[:span] * 1e3, record[name][:span] / norm, lw=1.0)
+        ax.set_xlabel("time [ms]")
+        ax.set_ylabel("pair force / (T_driver / r_b1)")
+        ax.set_title(f"mesh {m.name} ({m.driver} on {m.driven}): normalised force of each tooth pair")
+        ax.grid(alpha=0.3)
+    paths.append(save_figure(fig, folder / "pair_forces.png"))
+
+    first = train.meshes[0]
+    shaft = train.gear(first.driver).shaft
+    bearing = next(b.name for b in bearings if b.shaft == shaft)
+    fig, ax = new_figure(figsize=(9, 4))
+    f, a = amplitude_spectrum(record[f"bearing_{bearing}_force_loa_n"], fs)
+    top = 6.5 * max(gmfs.values())
+    keep = f <= top
+    ax.semilogy(f[keep], np.maximum(a[keep], 1e-6), lw=0.7, color="0.3")
+    for m, colour in zip(train.meshes, colours, strict=True):
+        for k in range(1, int(top / gmfs[m.name]) + 1):
+            label = f"{m.name}: k x GMF" if k == 1 else None
+            ax.axvline(k * gmfs[m.name], color=colour, lw=0.6, alpha=0.5, label=label)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [N]")
+    ax.set_title(f"spectrum of the bearing {bearing} force along the line of action")
+    ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     paths.append(save_figure(fig, folder / "spectrum.png"))
     return paths
