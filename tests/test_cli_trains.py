@@ -143,3 +143,14 @@ def test_torque_above_the_train_limit_is_refused_in_one_line(tmp_path):
     assert code == 2 and out == "" and err.count("\n") == 1 and "Traceback" not in err
     assert err.startswith("cmsim: error: --torque-nm: ") and f"mesh '{mesh}'" in err and f"{limit:.6g} N m" in err
     assert not record.exists()
+
+
+def test_table_torque_above_the_first_pair_limit_is_refused_in_one_line():
+    from cmsim.dynamics.limits import contact_torque_limit_nm
+    from cmsim.io.transmission_file import load_drivetrain
+
+    limit = contact_torque_limit_nm(load_drivetrain(IDLER).mesh_pair("m1"))
+    args = ["--torque-nm", "40", "--mesh-torque-nm", f"{limit * 1.01:.6g}", *RUN]
+    code, out, err = _cli("simulate", "--transmission", str(IDLER), *args)
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert err.startswith("cmsim: error: --mesh-torque-nm: ") and "gear 'g_in'" in err and f"{limit:.6g} N m" in err
