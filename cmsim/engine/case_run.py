@@ -13,7 +13,7 @@ from ..dynamics.options import RunOptions
 from ..dynamics.record import Record
 from ..dynamics.simulate import simulate
 from ..features.extract import BEARING_KEYS, FeatureOptions, extract_features
-from ..io.mesh_tables import table_getters
+from ..io.mesh_tables import table_getters, train_table_getters
 from ..signals.sensors import TransferPath, add_noise, housing_acceleration
 from ..units import rpm_to_hz
 from ..validation import field_default
@@ -294,14 +294,7 @@ def _table_getters(scenario: Scenario, options: RunOptions):
     settings = {"positions": options.positions, "plane": scenario.model["plane"], **compliance_options(scenario)}
     if scenario.train is None:
         return table_getters(scenario.transmission, faults=options.gear_faults, **settings)
-
-    def get_table(mesh, pair, torque_nm, faults):
-        return table_getters(pair, faults=faults, **settings)[0](torque_nm)
-
-    def get_compliance(mesh, pair, faults):
-        return table_getters(pair, faults=faults, **settings)[1]()
-
-    return get_table, get_compliance
+    return train_table_getters(**settings)
 
 
 def run_case(scenario: Scenario, case: Case) -> tuple[Record, dict[str, float]]:

@@ -155,36 +155,38 @@ def _check_torques(scenario: Scenario) -> float:
 
 def _check_train_torques(scenario: Scenario, why: str) -> float:
     """The torque checks of a train: each mesh's driver torque (the load's times its torque factor) within
-    its pair's contact law; a first-mesh ``mesh_torque_nm`` within the first pair's."""
+    its pair's contact law (:func:`cmsim.dynamics.trains.train_torque_limit_nm`), with the inertial torque
+    of a speed profile; a first-mesh ``mesh_torque_nm`` within the first pair's."""
     from ..dynamics.limits import contact_torque_limit_nm
-    from ..dynamics.trains import mesh_torque_factors
+    from ..dynamics.trains import mesh_torque_factors, train_torque_limit_nm
 
     train = scenario.train
-    factors = mesh_torque_factors(train)
-    limits = {m.name: contact_torque_limit_nm(train.mesh_pair(m.name)) for m in train.meshes}
     first = train.meshes[0]
     mesh = _largest(scenario, "mesh_torque_nm")
-    if mesh is not None and mesh[1] > limits[first.name]:
-        raise InputError(
-            mesh[0], f"{_user(mesh[1])} N m on gear '{first.driver}' is above {limits[first.name]:.6g} N m; {why}"
-        )
+    if mesh is not None:
+        first_limit = contact_torque_limit_nm(train.mesh_pair(first.name))
+        if mesh[1] > first_limit:
+            raise InputError(
+                mesh[0], f"{_user(mesh[1])} N m on gear '{first.driver}' is above {first_limit:.6g} N m; {why}"
+            )
+    allowed, limiting = train_torque_limit_nm(train)
+    driver = train.mesh(limiting).driver
+    on_driver = allowed * mesh_torque_factors(train)[limiting]
     key, torque = _largest(scenario, "torque_nm")
+    if torque > allowed:
+        raise InputError(
+            key,
+            f"{_user(torque)} N m is above the limit {allowed:.6g} N m of this train (mesh '{limiting}', "
+            f"{on_driver:.6g} N m on gear '{driver}'); {why}",
+        )
     inertial = inertial_torque_nm(scenario)
-    for m in train.meshes:
-        allowed = limits[m.name] / factors[m.name]
-        if torque > allowed:
-            raise InputError(
-                key,
-                f"{_user(torque)} N m is above the limit {allowed:.6g} N m of this train (mesh '{m.name}', "
-                f"{limits[m.name]:.6g} N m on gear '{m.driver}'); {why}",
-            )
-        if torque + inertial > allowed:
-            raise InputError(
-                "profile.speed_rpm",
-                f"its fastest change puts {inertial:.6g} N m of inertial torque on the load's shaft, "
-                f"{torque + inertial:.6g} N m with the load, above the limit {allowed:.6g} N m of mesh '{m.name}'; "
-                "allowed: a slower change",
-            )
+    if torque + inertial > allowed:
+        raise InputError(
+            "profile.speed_rpm",
+            f"its fastest change puts {inertial:.6g} N m of inertial torque on the load's shaft, "
+            f"{torque + inertial:.6g} N m with the load, above the limit {allowed:.6g} N m of mesh '{limiting}'; "
+            "allowed: a slower change",
+        )
     return torque + inertial
 
 
