@@ -6,6 +6,7 @@ import numpy as np
 
 from ..dynamics.record import Record
 from ..nodes import BEARING_NODES
+from ..units import rpm_to_hz
 from .spectrum import harmonic_amplitudes
 
 __all__ = ["mesh_frequencies_hz", "record_summary", "train_record_summary"]
@@ -76,7 +77,7 @@ def mesh_frequencies_hz(train, speed_rpm: float) -> dict[str, float]:
     out = {}
     for m in train.meshes:
         g = train.gear(m.driver)
-        out[m.name] = g.gear.teeth * abs(factors[g.shaft]) * speed_rpm / 60.0
+        out[m.name] = g.gear.teeth * abs(factors[g.shaft]) * rpm_to_hz(speed_rpm)
     return out
 
 
@@ -121,7 +122,7 @@ def train_record_summary(record: Record, train, speed_rpm: float, harmonics: int
         bearing = next(b.name for b in train.bearings if b.shaft == shaft)
         dte = record[f"{m.name}_dte_m"]
         loa = record[f"bearing_{bearing}_force_loa_n"]
-        shaft_hz = abs(factors[shaft]) * speed_rpm / 60.0
+        shaft_hz = abs(factors[shaft]) * rpm_to_hz(speed_rpm)
         meshes[m.name] = {
             "driver": m.driver,
             "driven": m.driven,
