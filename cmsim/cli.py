@@ -626,7 +626,12 @@ def _simulate_train(train, options, *, limit_option: str, compliance: str, out_p
 def modes(
     torque_nm, mesh_stiffness, friction, compliance, transmission_file, as_json, plot_path, campbell, speed_range
 ):
-    """Natural frequencies, damping ratios, mode shapes and each mode's share of the mesh strain energy."""
+    """Natural frequencies, damping ratios, mode shapes and each mode's share of the mesh strain energy.
+
+    A train of several meshes (--transmission of a two-stage or idler train): the share of each mesh
+    in its own column, each mesh's mesh mode (the mode with the largest share of that mesh), and with
+    --campbell each mesh's GMF z_driver |s_driver| n / 60 and its harmonics.
+    """
     out = _check_plot_path(plot_path)
     if not (torque_nm == torque_nm and 0.0 < torque_nm < float("inf")):
         raise InputError("--torque-nm", f"{torque_nm} is not allowed; allowed: a finite torque > 0")
@@ -642,10 +647,14 @@ def modes(
     from .dynamics.modes import modal_analysis
     from .dynamics.options import RunOptions
     from .io.mesh_tables import table_getters
+    from .transmission import Transmission
 
     options = RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
-    transmission = _load_transmission(transmission_file)
-    get_table, get_compliance = table_getters(transmission, positions=options.positions, method=compliance)
+    transmission = _load_transmission(transmission_file, allow_train=True)
+    if isinstance(transmission, Transmission):
+        get_table, get_compliance = table_getters(transmission, positions=options.positions, method=compliance)
+    else:
+        get_table, get_compliance = _train_table_getters(options.positions, compliance)
     result = modal_analysis(
         transmission,
         torque_nm,
@@ -666,6 +675,28 @@ def modes(
     if as_json:
         _emit_json(result.to_dict())
         return
+    if len(result.cycle.mesh_names) > 1:
+        _print_train_modes(result)
+    else:
+        _print_modes(result)
+    if out is not None:
+        click.echo(f"plot written to {out}")
+
+
+def _train_table_getters(positions: int, method: str):
+    """``(get_table, get_compliance)`` of a train's meshes: each mesh's pair from the disk cache."""
+    from .io.mesh_tables import compliance_table, mesh_table
+
+    def get_table(name, pair, torque_nm, faults):
+        return mesh_table(pair, torque_nm, positions=positions, faults=faults, method=method)[0]
+
+    def get_compliance(name, pair, faults):
+        return compliance_table(pair, positions=positions, faults=faults, method=method)[0]
+
+    return get_table, get_compliance
+
+
+def _print_modes(result) -> None:
     low, mean, high = result.mesh_stiffness_range_n_per_m
     click.echo(
         f"{result.torque_nm:g} N m: mesh stiffness {result.mesh_stiffness} {result.mesh_stiffness_n_per_m / 1e6:.2f} "
@@ -680,8 +711,35 @@ def modes(
             f"{i:>4}  {m.frequency_hz:9.1f}  {m.damping_ratio:7.4f}  {m.mesh_energy_share:6.1%}  {dominant}{mark}"
         )
     click.echo(f"mesh mode {result.mesh_mode_hz:.1f} Hz ({result.mesh_mode.mesh_energy_share:.1%} mesh strain energy)")
-    if out is not None:
-        click.echo(f"plot written to {out}")
+
+
+def _print_train_modes(result) -> None:
+    names = result.cycle.mesh_names
+    rigid = result.rigid_body_modes
+    click.echo(
+        f"{result.torque_nm:g} N m, mesh stiffness {result.mesh_stiffness}; {len(result.modes)} modes, "
+        f"{rigid or 'no'} rigid-body mode{'' if rigid == 1 else 's'}; {result.cycle.times_s.size} positions over "
+        f"{result.cycle.span_s * 1e3:.2f} ms at 1000 rpm"
+    )
+    for k, name in enumerate(names):
+        low, mean, high = result.mesh_stiffness_ranges_n_per_m[name]
+        click.echo(
+            f"  {name}: stiffness {result.mesh_stiffnesses_n_per_m[name] / 1e6:.2f} N/um (over the cycle "
+            f"{low / 1e6:.2f} to {high / 1e6:.2f}, mean {mean / 1e6:.2f}), GMF order "
+            f"{result.mesh_frequency_orders[name]:.4g}, {result.cycle.mesh_cycles[k]:g} periods sampled"
+        )
+    head = "".join(f"  {name:>6}" for name in names)
+    click.echo(f"{'mode':>4}  {'f [Hz]':>9}  {'zeta':>7}{head}  dominant dofs (kinetic energy)")
+    for i, m in enumerate(result.modes, start=1):
+        marks = [name for name in names if result.mesh_mode_of(name) is m]
+        mark = f"  <- mesh mode of {', '.join(marks)}" if marks else ""
+        shares = "".join(f"  {m.mesh_energy_shares[name]:6.1%}" for name in names)
+        dominant = ", ".join(f"{name} {m.kinetic_energy_share[name]:.0%}" for name in m.dominant_dofs())
+        click.echo(f"{i:>4}  {m.frequency_hz:9.1f}  {m.damping_ratio:7.4f}{shares}  {dominant}{mark}")
+    for name in names:
+        m = result.mesh_mode_of(name)
+        share = m.mesh_energy_shares[name]
+        click.echo(f"mesh mode of {name}: {m.frequency_hz:.1f} Hz ({share:.1%} of its strain energy)")
 
 
 def _speed_range(text: str) -> tuple[float, float]:
