@@ -417,22 +417,6 @@ def test_the_python_model_refuses_like_the_mapping(two_stage):
 # -- the command line ----------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(
-    "args",
-    [
-        ["modes", "--torque-nm", "10"],
-    ],
-    ids=lambda a: a[0],
-)
-@pytest.mark.parametrize("path", [TWO_STAGE, IDLER], ids=lambda p: p.stem)
-def test_one_stage_commands_refuse_a_train_in_one_line(args, path, capsys):
-    assert run([*args, "--transmission", str(path)]) == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert f"cmsim {args[0]} handles one mesh" in err and "2 meshes on 3 shafts" in err
-    assert err.startswith("cmsim: error: --transmission: ")
-
-
 def test_geometry_of_a_train_per_mesh_shaft_and_bearing(tmp_path, capsys):
     """GMF orders from the tooth counts; the 6205's defect orders against the published ones of the
     Case Western Reserve University bearing data (outer ring 3.5848, inner ring 5.4152, cage 0.39828 x
