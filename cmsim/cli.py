@@ -646,7 +646,7 @@ def modes(
         raise InputError("--speed-rpm", "is only for --campbell")
     from .dynamics.modes import modal_analysis
     from .dynamics.options import RunOptions
-    from .io.mesh_tables import table_getters
+    from .io.mesh_tables import table_getters, train_table_getters
     from .transmission import Transmission
 
     options = RunOptions(torque_nm=torque_nm, speed_rpm=1000.0, duration_s=0.01, friction=friction)
@@ -654,7 +654,8 @@ def modes(
     if isinstance(transmission, Transmission):
         get_table, get_compliance = table_getters(transmission, positions=options.positions, method=compliance)
     else:
-        get_table, get_compliance = _train_table_getters(options.positions, compliance)
+        _check_train_torque(transmission, options, "--torque-nm")
+        get_table, get_compliance = train_table_getters(positions=options.positions, method=compliance)
     result = modal_analysis(
         transmission,
         torque_nm,
@@ -681,19 +682,6 @@ def modes(
         _print_modes(result)
     if out is not None:
         click.echo(f"plot written to {out}")
-
-
-def _train_table_getters(positions: int, method: str):
-    """``(get_table, get_compliance)`` of a train's meshes: each mesh's pair from the disk cache."""
-    from .io.mesh_tables import compliance_table, mesh_table
-
-    def get_table(name, pair, torque_nm, faults):
-        return mesh_table(pair, torque_nm, positions=positions, faults=faults, method=method)[0]
-
-    def get_compliance(name, pair, faults):
-        return compliance_table(pair, positions=positions, faults=faults, method=method)[0]
-
-    return get_table, get_compliance
 
 
 def _print_modes(result) -> None:

@@ -272,6 +272,10 @@ def test_cli_modes_of_a_train_text_json_plot_and_campbell(tmp_path, capsys):
     assert run([*args, "--campbell", "--speed-rpm", "8000:500", "--plot", str(campbell)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--speed-rpm" in err
+    # a load beyond the contact law of the train's meshes is refused before any table is built
+    assert run(["modes", "--transmission", str(TWO_STAGE), "--torque-nm", "1e5"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("cmsim: error: --torque-nm: ") and "mesh 'm1'" in err
 
 
 def test_campbell_lines_of_a_train_are_each_mesh_gmf_harmonics_and_the_shaft_speeds(two_stage):
