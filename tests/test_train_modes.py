@@ -73,13 +73,22 @@ def two_stage_modes(two_stage):
 def test_the_common_period_is_a_turn_of_the_mid_shaft_and_one_mesh_period_of_the_idler_train():
     """Two-stage: the meshes' frequencies 23 f_in and 23 x 19 / 61 f_in have their common period in one
     turn of the mid shaft, 61 / (23 f_in), holding 61 and 19 mesh periods. Idler: both meshes run at
-    the input gear's z f_in, so one mesh period, 1 / (z f_in)."""
+    the input gear's z f_in, so one mesh period, 1 / (z f_in). Beyond ``max_cycles`` periods of a mesh: one turn
+    of the slowest shaft carrying a gear."""
     f_in = SPEED_RPM / 60.0
     g = _gears(_data(TWO_STAGE))
     packed, _, _ = prepare(load_drivetrain(TWO_STAGE), _options())
     span, cycles = cycle_span(packed)
     assert span == pytest.approx(g["w1"]["teeth"] / (g["p1"]["teeth"] * f_in), rel=1e-12)
     assert cycles.tolist() == [g["w1"]["teeth"], g["p2"]["teeth"]]
+    # a common period of more than 60 periods of a mesh falls back to one turn of the slowest shaft (the
+    # output's, s = (23 / 61)(19 / 53)): z_w2 = 53 periods of stage 2, 53 x 61 / 19 of stage 1
+    s_out = g["p1"]["teeth"] / g["w1"]["teeth"] * g["p2"]["teeth"] / g["w2"]["teeth"]
+    span, cycles = cycle_span(packed, max_cycles=60)
+    assert span == pytest.approx(1.0 / (s_out * f_in), rel=1e-12)
+    np.testing.assert_allclose(
+        cycles, [g["w2"]["teeth"] * g["w1"]["teeth"] / g["p2"]["teeth"], g["w2"]["teeth"]], rtol=1e-12
+    )
     idler = _data(IDLER)
     first = _gears(idler)[idler["meshes"][0]["driver"]]
     packed, _, _ = prepare(load_drivetrain(IDLER), _options())
