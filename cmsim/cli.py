@@ -863,9 +863,10 @@ def features_cmd(dataset):
 @click.option("-o", "--output", required=True, help="PNG file (outside the dataset directory).")
 @click.option(
     "--channel",
-    default="bearing_1b1_force_loa_n",
-    show_default=True,
-    help="Channel to draw (spectrum, harmonics, waterfall).",
+    default=None,
+    help="Channel to draw (spectrum, harmonics, waterfall); default the first bearing's force along the line of "
+    "action the dataset keeps (bearing_1b1_force_loa_n on the seed's transmission), else its first housing "
+    "acceleration.",
 )
 def plot(dataset, kind, output, channel):
     """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ...
@@ -879,12 +880,24 @@ def plot(dataset, kind, output, channel):
     ds = load_dataset(dataset)
     from .plots.dataset import plot_dataset
 
+    if channel is None:
+        channel = _default_plot_channel(ds.channels)
     if kind != "resonance" and channel not in ds.channels:
         from .errors import did_you_mean
 
         raise InputError("--channel", f"'{channel}' is not in the dataset{did_you_mean(channel, ds.channels)}")
     plot_dataset(ds, kind, out, channel)
     click.echo(f"plot written to {out}")
+
+
+def _default_plot_channel(channels) -> str:
+    """The channel `cmsim plot` draws by default: a bearing force along the line of action, else a housing
+    acceleration, else the seed's name (which the check then refuses with the channels there are)."""
+    for kind in ("_force_loa_n", "_m_s2"):
+        found = [c for c in channels if c.endswith(kind) and c.startswith(("bearing_", "accel_"))]
+        if found:
+            return found[0]
+    return "bearing_1b1_force_loa_n"
 
 
 @cli.command(short_help="Export a dataset to one HDF5 file (h5py, MATLAB).")

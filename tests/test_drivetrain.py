@@ -479,6 +479,9 @@ def test_generate_runs_a_scenario_with_an_inline_train(tmp_path, capsys):
     assert cases["shaft_out_hz"].iloc[0] == pytest.approx(1000 / 60 * 23 / 61 * 19 / 53, rel=1e-12)
     names = {c["name"] for c in json.loads((out / "manifest.json").read_text())["channels"]}
     assert {"accel_out_b1_m_s2", "tacho_mid", "m2_dte_m", "bearing_mid_b2_force_x_n"} <= names
+    # the dataset spectrum of the first bearing's force along the line of action, in orders of the first mesh
+    assert run(["plot", str(out), "--kind", "spectrum", "-o", str(tmp_path / "spectrum.png")]) == 0
+    assert "plot written" in capsys.readouterr().out and (tmp_path / "spectrum.png").stat().st_size > 0
 
 
 def test_segment_frequency_limit_at_the_hand_computed_stiffness(two_stage):

@@ -100,9 +100,11 @@ def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
 
 
 def _orbits(ds, path: Path) -> Path:
-    need = ["1b1_x_m", "1b1_y_m"]
-    if any(n not in ds.channels for n in need):
+    """Orbits of the first node the dataset keeps the x and y of (1b1 on the seed's transmission), one per torque."""
+    node = next((c[: -len("_x_m")] for c in ds.channels if c.endswith("_x_m") and f"{c[:-4]}_y_m" in ds.channels), None)
+    if node is None:
         raise InputError("--kind", "orbit needs the 'orbits' channels in the dataset's record.channels")
+    need = [f"{node}_x_m", f"{node}_y_m"]
     cases = ds.cases.set_index("record_id")
     fig, ax = new_figure(figsize=(6, 6))
     seen = set()
@@ -112,11 +114,11 @@ def _orbits(ds, path: Path) -> Path:
             if t in seen:
                 continue
             seen.add(t)
-            ax.plot(arrays["1b1_x_m"][i] * 1e6, arrays["1b1_y_m"][i] * 1e6, lw=0.5, label=f"{t:g} N m")
+            ax.plot(arrays[need[0]][i] * 1e6, arrays[need[1]][i] * 1e6, lw=0.5, label=f"{t:g} N m")
     ax.set_aspect("equal")
     ax.set_xlabel("x [um]")
     ax.set_ylabel("y [um]")
-    ax.set_title("orbits of bearing node 1b1")
+    ax.set_title(f"orbits of node {node}")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     return save_figure(fig, path)
