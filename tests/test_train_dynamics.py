@@ -25,12 +25,24 @@ moves along sigma (z x c) and pushes the driven gear that way and apart).
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.linalg
+from train_helpers import (
+    ALPHA,
+    IDLER,
+    POSITIONS,
+    ROOT,
+    SPEED_RPM,
+    TORQUE_NM,
+    TWO_STAGE,
+    base_radius_m,
+    gears_of,
+    tangent_mesh_stiffness,
+    torsional_chain,
+    train_data,
+)
 
 from cmsim.dynamics.energy import energy_balance
 from cmsim.dynamics.equilibrium import linearized_stiffness, static_equilibrium
@@ -39,32 +51,7 @@ from cmsim.dynamics.simulate import output_row, prepare, simulate
 from cmsim.io.transmission_file import load_drivetrain
 from cmsim.transmission import paper_transmission
 
-ROOT = Path(__file__).resolve().parents[1]
-TWO_STAGE = ROOT / "scenarios" / "transmissions" / "two_stage.toml"
-IDLER = ROOT / "scenarios" / "transmissions" / "idler.toml"
 PAPER_TOML = ROOT / "cmsim" / "presets" / "paper.toml"
-
-#: the spur gears' pressure angle (the files leave it at its default, 20 deg; zero profile shift at the
-#: standard centre distance: the working angle is the same)
-ALPHA = math.radians(20.0)
-#: operating point of the two-stage runs: the reducer's rated output torque and the motor's speed
-TORQUE_NM = 150.0
-SPEED_RPM = 1450.0
-#: positions per mesh period of the tables (enough for the mean forces and lines tested here)
-POSITIONS = 32
-
-
-def _data(path: Path) -> dict:
-    return tomllib.loads(path.read_text())
-
-
-def _gears(data: dict) -> dict[str, dict]:
-    return {g["name"]: g for g in data["gears"]}
-
-
-def base_radius_m(gear: dict) -> float:
-    """r_b = m z cos(alpha) / 2 [m] of a gear of the file."""
-    return gear["module_m"] * gear["teeth"] * math.cos(ALPHA) / 2.0
 
 
 def _options(**kw) -> RunOptions:
@@ -102,7 +89,7 @@ def test_frictionless_mean_mesh_force_of_each_stage_is_its_torque_over_its_base_
     """T_p2 = T_load z_p2 / z_w2, T_p1 = T_p2 z_p1 / z_w1 (no losses); F_k = T_driver / r_b,driver
     within 0.5 %; the reverse flanks carry nothing and the squeeze film averages out."""
     record, _ = frictionless
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     t_p2 = TORQUE_NM * g["p2"]["teeth"] / g["w2"]["teeth"]
     t_p1 = t_p2 * g["p1"]["teeth"] / g["w1"]["teeth"]
     assert _mean(record, "m1_force_n") == pytest.approx(t_p1 / base_radius_m(g["p1"]), rel=5e-3)
@@ -123,7 +110,7 @@ def test_with_friction_each_shaft_passes_on_its_torque_less_the_friction_moments
     F_2 r_b,p2 + tau_driver,2; input shaft T_in = F_1 r_b,p1 - tau_driver,1; each within 0.5 %.
     The friction takes a real part of the torque (more than the tolerance on the input)."""
     record, _ = with_friction
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     f1, f2 = _mean(record, "m1_force_n"), _mean(record, "m2_force_n")
     tau_r1, tau_d1 = _mean(record, "m1_friction_torque_driver_nm"), _mean(record, "m1_friction_torque_driven_nm")
     tau_r2, tau_d2 = _mean(record, "m2_friction_torque_driver_nm"), _mean(record, "m2_friction_torque_driven_nm")
@@ -169,7 +156,7 @@ def test_each_gear_mesh_frequency_stands_out_in_the_bearings_of_its_two_shafts(f
     within +-10 % of GMF_k lies within one bin of it and stands 20 times over the median of that
     neighbourhood (its own +-3 bins left out)."""
     record, _ = frictionless
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     f_in = SPEED_RPM / 60.0
     shaft_hz = {"p1": f_in, "p2": f_in * g["p1"]["teeth"] / g["w1"]["teeth"]}
     gmf = g[pinion]["teeth"] * shaft_hz[pinion]
@@ -219,7 +206,7 @@ def _equilibrium_parts(train, options):
 
 def _senses(data: dict) -> dict[str, float]:
     """The sense of rotation of each shaft from the tooth counts: each external mesh reverses it."""
-    gears = _gears(data)
+    gears = gears_of(data)
     sense = {data["drive"]["shaft"]: 1.0}
     while len(sense) < len(data["shafts"]):
         for m in data["meshes"]:
@@ -231,7 +218,7 @@ def _senses(data: dict) -> dict[str, float]:
 
 def _mesh_forces_on_shafts(data: dict, meshes: dict) -> dict[str, np.ndarray]:
     """The sum of the mesh forces on each shaft's gears: +F n on the driven gear, -F n on the driver."""
-    gears, sense = _gears(data), _senses(data)
+    gears, sense = gears_of(data), _senses(data)
     total = {s["name"]: np.zeros(2) for s in data["shafts"]}
     for m in data["meshes"]:
         driver = gears[m["driver"]]
@@ -248,8 +235,8 @@ def test_frictionless_equilibrium_balances_the_forces_of_every_shaft_and_the_sta
     within 1e-6 of the largest; F_k r_b = the stage torques of the tooth ratios within 1e-6; the
     drive's coupling twists by T_p1 / k_in and the load's by T_load / k_load (the file's stiffnesses).
     The tolerance, 1e-6, is the solver's (a residual of 1e-6 of the load torque on every dof)."""
-    data = _data(TWO_STAGE)
-    g = _gears(data)
+    data = train_data(TWO_STAGE)
+    g = gears_of(data)
     packed, q, housing, meshes = _equilibrium_parts(two_stage, _options(friction=0.0, duration_s=0.01))
     on_gears = _mesh_forces_on_shafts(data, meshes)
     scale = max(f[0] for f in meshes.values())
@@ -275,8 +262,8 @@ def test_equilibrium_with_friction_balances_the_moments_of_every_shaft(two_stage
     channel, as in the friction test of the run above; the drive's coupling -k_in q_in;
     the load -T): input, mid and output shafts each sum to zero within 1e-6 of the torques on them
     (the solver's tolerance)."""
-    data = _data(TWO_STAGE)
-    g = _gears(data)
+    data = train_data(TWO_STAGE)
+    g = gears_of(data)
     packed, q, _, meshes = _equilibrium_parts(two_stage, _options(friction=0.05, duration_s=0.01))
     (f1, tau_r1, tau_d1), (f2, tau_r2, tau_d2) = meshes["m1"], meshes["m2"]
     assert abs(tau_r1) + abs(tau_d1) + abs(tau_r2) + abs(tau_d2) > 0.0
@@ -317,8 +304,8 @@ def test_idler_meshes_carry_equal_forces_and_its_bearings_their_vector_sum():
     +F_1 n_1 - F_2 n_2 of the forces on the idler (driven gear of m1, driver of m2), n_k along the lines
     of action of the lines of centres 90 and 30 deg (the input turning positively, the idler negatively),
     within 0.5 % of its magnitude; and by hand, 2 F cos(10 deg) at 150 deg from +x."""
-    data = _data(IDLER)
-    g = _gears(data)
+    data = train_data(IDLER)
+    g = gears_of(data)
     torque = 32.0
     options = RunOptions(torque_nm=torque, speed_rpm=SPEED_RPM, duration_s=0.2, friction=0.0, positions=POSITIONS)
     record = simulate(load_drivetrain(IDLER), options)
@@ -346,61 +333,6 @@ def test_idler_meshes_carry_equal_forces_and_its_bearings_their_vector_sum():
 # ---------------------------------------------------------------------------
 
 
-def _tangent_mesh_stiffness(table) -> float:
-    """The mesh's tangent stiffness along the line of action averaged over its period [N/m], from the
-    table's own fields: each loaded sample of the pair curve (static force > 0) adds its tangent
-    stiffness; summed over the curve's samples and divided by the samples per period, the sum over
-    the pairs in mesh at each of the period's positions, averaged."""
-    k = table.curve("stiffness_n_per_m")
-    loaded = table.curve("force_n") > 0.0
-    return float(k[loaded].sum()) / table.positions_per_pitch
-
-
-def torsional_chain(data: dict, train, k_mesh: dict[str, float]):
-    """Inertias (n,) and stiffness (n, n) of the rotations: every node of every shaft, then the load.
-
-    From the file: each node's inertia (its own, the bearing's ``node_inertia_kg_m2`` at it, the
-    gear's on it: a gear's inertia is the one its tooth geometry gives, as the train holds it), the
-    shafts' torsion springs between consecutive nodes, the drive's coupling to the imposed rotation
-    (ground), the load's coupling to the load inertia; each mesh couples the rotations of its gears by
-    k_mesh (r_b1 theta_1 + r_b2 theta_2)^2 / 2 (the approach of its flanks, in the global sense of
-    rotation both gears' terms add), r_b from the file's module, teeth and pressure angle.
-    """
-    names = [n["name"] for s in data["shafts"] for n in s["nodes"]] + ["load"]
-    index = {name: i for i, name in enumerate(names)}
-    inertia = np.zeros(len(names))
-    for s in data["shafts"]:
-        for node in s["nodes"]:
-            inertia[index[node["name"]]] += node.get("inertia_kg_m2", 0.0)
-    for b in data["bearings"]:
-        inertia[index[b["node"]]] += b["node_inertia_kg_m2"]
-    for gear in data["gears"]:
-        inertia[index[gear["node"]]] += train.gear(gear["name"]).gear.inertia_kg_m2
-    inertia[index["load"]] = data["load"]["inertia_kg_m2"]
-    k = np.zeros((len(names), len(names)))
-
-    def spring(a, b, value):
-        i, j = index[a], index[b]
-        k[np.ix_([i, j], [i, j])] += value * np.array([[1.0, -1.0], [-1.0, 1.0]])
-
-    for s in data["shafts"]:
-        nodes = [n["name"] for n in s["nodes"]]
-        for (a, b), seg in zip(zip(nodes[:-1], nodes[1:], strict=True), s["segments"], strict=True):
-            spring(a, b, seg["torsion_stiffness_n_m_per_rad"])
-    k[index[data["drive"]["node"]], index[data["drive"]["node"]]] += data["drive"]["coupling"][
-        "torsion_stiffness_n_m_per_rad"
-    ]
-    spring(data["load"]["node"], "load", data["load"]["coupling"]["torsion_stiffness_n_m_per_rad"])
-    gears = _gears(data)
-    for m in data["meshes"]:
-        a, b = gears[m["driver"]], gears[m["driven"]]
-        v = np.zeros(len(names))
-        v[index[a["node"]]] = base_radius_m(a)
-        v[index[b["node"]]] = base_radius_m(b)
-        k += k_mesh[m["name"]] * np.outer(v, v)
-    return names, inertia, k
-
-
 def test_torsional_limit_of_the_two_stage_train_matches_the_chain_written_from_the_file(two_stage):
     """Natural frequencies of the rotations with the lateral dofs held (bearings and shafts rigid
     laterally) equal those of :func:`torsional_chain` within 0.5 %.
@@ -419,8 +351,8 @@ def test_torsional_limit_of_the_two_stage_train_matches_the_chain_written_from_t
     else is read from the file. Held to the mean table stiffness instead of the tangent, or to the
     kernel at t = 0 alone, the frequencies of the mesh modes miss by 1 to 3 %.
     """
-    data = _data(TWO_STAGE)
-    g = _gears(data)
+    data = train_data(TWO_STAGE)
+    g = gears_of(data)
     options = _options(friction=0.0, duration_s=0.01)
     packed, y0, _ = prepare(two_stage, options)
     layout = packed.layout
@@ -438,8 +370,8 @@ def test_torsional_limit_of_the_two_stage_train_matches_the_chain_written_from_t
     mass = packed.linear.mass[rot]
     kernel_hz = np.sqrt(scipy.linalg.eigvalsh(0.5 * (block + block.T), np.diag(mass))) / (2.0 * math.pi)
 
-    k_mesh = {m.name: _tangent_mesh_stiffness(m.table) for m in packed.meshes}
-    names, inertia, k = torsional_chain(data, two_stage, k_mesh)
+    k_mesh = {m.name: tangent_mesh_stiffness(m.table) for m in packed.meshes}
+    names, inertia, k, _ = torsional_chain(data, two_stage, k_mesh)
     for gear in data["gears"]:
         pitch_radius = gear["module_m"] * gear["teeth"] / 2.0
         disc = 7850.0 * gear["face_width_m"] * math.pi * (pitch_radius**4 - gear["bore_radius_m"] ** 4) / 2.0

@@ -19,12 +19,21 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.linalg
+from train_helpers import (
+    IDLER,
+    POSITIONS,
+    SPEED_RPM,
+    TORQUE_NM,
+    TWO_STAGE,
+    gears_of,
+    tangent_mesh_stiffness,
+    torsional_chain,
+    train_data,
+)
 
 from cmsim.cli import run
 from cmsim.dynamics.modes import cycle_span, linear_modes, modal_analysis
@@ -33,26 +42,6 @@ from cmsim.dynamics.simulate import prepare
 from cmsim.errors import InputError
 from cmsim.faults.gear import RootCrack
 from cmsim.io.transmission_file import load_drivetrain
-
-ROOT = Path(__file__).resolve().parents[1]
-TWO_STAGE = ROOT / "scenarios" / "transmissions" / "two_stage.toml"
-IDLER = ROOT / "scenarios" / "transmissions" / "idler.toml"
-#: the files' pressure angle (their default, zero profile shift)
-ALPHA = math.radians(20.0)
-TORQUE_NM = 150.0
-SPEED_RPM = 1450.0
-#: table samples per mesh period and positions over the common period: 32, prime to the two-stage
-#: reducer's 61 and 19 mesh periods per turn of its mid shaft, so that each mesh is seen at every
-#: one of its table's samples once and the average over the positions is the exact cycle average
-POSITIONS = 32
-
-
-def _data(path: Path) -> dict:
-    return tomllib.loads(path.read_text())
-
-
-def _gears(data: dict) -> dict[str, dict]:
-    return {g["name"]: g for g in data["gears"]}
 
 
 def _options(**kw) -> RunOptions:
@@ -76,7 +65,7 @@ def test_the_common_period_is_a_turn_of_the_mid_shaft_and_one_mesh_period_of_the
     the input gear's z f_in, so one mesh period, 1 / (z f_in). Beyond ``max_cycles`` periods of a mesh: one turn
     of the slowest shaft carrying a gear."""
     f_in = SPEED_RPM / 60.0
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     packed, _, _ = prepare(load_drivetrain(TWO_STAGE), _options())
     span, cycles = cycle_span(packed)
     assert span == pytest.approx(g["w1"]["teeth"] / (g["p1"]["teeth"] * f_in), rel=1e-12)
@@ -89,70 +78,12 @@ def test_the_common_period_is_a_turn_of_the_mid_shaft_and_one_mesh_period_of_the
     np.testing.assert_allclose(
         cycles, [g["w2"]["teeth"] * g["w1"]["teeth"] / g["p2"]["teeth"], g["w2"]["teeth"]], rtol=1e-12
     )
-    idler = _data(IDLER)
-    first = _gears(idler)[idler["meshes"][0]["driver"]]
+    idler = train_data(IDLER)
+    first = gears_of(idler)[idler["meshes"][0]["driver"]]
     packed, _, _ = prepare(load_drivetrain(IDLER), _options())
     span, cycles = cycle_span(packed)
     assert span == pytest.approx(1.0 / (first["teeth"] * f_in), rel=1e-12)
     assert cycles.tolist() == [1.0, 1.0]
-
-
-def base_radius_m(gear: dict) -> float:
-    """r_b = m z cos(alpha) / 2 [m] of a gear of the file."""
-    return gear["module_m"] * gear["teeth"] * math.cos(ALPHA) / 2.0
-
-
-def tangent_mesh_stiffness(table) -> float:
-    """A mesh's tangent stiffness along its line of action averaged over its period [N/m], from its
-    table's samples: the loaded samples' tangent stiffnesses summed and divided by the samples per period."""
-    k = table.curve("stiffness_n_per_m")
-    loaded = table.curve("force_n") > 0.0
-    return float(k[loaded].sum()) / table.positions_per_pitch
-
-
-def torsional_chain(data: dict, train, k_mesh: dict[str, float]):
-    """Names, inertias (n,), stiffness (n, n) and each mesh's stiffness matrix of the rotations: every node
-    of every shaft in the file's order, then the load.
-
-    Node inertias from the file (the node's own, the bearing's at it, the gear's on it: the gear's from
-    its tooth geometry as the train holds it); the shafts' torsion springs between consecutive nodes;
-    the drive's coupling to ground (the imposed rotation), the load's coupling to the load inertia; each
-    mesh k_m v v^T with v = r_b on its two gears' rotations (the approach of its flanks).
-    """
-    names = [n["name"] for s in data["shafts"] for n in s["nodes"]] + ["load"]
-    index = {name: i for i, name in enumerate(names)}
-    inertia = np.zeros(len(names))
-    for s in data["shafts"]:
-        for node in s["nodes"]:
-            inertia[index[node["name"]]] += node.get("inertia_kg_m2", 0.0)
-    for b in data["bearings"]:
-        inertia[index[b["node"]]] += b["node_inertia_kg_m2"]
-    for gear in data["gears"]:
-        inertia[index[gear["node"]]] += train.gear(gear["name"]).gear.inertia_kg_m2
-    inertia[index["load"]] = data["load"]["inertia_kg_m2"]
-    k = np.zeros((len(names), len(names)))
-
-    def spring(a, b, value):
-        i, j = index[a], index[b]
-        k[np.ix_([i, j], [i, j])] += value * np.array([[1.0, -1.0], [-1.0, 1.0]])
-
-    for s in data["shafts"]:
-        nodes = [n["name"] for n in s["nodes"]]
-        for a, b, seg in zip(nodes[:-1], nodes[1:], s["segments"], strict=True):
-            spring(a, b, seg["torsion_stiffness_n_m_per_rad"])
-    drive = index[data["drive"]["node"]]
-    k[drive, drive] += data["drive"]["coupling"]["torsion_stiffness_n_m_per_rad"]
-    spring(data["load"]["node"], "load", data["load"]["coupling"]["torsion_stiffness_n_m_per_rad"])
-    gears = _gears(data)
-    per_mesh = {}
-    for m in data["meshes"]:
-        a, b = gears[m["driver"]], gears[m["driven"]]
-        v = np.zeros(len(names))
-        v[index[a["node"]]] = base_radius_m(a)
-        v[index[b["node"]]] = base_radius_m(b)
-        per_mesh[m["name"]] = k_mesh[m["name"]] * np.outer(v, v)
-        k += per_mesh[m["name"]]
-    return names, inertia, k, per_mesh
 
 
 def test_torsional_limit_of_the_two_stage_modes_matches_the_chain_from_the_file(two_stage, two_stage_modes):
@@ -165,7 +96,7 @@ def test_torsional_limit_of_the_two_stage_modes_matches_the_chain_from_the_file(
     (:func:`tangent_mesh_stiffness`); the 32 positions over one turn of the mid shaft see each mesh at
     each of its 32 table samples once (61 and 19 prime to 32).
     """
-    data = _data(TWO_STAGE)
+    data = train_data(TWO_STAGE)
     result = two_stage_modes
     rot = np.array([i for i, name in enumerate(result.dof_names) if name.endswith("_theta")])
     mass = result.mass[rot]
@@ -212,13 +143,13 @@ def test_torsional_limit_of_the_two_stage_modes_matches_the_chain_from_the_file(
         assert best.frequency_hz == pytest.approx(chain_hz[int(np.argmax(chain_share))], rel=1e-3)
 
 
-def test_each_mesh_mode_carries_its_mesh_and_moves_its_gears(two_stage_modes):
+def test_each_mesh_mode_carries_its_mesh_and_moves_itsgears_of(two_stage_modes):
     """In the full two-stage system, each mesh's mesh mode holds more than half of that mesh's strain
     energy and more than any other mode, most of its kinetic energy (> 60 %) is in the dofs of that
     mesh's two gear nodes, and the meshes' shares of every mode add up to the share of the gear dofs'
     block (the mesh forces add) within 1e-6."""
-    data = _data(TWO_STAGE)
-    g = _gears(data)
+    data = train_data(TWO_STAGE)
+    g = gears_of(data)
     result = two_stage_modes
     assert result.rigid_body_modes == 0 and len(result.modes) == len(result.dof_names)
     for m in data["meshes"]:
@@ -268,7 +199,7 @@ def test_cli_modes_of_a_train_text_json_plot_and_campbell(tmp_path, capsys):
         assert len(shares) == len(data["modes"])
         best = data["modes"][int(np.argmax(shares))]
         assert mesh["mesh_mode_hz"] == best["frequency_hz"]
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     assert data["meshes"]["m1"]["gmf_order"] == pytest.approx(g["p1"]["teeth"], rel=1e-12)
     assert data["meshes"]["m2"]["gmf_order"] == pytest.approx(
         g["p2"]["teeth"] * g["p1"]["teeth"] / g["w1"]["teeth"], rel=1e-12
@@ -292,7 +223,7 @@ def test_campbell_lines_of_a_train_are_each_mesh_gmf_harmonics_and_the_shaft_spe
     1 / 60, (z_p1 / z_w1) / 60 and (z_p1 / z_w1)(z_p2 / z_w2) / 60 [Hz/rpm]."""
     from cmsim.dynamics.modes import campbell_excitations
 
-    g = _gears(_data(TWO_STAGE))
+    g = gears_of(train_data(TWO_STAGE))
     mid = g["p1"]["teeth"] / g["w1"]["teeth"]
     out = mid * g["p2"]["teeth"] / g["w2"]["teeth"]
     lines = campbell_excitations(two_stage, harmonics=3)

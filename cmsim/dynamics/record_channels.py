@@ -6,10 +6,11 @@ import math
 
 import numpy as np
 
+from ..units import rad_s_to_rpm
 from . import _kernels as K
 from .options import RunOptions
 
-__all__ = ["add_powers", "nominal_motion", "tacho"]
+__all__ = ["add_operating", "add_powers", "channel_sink", "nominal_motion", "tacho"]
 
 
 def nominal_motion(packed, options: RunOptions, t0: float, first: int, count: int):
@@ -25,6 +26,27 @@ def nominal_motion(packed, options: RunOptions, t0: float, first: int, count: in
         angle = K.profile_values(speed_prof, t, 1)
     torque = options.torque_nm if options.torque_profile is None else K.profile_values(torque_prof, t, 0)
     return t, omega, angle, torque
+
+
+def channel_sink():
+    """(channels, units, add): the two dicts of a record's channels and ``add(name, values, unit)`` filling
+    them (values as float64)."""
+    channels: dict[str, np.ndarray] = {}
+    units: dict[str, str] = {}
+
+    def add(name, values, unit):
+        channels[name] = np.asarray(values, dtype=np.float64)
+        units[name] = unit
+
+    return channels, units, add
+
+
+def add_operating(add, t: np.ndarray, t0: float, torque, omega) -> None:
+    """The channels every record starts with: ``time_s`` from the record's start t0 [s], the load torque
+    ``torque_nm`` [N m] and the input speed ``speed_rpm`` [rpm] over the samples' times t [s]."""
+    add("time_s", t - t0, "s")
+    add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
+    add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
 
 
 def add_powers(add, out: np.ndarray, packed, options: RunOptions, q: np.ndarray, qd: np.ndarray, omega) -> None:

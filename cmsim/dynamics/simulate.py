@@ -20,13 +20,13 @@ from ..faults.gear import validate_gear_faults
 from ..geometry.pair import pair_geometry
 from ..stiffness.build import build_mesh_table
 from ..stiffness.table import MeshTable
-from ..units import rad_s_to_rpm, rpm_to_hz
+from ..units import rpm_to_hz
 from . import _kernels as K
 from .equilibrium import natural_frequencies_hz, static_equilibrium
 from .options import RunOptions
 from .pack import Packed, pack_parameters, place_load_zone_defects
 from .record import Record
-from .record_channels import add_powers, nominal_motion, tacho
+from .record_channels import add_operating, add_powers, channel_sink, nominal_motion, tacho
 from .reference import integrate_reference
 from .trains import highest_mesh_order, is_drivetrain, pack_drivetrain, train_channels
 
@@ -166,16 +166,8 @@ def channels_from_output(out: np.ndarray, packed: Packed, options: RunOptions, t
     factor1, factor2 = roles.speed_factor[g1t], roles.speed_factor[g2t]
     d = packed.line_of_action
     perp = np.array([d[1], -d[0]])
-    ch: dict[str, np.ndarray] = {}
-    units: dict[str, str] = {}
-
-    def add(name, values, unit):
-        ch[name] = np.asarray(values, dtype=np.float64)
-        units[name] = unit
-
-    add("time_s", t - t0, "s")
-    add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
-    add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
+    ch, units, add = channel_sink()
+    add_operating(add, t, t0, torque, omega)
     add("gear1_angle_rad", factor1 * angle + q[:, g1t], "rad")
     add("gear1_speed_rad_s", factor1 * omega + qd[:, g1t], "rad/s")
     add("gear2_angle_rad", factor2 * angle + q[:, g2t], "rad")

@@ -42,12 +42,12 @@ import numpy as np
 from ..errors import InputError, did_you_mean
 from ..geometry.pair import pair_geometry
 from ..stiffness.build import build_mesh_table
-from ..units import deg_to_rad, rad_s_to_rpm
+from ..units import deg_to_rad
 from . import _kernels as K
 from .assembly import assemble_drivetrain
 from .options import RunOptions
 from .pack import BearingSite, MeshInput, Packed, pack_model
-from .record_channels import add_powers, nominal_motion, tacho
+from .record_channels import add_operating, add_powers, channel_sink, nominal_motion, tacho
 
 __all__ = [
     "TrainNames",
@@ -512,16 +512,8 @@ def train_channels(out: np.ndarray, packed: Packed, options: RunOptions, t0: flo
     layout, row, names = packed.layout, packed.row, packed.names
     n_dof = len(layout.names)
     q, qd = out[:, :n_dof], out[:, n_dof : 2 * n_dof]
-    ch: dict[str, np.ndarray] = {}
-    units: dict[str, str] = {}
-
-    def add(name, values, unit):
-        ch[name] = np.asarray(values, dtype=np.float64)
-        units[name] = unit
-
-    add("time_s", t - t0, "s")
-    add("torque_nm", np.broadcast_to(torque, t.shape), "N m")
-    add("speed_rpm", np.broadcast_to(rad_s_to_rpm(omega), t.shape), "rpm")
+    ch, units, add = channel_sink()
+    add_operating(add, t, t0, torque, omega)
     for name, i, s in names.gears:
         add(f"{name}_angle_rad", s * angle + q[:, i], "rad")
         add(f"{name}_speed_rad_s", s * omega + qd[:, i], "rad/s")
