@@ -23,8 +23,9 @@ import pytest
 
 from cmsim.dynamics.options import RunOptions
 from cmsim.dynamics.simulate import simulate
-from cmsim.dynamics.trains import mesh_gear_faults, tooth_signs
-from cmsim.faults.gear import MissingTooth, RootCrack, ToothSpall
+from cmsim.dynamics.trains import mesh_gear_faults, tooth_signs, validate_train_faults
+from cmsim.errors import InputError
+from cmsim.faults.gear import MissingTooth, ProfileErrors, RootCrack, ToothSpall
 from cmsim.io.transmission_file import load_drivetrain
 
 IDLER = Path("scenarios/transmissions/idler.toml")
@@ -74,3 +75,21 @@ def test_tooth_numbers_run_the_other_way_in_the_idlers_mirrored_table():
     assert (in_m1.gear, in_m1.tooth) == (2, 3) and (in_m2.gear, in_m2.tooth) == (1, 31 - 3)
     spall = ToothSpall("g_idler", 3, 38e-3, 0.5e-3, 20e-6)
     assert len(mesh_gear_faults(idler, (spall,), "m1")) == 1 and mesh_gear_faults(idler, (spall,), "m2") == ()
+    on_m2 = ToothSpall("g_idler", 3, 38e-3, 0.5e-3, 20e-6, mesh="m2")
+    (in_m2,) = mesh_gear_faults(idler, (on_m2,), "m2")
+    assert mesh_gear_faults(idler, (on_m2,), "m1") == () and (in_m2.gear, in_m2.tooth, in_m2.mesh) == (1, 28, None)
+
+
+@pytest.mark.parametrize(
+    "fault, field, words",
+    [
+        (ToothSpall("g_in", 0, 30e-3, 0.5e-3, 20e-6, mesh="m2"), "faults[0].mesh", "allowed: m1"),
+        (ToothSpall("g_idler", 0, 38e-3, 0.5e-3, 20e-6, mesh="m3"), "faults[0].mesh", "allowed: m1, m2"),
+        (ProfileErrors("g_idler", 6, 1), "faults[0].gear", "allowed: a gear of one mesh"),
+        (RootCrack(1, 0, 1e-3), "faults[0].gear", "allowed: g_in, g_idler, g_out"),
+    ],
+)
+def test_faults_that_do_not_fit_the_train_are_refused_in_one_line(fault, field, words):
+    with pytest.raises(InputError) as err:
+        validate_train_faults(load_drivetrain(IDLER), (fault,))
+    assert err.value.field == field and words in str(err.value) and "\n" not in str(err.value)

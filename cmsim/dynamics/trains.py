@@ -191,8 +191,9 @@ def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
     tuple
         The faults of the mesh's two gears, each with ``gear`` 1 or 2 and its tooth (and an
         eccentricity's phase) in the numbering of the mesh's table (:func:`tooth_signs`): a gear meshing
-        twice, an idler, has its faults in both meshes' tables, but a spall only in its first mesh's (the
-        flank that mesh loads; the other mesh loads the tooth's other flank).
+        twice, an idler, has its faults in both meshes' tables, but a spall only in the table of the mesh
+        whose loaded flank it is (its ``mesh``, default the gear's first; the other mesh loads the tooth's
+        other flank).
 
     Raises
     ------
@@ -215,9 +216,11 @@ def mesh_gear_faults(train, faults, mesh_name: str) -> tuple:
         if f.gear not in (mesh.driver, mesh.driven):
             continue
         first = next(m for m in train.meshes if f.gear in (m.driver, m.driven))
-        if isinstance(f, ToothSpall) and first.name != mesh_name:
-            continue  # a spall is on the flank its gear's first mesh loads; the next mesh loads the other flank
         changes = {"gear": 1 if f.gear == mesh.driver else 2}
+        if isinstance(f, ToothSpall):  # on the flank one mesh loads (its own, or the gear's first mesh's)
+            if (f.mesh or first.name) != mesh_name:
+                continue
+            changes["mesh"] = None
         sign = signs[(f.gear, mesh_name)]
         if hasattr(f, "tooth"):
             changes["tooth"] = (sign * f.tooth) % train.gear(f.gear).gear.teeth
@@ -253,6 +256,12 @@ def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
 
     for i, f in enumerate(gear_faults):
         meshes = [m.name for m in train.meshes if f.gear in (m.driver, m.driven)]
+        if getattr(f, "mesh", None) is not None and f.mesh not in meshes:
+            raise InputError(
+                f"faults[{i}].mesh",
+                f"{f.mesh!r} is not a mesh of gear '{f.gear}'{did_you_mean(str(f.mesh), meshes)}; allowed: "
+                + ", ".join(meshes),
+            )
         if isinstance(f, ProfileErrors) and len(meshes) > 1:
             raise InputError(
                 f"faults[{i}].gear",

@@ -52,7 +52,11 @@ __all__ = ["FAULT_TYPES", "build_faults", "fault_labels", "parse_faults", "sever
 FAULT_TYPES = {
     "healthy": ((), {}, None),
     "root_crack": (("gear", "tooth", "depth_mm"), {"angle_deg": 45.0}, "depth_mm"),
-    "spall": (("gear", "tooth", "width_mm", "depth_um"), {"position": 0.5, "face_fraction": 1.0}, "width_mm"),
+    "spall": (
+        ("gear", "tooth", "width_mm", "depth_um"),
+        {"position": 0.5, "face_fraction": 1.0, "mesh": None},
+        "width_mm",
+    ),
     "chipped_tip": (("gear", "tooth", "height_mm"), {}, "height_mm"),
     "missing_tooth": (("gear", "tooth"), {}, None),
     "eccentricity": (("gear", "eccentricity_um"), {"phase_deg": 0.0}, "eccentricity_um"),
@@ -66,7 +70,7 @@ FAULT_TYPES = {
 }
 _SCALE = {"_mm": mm_to_m(1.0), "_um": um_to_m(1.0)}
 _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
-_STRINGS = {"bearing", "race"}
+_STRINGS = {"bearing", "race", "mesh"}
 #: user keys checked here, in the user's unit (the others by the fault classes, in SI)
 _BOUNDS = {"position": {"ge": 0.0, "le": 1.0}}
 #: the field of a fault class that a user key becomes, where it is not the key with its unit suffix
@@ -237,12 +241,14 @@ def _objects(variant: dict, transmission, seed: int):
     if kind == "spall":
         from ..geometry.pair import pair_geometry
 
-        one_stage, index = _pair_of_gear(transmission, v["gear"])
+        one_stage, index = _pair_of_gear(transmission, v["gear"], v.get("mesh"))
         pair = pair_geometry(one_stage)
         tooth = pair.tooth1 if index == 1 else pair.tooth2
         sap = pair.sap_radius_1_m if index == 1 else pair.sap_radius_2_m
         radius = sap + v["position"] * (tooth.involute_end_radius_m - sap)
-        return [ToothSpall(v["gear"], v["tooth"], radius, v["width_mm"], v["depth_um"], v["face_fraction"])]
+        return [
+            ToothSpall(v["gear"], v["tooth"], radius, v["width_mm"], v["depth_um"], v["face_fraction"], v.get("mesh"))
+        ]
     if kind == "chipped_tip":
         return [ChippedTip(v["gear"], v["tooth"], v["height_mm"])]
     if kind == "missing_tooth":
@@ -264,9 +270,10 @@ def _objects(variant: dict, transmission, seed: int):
     return []
 
 
-def _pair_of_gear(machine, gear) -> tuple:
-    """(the one-stage pair, 1 or 2) a gear is read in: on a drivetrain the first mesh (in its order) with
-    that gear, gear 1 as its driver; on a transmission the transmission and the gear number."""
+def _pair_of_gear(machine, gear, mesh_name: str | None = None) -> tuple:
+    """(the one-stage pair, 1 or 2) a gear is read in: on a drivetrain the mesh ``mesh_name`` if it holds
+    the gear, else the first mesh (in its order) with that gear, gear 1 as its driver; on a transmission
+    the transmission and the gear number."""
     if not hasattr(machine, "meshes"):
         return machine, gear
     names = [g.name for g in machine.gears]
@@ -274,7 +281,8 @@ def _pair_of_gear(machine, gear) -> tuple:
         raise InputError(
             "gear", f"{gear!r} is not a gear of the train{did_you_mean(str(gear), names)}; allowed: {', '.join(names)}"
         )
-    mesh = next(m for m in machine.meshes if gear in (m.driver, m.driven))
+    holding = [m for m in machine.meshes if gear in (m.driver, m.driven)]
+    mesh = next((m for m in holding if m.name == mesh_name), holding[0])
     return machine.mesh_pair(mesh.name), 1 if gear == mesh.driver else 2
 
 

@@ -101,7 +101,11 @@ class RootCrack:
 
 @dataclass(frozen=True)
 class ToothSpall:
-    """Pitting centred at ``radius_m`` on the working flank, ``width_m`` along the profile (radially)."""
+    """Pitting centred at ``radius_m`` on the working flank, ``width_m`` along the profile (radially).
+
+    ``mesh``: on a drivetrain, the mesh whose loaded flank it is (a gear in two meshes, an idler, has the
+    flank one mesh loads and the other flank the other loads); None: the gear's first mesh.
+    """
 
     gear: int | str
     tooth: int
@@ -109,9 +113,12 @@ class ToothSpall:
     width_m: float
     depth_m: float
     face_fraction: float = 1.0
+    mesh: str | None = None
 
     def __post_init__(self):
         _gear_tooth(self)
+        if self.mesh is not None and not (isinstance(self.mesh, str) and _GEAR_NAME.fullmatch(self.mesh)):
+            raise InputError("mesh", f"{self.mesh!r} is not a mesh's name; allowed: the name of a drivetrain's mesh")
         object.__setattr__(self, "radius_m", check_real("radius_m", self.radius_m, gt=0.0))
         object.__setattr__(self, "width_m", check_real("width_m", self.width_m, gt=0.0))
         object.__setattr__(self, "depth_m", check_real("depth_m", self.depth_m, gt=0.0, lt=1e-3))
@@ -241,6 +248,8 @@ def validate_gear_faults(faults, transmission) -> None:
                 f"{where}.gear",
                 f"{f.gear!r} names a drivetrain's gear; allowed on a one-stage transmission: 1 (the driver) or 2",
             )
+        if getattr(f, "mesh", None) not in (None, "m1"):
+            raise InputError(f"{where}.mesh", f"{f.mesh!r} is not a mesh of the one-stage transmission; allowed: m1")
         try:
             _gear_tooth(f, transmission)
         except InputError as exc:
