@@ -71,6 +71,8 @@ FAULT_TYPES = {
 _SCALE = {"_mm": mm_to_m(1.0), "_um": um_to_m(1.0)}
 _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
 _STRINGS = {"bearing", "race", "mesh"}
+#: optional keys a variant holds only when given (a drivetrain's), so that the ids of other scenarios stay
+_ONLY_GIVEN = {"mesh"}
 #: user keys checked here, in the user's unit (the others by the fault classes, in SI)
 _BOUNDS = {"position": {"ge": 0.0, "le": 1.0}}
 #: the field of a fault class that a user key becomes, where it is not the key with its unit suffix
@@ -130,7 +132,7 @@ def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
     base = {"type": kind}
     lists = None
     for key in (*required, *optional):
-        if key == "parts":
+        if key == "parts" or (key in _ONLY_GIVEN and key not in table):
             continue
         value = table.get(key, optional.get(key))
         if isinstance(value, list):
