@@ -26,6 +26,25 @@ def _atol(rtol: float, rotation: np.ndarray) -> np.ndarray:
     return rtol * np.concatenate([scale, scale * 1e4])
 
 
+def _compiled(kernel, *args):
+    """The compiled function of a kernel for the types of ``args``, called without numba's dispatch.
+
+    scipy calls the right-hand side once per stage from Python (12 stages a DOP853 step), and the
+    dispatcher types every argument at every call: for the nested parameter groups that took 10 us
+    of the 17 us of a call (measured), more than the evaluation. The compiled function of those types
+    takes the same arguments and computes the same numbers. The kernel runs once here (compiling it
+    if it must); a kernel that is plain Python (numba disabled, or replaced in a test) is returned
+    as it is.
+    """
+    if not hasattr(kernel, "get_overload"):
+        return kernel
+    kernel(*args)
+    try:
+        return kernel.get_overload(tuple(kernel.typeof_pyval(a) for a in args))
+    except KeyError:  # a signature numba matched by conversion: its dispatch is the safe way
+        return kernel
+
+
 def integrate_reference(
     y: np.ndarray, t0: float, sample_dt: float, n_samples: int, p, *, rtol: float, record: bool = True
 ) -> tuple[np.ndarray | None, np.ndarray, bool, float]:
@@ -67,9 +86,10 @@ def integrate_reference(
        (DOP853), doi:10.1007/978-3-540-78862-1.
     """
     dydt = np.empty(y.shape[0])
+    rhs = _compiled(K.rhs, float(t0), np.ascontiguousarray(y, dtype=np.float64), dydt, p)
 
     def fun(t, state):
-        K.rhs(t, state, dydt, p)
+        rhs(t, np.ascontiguousarray(state, dtype=np.float64), dydt, p)
         return dydt.copy()
 
     t_end = t0 + (n_samples - 1) * sample_dt
@@ -97,7 +117,11 @@ def integrate_reference(
     balls_cs, mesh_cache = K.new_caches(p, 1)
     work = np.empty(y.shape[0])
     housing, mdiag = K.new_diagnostics(p)
+    # compiled on copies: the slot cache's forces are the next solve's warm start (original model)
+    b0, m0, row = balls_cs[0].copy(), mesh_cache[0].copy(), np.ascontiguousarray(sol_y[:, 0])
+    time_terms = _compiled(K.time_terms, float(t0), p, b0, m0)
+    diagnostics = _compiled(K.diagnostics, row, p, b0, m0, out[0].copy(), work.copy(), housing.copy(), mdiag.copy())
     for k, t in enumerate(times):
-        K.time_terms(t, p, balls_cs[0], mesh_cache[0])
-        K.diagnostics(np.ascontiguousarray(sol_y[:, k]), p, balls_cs[0], mesh_cache[0], out[k], work, housing, mdiag)
+        time_terms(float(t), p, balls_cs[0], mesh_cache[0])
+        diagnostics(np.ascontiguousarray(sol_y[:, k]), p, balls_cs[0], mesh_cache[0], out[k], work, housing, mdiag)
     return out, final, True, t_end
