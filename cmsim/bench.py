@@ -23,8 +23,10 @@ Figures (keys of ``cmsim bench --json``):
   the ratio of the two, and ``original_setup_s`` (compliance table from the
   cache, static equilibrium, natural frequencies).
 - ``reference_seconds_per_simulated_second``: the same right-hand side
-  through scipy's DOP853 at rtol 1e-9 (a 40 ms record from the same state), and
-  ``speedup_vs_reference``, their ratio.
+  through scipy's DOP853 at rtol 1e-9 (a 40 ms record from the same state, kernel
+  loaded beforehand, best of 3), and ``speedup_vs_reference``, their ratio. The
+  three run in the same process one after the other, so that their ratios are
+  the figures to compare between versions and machines.
 - ``peak_memory_10s_record_mb``: peak of the memory allocated while one 10 s
   record is simulated (tracemalloc).
 - ``records_per_minute_1_worker``, ``records_per_minute_2_workers``: a
@@ -161,9 +163,12 @@ def bench_dynamics(folder: Path) -> dict:
     from .dynamics.reference import integrate_reference
 
     ref_samples = int(0.04 * options.sample_rate_hz) + 1
-    t0 = time.perf_counter()
-    integrate_reference(y0.copy(), 0.0, 1.0 / options.sample_rate_hz, ref_samples, packed.params, rtol=1e-9)
-    reference = (time.perf_counter() - t0) / ((ref_samples - 1) / options.sample_rate_hz)
+
+    def kernel_reference():
+        integrate_reference(y0.copy(), 0.0, 1.0 / options.sample_rate_hz, ref_samples, packed.params, rtol=1e-9)
+
+    integrate_reference(y0.copy(), 0.0, 1.0 / options.sample_rate_hz, 2, packed.params, rtol=1e-9)  # compile or load
+    reference = min(_median_time(kernel_reference, 1) for _ in range(3)) / ((ref_samples - 1) / options.sample_rate_hz)
     tracemalloc.start()
     simulate(transmission, RunOptions(torque_nm=100.0, speed_rpm=1000.0, duration_s=10.0, settle_s=0.1), table=table)
     peak = tracemalloc.get_traced_memory()[1] / 2**20
