@@ -166,3 +166,36 @@ def test_the_paper_frame_leaves_the_curves_as_the_table_holds_them(packed):
     curves = packed.params.mesh.curves[0, 0]
     for f in (K.F_NX, K.F_NY, K.F_P1X, K.F_P1Y, K.F_P2X, K.F_P2Y, K.F_R1, K.F_R2):
         np.testing.assert_array_equal(curves[..., f], table[..., f])
+
+
+def test_a_two_stage_train_packs_its_own_elements():
+    """The kernel arrays of the two-stage reducer against its file: each mesh's six gear dofs are its gears'
+    nodes, each bearing row its node, the roles the exact tooth ratios (-23/61, +23 19 / (61 53)), the
+    frames turned by each line of centres (90 deg: none) and mirrored where the driver turns negatively
+    (stage 2's pinion on the mid shaft), the load opposing the output's positive rotation."""
+    from cmsim.dynamics.trains import pack_drivetrain
+    from cmsim.io.transmission_file import load_drivetrain
+
+    train = load_drivetrain("scenarios/transmissions/two_stage.toml")
+    layout = train.dof_layout()
+    packed = pack_drivetrain(train, RunOptions(torque_nm=150.0, speed_rpm=1450.0, duration_s=0.01, positions=16))
+    p = packed.params
+    gears = {"m1": ("in_g", "mid_w"), "m2": ("mid_p", "out_w")}
+    for row, (name, (a, b)) in enumerate(gears.items()):
+        assert packed.meshes[row].name == name
+        expected = [layout.index(node, c) for node in (a, b) for c in ("x", "y", "theta")]
+        assert p.mesh.dofs[row].tolist() == expected
+    assert [layout.names[i] for i in p.bearings.ints[:, K.BI_DOF]] == [f"{b.node}_x" for b in train.bearings]
+    assert list(packed.bearing_nodes) == [b.name for b in train.bearings]
+    mid, out = -23.0 / 61.0, 23.0 * 19.0 / (61.0 * 53.0)
+    for i, name in enumerate(layout.names):
+        shaft = layout.shaft_of[i]
+        want = {"in": 1.0, "mid": mid, "out": out}[shaft] if name.endswith("_theta") else 0.0
+        assert p.roles.speed_factor[i] == pytest.approx(want, rel=1e-15)
+    assert p.mesh.reals[:, K.M_HAND].tolist() == [1.0, -1.0]
+    assert p.mesh.reals[:, K.M_COS].tolist() == [1.0, 1.0] and p.mesh.reals[:, K.M_SIN].tolist() == [0.0, 0.0]
+    assert p.roles.load_sign == -1.0 and p.linear.f_ext[p.roles.load_dof] == -150.0
+    assert p.roles.input_dof == layout.index("in_b1", "theta") and layout.names[p.roles.load_dof] == "out_theta"
+    assert packed.row.width == 2 * len(layout) + 2 * 6 + K.N_MESH_OUT * 2 + 4 + 1 + 1 + sum(
+        m.slots for m in packed.meshes
+    )
