@@ -23,9 +23,15 @@ Channels (:func:`train_channels`), named by the train's elements: per gear
 bearing ``bearing_<name>_force_x_n``, ``_y_n``, ``_loa_n`` and ``_oloa_n``
 (along and across the line of action of the first mesh, in the train's
 order, with a gear on its shaft, as the seed's bearings are along and across
-theirs); per node ``<node>_x_m`` and
-``<node>_y_m``; per shaft ``tacho_<shaft>``; and those of every run
-(``time_s``, ``torque_nm``, ``speed_rpm``, ``input_torque_nm``, the powers).
+theirs); per node ``<node>_x_m`` and ``<node>_y_m``; per shaft
+``tacho_<shaft>``; and those of every run (``time_s``, ``torque_nm``,
+``speed_rpm``, ``input_torque_nm``, the powers).
+
+Phases. A gear in two meshes (an idler) is one body: the later mesh's table
+starts at the angle that puts the gear's teeth where the earlier mesh puts
+them (:func:`mesh_phases`), and the gear's tooth numbers, hence its faults,
+are carried into each mesh's table (:func:`tooth_signs`,
+:func:`mesh_gear_faults`).
 A one-stage train in the seed's layout is run as its
 :class:`~cmsim.transmission.Transmission` instead, with the seed's channel names
 (:func:`cmsim.dynamics.simulate.simulate`).
@@ -241,7 +247,7 @@ def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
         At ``faults[i].<field>`` or ``bearing_faults[i].<field>``, naming what is allowed.
     """
     from ..faults.bearing import validate_bearing_faults
-    from ..faults.gear import validate_gear_faults
+    from ..faults.gear import ProfileErrors, validate_gear_faults
 
     for mesh in train.meshes:
         mesh_gear_faults(train, gear_faults, mesh.name)
@@ -252,8 +258,6 @@ def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
             raise InputError(
                 f"faults[{i}].tooth", f"{tooth} does not exist on gear '{f.gear}'; allowed: 0 to {teeth - 1}"
             )
-    from ..faults.gear import ProfileErrors
-
     for i, f in enumerate(gear_faults):
         meshes = [m.name for m in train.meshes if f.gear in (m.driver, m.driven)]
         if getattr(f, "mesh", None) is not None and f.mesh not in meshes:
@@ -277,7 +281,8 @@ def validate_train_faults(train, gear_faults=(), bearing_faults=()) -> None:
 @dataclasses.dataclass(frozen=True)
 class TrainNames:
     """What the channels of a train are named by: each gear's (name, theta dof, speed factor), each mesh's
-    name, each shaft's (name, a theta dof on it, speed factor), the lateral dofs."""
+    name, each shaft's (name, a theta dof on it, speed factor), and each bearing's line of action (x, y) in
+    the kernel's frame: that of the first mesh, in the train's order, with a gear on its shaft."""
 
     gears: tuple[tuple[str, int, float], ...]
     meshes: tuple[str, ...]
