@@ -240,7 +240,9 @@ def mesh_acc(kernels, s, omega, **kw):
     q, qd = np.zeros(N_DOF), np.zeros(N_DOF)
     factor = np.zeros(N_DOF)
     factor[[G1T, G2T]] = 1.0, -kw.get("ratio", 1.0)  # gear 2 turns the other way at the ratio
-    kernels._add_pair_forces(q, qd, acc, m_real, MESH_DOFS, factor, cache, diag, True, 1, omega, False)
+    kernels._add_pair_forces(
+        q, qd, acc, m_real[None], MESH_DOFS[None], factor, cache[None], 0, diag[None], True, 1, omega, False
+    )
     return acc, diag, n, point
 
 

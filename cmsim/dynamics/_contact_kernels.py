@@ -43,23 +43,24 @@ from ._layout import (
 
 
 @njit(cache=True)
-def shift_warm_start(mesh_cache, slots, m):
-    """Move the cached forces with their pairs: a pair in slot j at pitch count m0 is in slot j + m - m0 at m."""
-    old = mesh_cache[0, 0, C_PITCH]
+def shift_warm_start(mesh_cache, mesh, slots, m):
+    """Move mesh ``mesh``'s cached forces with their pairs (mesh_cache (M, 2, slots, C_SIZE)): a pair in
+    slot j at pitch count m0 is in slot j + m - m0 at m."""
+    old = mesh_cache[mesh, 0, 0, C_PITCH]
     if old == m:
         return
     d = int(m - old)
     for flank in range(2):
         if d >= slots or -d >= slots:
             for j in range(slots):
-                mesh_cache[flank, j, C_FORCE] = 0.0
+                mesh_cache[mesh, flank, j, C_FORCE] = 0.0
         elif d > 0:
             for j in range(slots - 1, -1, -1):
-                mesh_cache[flank, j, C_FORCE] = mesh_cache[flank, j - d, C_FORCE] if j - d >= 0 else 0.0
+                mesh_cache[mesh, flank, j, C_FORCE] = mesh_cache[mesh, flank, j - d, C_FORCE] if j - d >= 0 else 0.0
         else:
             for j in range(slots):
-                mesh_cache[flank, j, C_FORCE] = mesh_cache[flank, j - d, C_FORCE] if j - d < slots else 0.0
-    mesh_cache[0, 0, C_PITCH] = m
+                mesh_cache[mesh, flank, j, C_FORCE] = mesh_cache[mesh, flank, j - d, C_FORCE] if j - d < slots else 0.0
+    mesh_cache[mesh, 0, 0, C_PITCH] = m
 
 
 # work array of the contact solve (p.contact_work, one vector of W_SLOTS blocks of length c = 2 slots, then two c x c
@@ -194,38 +195,41 @@ def solve_contacts(approach, cmat, alpha, beta, force, n, tol, max_iterations):
 
 
 @njit(cache=True)
-def mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, w):
-    """Solve the original model's load sharing at q; each valid slot's force goes to its C_FORCE.
+def mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, mesh, w):
+    """Solve the original model's load sharing of mesh ``mesh`` at q; each valid slot's force goes to its C_FORCE.
 
-    dofs: the mesh's six gear dofs (MD_*); w: the work array (p.contact_work) of capacity 2 slots.
+    m_int, m_real, dofs: the meshes' packed rows (p.mesh.ints, reals, dofs: MD_* the six gear dofs);
+    mesh_cache (M, 2, slots, C_SIZE); w: the work array (p.contact_work) of capacity 2 slots. The arrays
+    are indexed in full with the mesh's index (a slice costs numba a reference count).
     """
-    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
-    slots = m_int[I_SLOTS]
-    hcut = m_real[M_HCUT]
+    g1x, g1y, g1t = dofs[mesh, MD_X1], dofs[mesh, MD_Y1], dofs[mesh, MD_T1]
+    g2x, g2y, g2t = dofs[mesh, MD_X2], dofs[mesh, MD_Y2], dofs[mesh, MD_T2]
+    slots = m_int[mesh, I_SLOTS]
+    hcut = m_real[mesh, M_HCUT]
     c = 2 * slots
     dx = q[g1x] - q[g2x]
     dy = q[g1y] - q[g2y]
     n = 0
     for flank in range(2):
         for j in range(slots):
-            if mesh_cache[flank, j, C_VALID] == 0.0:
-                mesh_cache[flank, j, C_FORCE] = 0.0
+            if mesh_cache[mesh, flank, j, C_VALID] == 0.0:
+                mesh_cache[mesh, flank, j, C_FORCE] = 0.0
                 continue
             pen = (
-                dx * mesh_cache[flank, j, C_NX]
-                + dy * mesh_cache[flank, j, C_NY]
-                + mesh_cache[flank, j, C_R1] * q[g1t]
-                - mesh_cache[flank, j, C_R2] * q[g2t]
-                - mesh_cache[flank, j, C_GAP]
+                dx * mesh_cache[mesh, flank, j, C_NX]
+                + dy * mesh_cache[mesh, flank, j, C_NY]
+                + mesh_cache[mesh, flank, j, C_R1] * q[g1t]
+                - mesh_cache[mesh, flank, j, C_R2] * q[g2t]
+                - mesh_cache[mesh, flank, j, C_GAP]
             )
             if pen < -hcut:
-                mesh_cache[flank, j, C_FORCE] = 0.0
+                mesh_cache[mesh, flank, j, C_FORCE] = 0.0
                 continue
             w[W_INDEX * c + n] = flank * slots + j
             w[W_APPROACH * c + n] = pen
-            w[W_ALPHA * c + n] = mesh_cache[flank, j, C_ALPHA]
-            w[W_BETA * c + n] = mesh_cache[flank, j, C_BETA]
-            w[W_FORCE * c + n] = max(0.0, mesh_cache[flank, j, C_FORCE])
+            w[W_ALPHA * c + n] = mesh_cache[mesh, flank, j, C_ALPHA]
+            w[W_BETA * c + n] = mesh_cache[mesh, flank, j, C_BETA]
+            w[W_FORCE * c + n] = max(0.0, mesh_cache[mesh, flank, j, C_FORCE])
             n += 1
     if n == 0:
         return
@@ -233,32 +237,34 @@ def mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, w):
     for a in range(n):
         ia = int(w[W_INDEX * c + a])
         for b in range(n):
-            w[cm + a * c + b] = mesh_cache[ia // slots, ia % slots, C_ROW + int(w[W_INDEX * c + b])]
+            w[cm + a * c + b] = mesh_cache[mesh, ia // slots, ia % slots, C_ROW + int(w[W_INDEX * c + b])]
     if _solve_contacts_work(w, c, n, CONTACT_TOL_M, CONTACT_MAX_ITERATIONS) >= CONTACT_MAX_ITERATIONS:
         w[w.shape[0] - 1] += 1.0  # not converged: counted, reported in the record's meta
     for a in range(n):
         ia = int(w[W_INDEX * c + a])
-        mesh_cache[ia // slots, ia % slots, C_FORCE] = w[W_FORCE * c + a]
+        mesh_cache[mesh, ia // slots, ia % slots, C_FORCE] = w[W_FORCE * c + a]
 
 
 @njit(cache=True)
-def contact_energy(q, m_int, m_real, dofs, mesh_cache, w):
-    """Elastic energy [J] of the original model's contacts at q: max over F >= 0 of F.a - W*(F).
+def contact_energy(q, m_int, m_real, dofs, mesh_cache, mesh, w):
+    """Elastic energy [J] of mesh ``mesh``'s contacts (original model) at q: max over F >= 0 of F.a - W*(F).
 
     W*(F) = F.C F / 2 + sum_j F_j^2 / 2 (alpha_j - beta_j ln F_j + beta_j / 2) is the
     complementary energy of the global compliance and of the Weber-Banaschek
     law (int_0^F f (alpha - beta ln f) df); the maximum is at the solved forces,
-    whose error therefore enters only to second order.
+    whose error therefore enters only to second order. The arguments are those of
+    :func:`mesh_contact_forces`.
     """
-    mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, w)
-    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
-    slots = m_int[I_SLOTS]
+    mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, mesh, w)
+    g1x, g1y, g1t = dofs[mesh, MD_X1], dofs[mesh, MD_Y1], dofs[mesh, MD_T1]
+    g2x, g2y, g2t = dofs[mesh, MD_X2], dofs[mesh, MD_Y2], dofs[mesh, MD_T2]
+    slots = m_int[mesh, I_SLOTS]
     dx = q[g1x] - q[g2x]
     dy = q[g1y] - q[g2y]
     energy = 0.0
     for flank in range(2):
         for j in range(slots):
-            c = mesh_cache[flank, j]
+            c = mesh_cache[mesh, flank, j]
             f = c[C_FORCE]
             if c[C_VALID] == 0.0 or f <= 0.0:
                 continue
@@ -266,7 +272,7 @@ def contact_energy(q, m_int, m_real, dofs, mesh_cache, w):
             energy += f * pen - 0.5 * f * f * (c[C_ALPHA] - c[C_BETA] * math.log(f) + 0.5 * c[C_BETA])
             for f2 in range(2):
                 for j2 in range(slots):
-                    g = mesh_cache[f2, j2, C_FORCE]
-                    if g > 0.0 and mesh_cache[f2, j2, C_VALID] != 0.0:
+                    g = mesh_cache[mesh, f2, j2, C_FORCE]
+                    if g > 0.0 and mesh_cache[mesh, f2, j2, C_VALID] != 0.0:
                         energy -= 0.5 * f * c[C_ROW + f2 * slots + j2] * g
     return energy

@@ -167,16 +167,19 @@ def contact_normal_force(q, qd, c, m_real, dofs, original=False):
 
 
 @njit(cache=True, inline="always")
-def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_diag, slots, omega, original):
-    """The loop of :func:`mesh_forces` over one mesh's valid slots: normal (elastic + squeeze) and friction
-    forces on both gears; the elastic force is the table's k pen, or the solved one (original model).
-    ``factor``: the dofs' speed factors (the gears' nominal speeds are factor omega)."""
-    mu = m_real[M_FRICTION]
-    v0 = m_real[M_V0]
-    sq = m_real[M_SQUEEZE]
-    hmin = m_real[M_HMIN]
-    hcut = m_real[M_HCUT]
-    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
+def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, mesh, diag, with_diag, slots, omega, original):
+    """The loop of :func:`mesh_forces` over the valid slots of mesh ``mesh``: normal (elastic + squeeze) and
+    friction forces on both gears; the elastic force is the table's k pen, or the solved one (original model).
+    m_real, dofs: the meshes' rows (p.mesh.reals, p.mesh.dofs); mesh_cache (M, 2, slots, C_SIZE); diag
+    (M, N_MESH_DIAG + slots); every array indexed in full with ``mesh`` (a slice costs numba a reference
+    count). ``factor``: the dofs' speed factors (the gears' nominal speeds are factor omega)."""
+    mu = m_real[mesh, M_FRICTION]
+    v0 = m_real[mesh, M_V0]
+    sq = m_real[mesh, M_SQUEEZE]
+    hmin = m_real[mesh, M_HMIN]
+    hcut = m_real[mesh, M_HCUT]
+    g1x, g1y, g1t = dofs[mesh, MD_X1], dofs[mesh, MD_Y1], dofs[mesh, MD_T1]
+    g2x, g2y, g2t = dofs[mesh, MD_X2], dofs[mesh, MD_Y2], dofs[mesh, MD_T2]
     dx = q[g1x] - q[g2x]
     dy = q[g1y] - q[g2y]
     dvx = qd[g1x] - qd[g2x]
@@ -185,33 +188,33 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_di
     w2 = factor[g2t] * omega + qd[g2t]
     for flank in range(2):
         for j in range(slots):
-            if mesh_cache[flank, j, C_VALID] == 0.0:
+            if mesh_cache[mesh, flank, j, C_VALID] == 0.0:
                 continue
-            nx = mesh_cache[flank, j, C_NX]
-            ny = mesh_cache[flank, j, C_NY]
-            r1 = mesh_cache[flank, j, C_R1]
-            r2 = mesh_cache[flank, j, C_R2]
+            nx = mesh_cache[mesh, flank, j, C_NX]
+            ny = mesh_cache[mesh, flank, j, C_NY]
+            r1 = mesh_cache[mesh, flank, j, C_R1]
+            r2 = mesh_cache[mesh, flank, j, C_R2]
             # the law of contact_normal_force, written out in the hot loop
-            pen = dx * nx + dy * ny + r1 * q[g1t] - r2 * q[g2t] - mesh_cache[flank, j, C_GAP]
+            pen = dx * nx + dy * ny + r1 * q[g1t] - r2 * q[g2t] - mesh_cache[mesh, flank, j, C_GAP]
             if pen < -hcut:
                 continue
             vn = dvx * nx + dvy * ny + r1 * qd[g1t] - r2 * qd[g2t]
             if original:
-                f_el = mesh_cache[flank, j, C_FORCE]
+                f_el = mesh_cache[mesh, flank, j, C_FORCE]
             else:
-                shift = mesh_cache[flank, j, C_SHIFT]
-                f_el = mesh_cache[flank, j, C_K] * (pen - shift) if pen > shift else 0.0
+                shift = mesh_cache[mesh, flank, j, C_SHIFT]
+                f_el = mesh_cache[mesh, flank, j, C_K] * (pen - shift) if pen > shift else 0.0
             if -pen > hmin:  # separated by a film thicker than the threshold
-                ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
+                ratio_h = mesh_cache[mesh, flank, j, C_REFF] / (-2.0 * pen)
                 f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
             else:
-                f_sq = mesh_cache[flank, j, C_SQMAX] * vn
+                f_sq = mesh_cache[mesh, flank, j, C_SQMAX] * vn
             normal = f_el + f_sq
             # friction (seed eq. 1) on gear 1: -mu F tanh(v_s / v0) t, t = n turned +90 deg
-            p1x = mesh_cache[flank, j, C_P1X]
-            p1y = mesh_cache[flank, j, C_P1Y]
-            p2x = mesh_cache[flank, j, C_P2X]
-            p2y = mesh_cache[flank, j, C_P2Y]
+            p1x = mesh_cache[mesh, flank, j, C_P1X]
+            p1y = mesh_cache[mesh, flank, j, C_P1Y]
+            p2x = mesh_cache[mesh, flank, j, C_P2X]
+            p2y = mesh_cache[mesh, flank, j, C_P2Y]
             tx = -ny
             ty = nx
             if mu > 0.0 and f_el > 0.0:
@@ -231,14 +234,14 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_di
             if not with_diag:
                 continue
             if flank == 0:
-                diag[0] += f_el
-                diag[N_MESH_DIAG + int(mesh_cache[flank, j, C_TOOTH]) % slots] += f_el
+                diag[mesh, 0] += f_el
+                diag[mesh, N_MESH_DIAG + int(mesh_cache[mesh, flank, j, C_TOOTH]) % slots] += f_el
             else:
-                diag[1] += f_el
-            diag[2] += f_sq
-            diag[3] += p1x * ffy - p1y * ffx
-            diag[4] += -(p2x * ffy - p2y * ffx)
-            diag[5] += f_sq * vn - ff * vs
+                diag[mesh, 1] += f_el
+            diag[mesh, 2] += f_sq
+            diag[mesh, 3] += p1x * ffy - p1y * ffx
+            diag[mesh, 4] += -(p2x * ffy - p2y * ffx)
+            diag[mesh, 5] += f_sq * vn - ff * vs
 
 
 @njit(cache=True, inline="always")
@@ -251,16 +254,14 @@ def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
     if with_diag:
         diag[:] = 0.0
     factor = p.roles.speed_factor
-    for m in range(p.mesh.ints.shape[0]):
-        m_int = p.mesh.ints[m]
-        m_real = p.mesh.reals[m]
-        dofs = p.mesh.dofs[m]
-        cache = mesh_cache[m]
-        original = m_int[I_MODEL] == MODEL_ORIGINAL
+    m_int, m_real, dofs = p.mesh.ints, p.mesh.reals, p.mesh.dofs
+    for m in range(m_int.shape[0]):
+        original = m_int[m, I_MODEL] == MODEL_ORIGINAL
         if original:
-            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+            mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, m, p.contact_work)
+        omega = mesh_cache[m, 0, 0, C_OMEGA]
         _add_pair_forces(
-            q, qd, acc, m_real, dofs, factor, cache, diag[m], with_diag, m_int[I_SLOTS], cache[0, 0, C_OMEGA], original
+            q, qd, acc, m_real, dofs, factor, mesh_cache, m, diag, with_diag, m_int[m, I_SLOTS], omega, original
         )
 
 
@@ -276,11 +277,12 @@ def mesh_forces_steady(q, qd, acc, p, mesh_cache, diag, with_diag):
             q,
             qd,
             acc,
-            p.mesh.reals[m],
-            p.mesh.dofs[m],
+            p.mesh.reals,
+            p.mesh.dofs,
             factor,
-            mesh_cache[m],
-            diag[m],
+            mesh_cache,
+            m,
+            diag,
             with_diag,
             p.mesh.ints[m, I_SLOTS],
             omega,
@@ -321,7 +323,7 @@ def mesh_energy(q, p, mesh_cache):
         dofs = p.mesh.dofs[m]
         cache = mesh_cache[m]
         if m_int[I_MODEL] == MODEL_ORIGINAL:
-            energy += contact_energy(q, m_int, p.mesh.reals[m], dofs, cache, p.contact_work)
+            energy += contact_energy(q, p.mesh.ints, p.mesh.reals, p.mesh.dofs, mesh_cache, m, p.contact_work)
             continue
         g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
         dx = q[g1x] - q[g2x]
@@ -355,7 +357,7 @@ def rigid_normal_power(q, qd, p, mesh_cache):
         f2 = factor[dofs[MD_T2]]
         original = m_int[I_MODEL] == MODEL_ORIGINAL
         if original:
-            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+            mesh_contact_forces(q, p.mesh.ints, p.mesh.reals, p.mesh.dofs, mesh_cache, m, p.contact_work)
         for flank in range(2):
             for j in range(m_int[I_SLOTS]):
                 c = cache[flank, j]

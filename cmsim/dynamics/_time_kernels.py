@@ -212,48 +212,75 @@ def fault_terms(t, p, balls_cs):
 
 
 @njit(cache=True, inline="always")
-def _between_tables(low, high, field, km1, k, kp2, w0, w1, w2, w3, tw):
-    """A field's Catmull-Rom value on two torque tables' curves, interpolated linearly between them (weight tw)."""
-    a = w0 * low[km1, field] + w1 * low[k, field] + w2 * low[k + 1, field] + w3 * low[kp2, field]
-    b = w0 * high[km1, field] + w1 * high[k, field] + w2 * high[k + 1, field] + w3 * high[kp2, field]
+def _curve_value(curves, mesh, table, flank, pc, rows, field, w):
+    """A field's Catmull-Rom value on pair curve pc of a mesh table: weights w on the samples ``rows``
+    (k - 1, k, k + 1, k + 2, clamped), each read from the full array (no row slices: numba counts their
+    references, which cost the original model's hot loop more than half its time)."""
+    km1, k, kp1, kp2 = rows
+    return (
+        w[0] * curves[mesh, table, flank, pc, km1, field]
+        + w[1] * curves[mesh, table, flank, pc, k, field]
+        + w[2] * curves[mesh, table, flank, pc, kp1, field]
+        + w[3] * curves[mesh, table, flank, pc, kp2, field]
+    )
+
+
+@njit(cache=True, inline="always")
+def _compliance_value(compliance, mesh, flank, pc, rows, field, w):
+    """:func:`_curve_value` on the original model's compliance curves (no table axis)."""
+    km1, k, kp1, kp2 = rows
+    return (
+        w[0] * compliance[mesh, flank, pc, km1, field]
+        + w[1] * compliance[mesh, flank, pc, k, field]
+        + w[2] * compliance[mesh, flank, pc, kp1, field]
+        + w[3] * compliance[mesh, flank, pc, kp2, field]
+    )
+
+
+@njit(cache=True, inline="always")
+def _between_tables(curves, mesh, ta, flank, pc, rows, field, w, tw):
+    """A field's Catmull-Rom value on the curves of tables ta and ta + 1, blended linearly (weight tw)."""
+    a = _curve_value(curves, mesh, ta, flank, pc, rows, field, w)
+    b = _curve_value(curves, mesh, ta + 1, flank, pc, rows, field, w)
     return (1.0 - tw) * a + tw * b
 
 
 @njit(cache=True, inline="always")
 def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
-    """The loop of :func:`mesh_terms` over the slots of mesh ``mesh`` (its cache ``mesh_cache``) at the
-    input rotation phi: Catmull-Rom fields of each slot's pair curve at the mesh's table angle
-    theta = hand s_driver phi + phase, the stiffness and elastic gap between two torque tables (ta, weight
-    tw) when ``tables`` > 1, and the original model's local law and compliance row. The curves'
-    normals, contact points and lever arms are in the kernel's frame already
+    """The loop of :func:`mesh_terms` over the slots of mesh ``mesh`` (of the stage's cache ``mesh_cache``,
+    (M, 2, slots, C_SIZE)) at the input rotation phi: Catmull-Rom fields of each slot's pair curve at the
+    mesh's table angle theta = hand s_driver phi + phase, the stiffness and elastic gap between two torque
+    tables (ta, weight tw) when ``tables`` > 1, and the original model's local law and compliance row. The
+    curves' normals, contact points and lever arms are in the kernel's frame already
     (:func:`cmsim.dynamics.pack.curves_in_kernel_frame`: the turn is linear, so it commutes with the
-    interpolation, and is done once when packing); point 2 is cached from the driven gear's centre."""
-    m_int, m_real, curves = p.mesh.ints[mesh], p.mesh.reals[mesh], p.mesh.curves[mesh]
-    dofs = p.mesh.dofs[mesh]
-    hand = m_real[M_HAND]
+    interpolation, and is done once when packing); point 2 is cached from the driven gear's centre.
+    Every array is indexed in full, never sliced (see :func:`_curve_value`)."""
+    m_int, m_real, curves = p.mesh.ints, p.mesh.reals, p.mesh.curves
+    hand = m_real[mesh, M_HAND]
     # the driven gear's centre in the kernel's frame, R (0, a): point 2 is cached from it
-    centre_x = -m_real[M_SIN] * m_real[M_CENTRE]
-    centre_y = m_real[M_COS] * m_real[M_CENTRE]
-    theta = hand * p.roles.speed_factor[dofs[MD_T1]] * phi + m_real[M_PHASE]
-    n = m_int[I_N]
-    samples = m_int[I_SAMPLES]
-    slots = m_int[I_SLOTS]
-    ncurves = m_int[I_CURVES]
-    z1 = m_int[I_Z1]
-    jmin = m_int[I_JMIN]
-    period = m_int[I_PERIOD]
-    pitch = m_real[M_PITCH]
+    centre_x = -m_real[mesh, M_SIN] * m_real[mesh, M_CENTRE]
+    centre_y = m_real[mesh, M_COS] * m_real[mesh, M_CENTRE]
+    theta = hand * p.roles.speed_factor[p.mesh.dofs[mesh, MD_T1]] * phi + m_real[mesh, M_PHASE]
+    n = m_int[mesh, I_N]
+    samples = m_int[mesh, I_SAMPLES]
+    slots = m_int[mesh, I_SLOTS]
+    ncurves = m_int[mesh, I_CURVES]
+    z1 = m_int[mesh, I_Z1]
+    jmin = m_int[mesh, I_JMIN]
+    period = m_int[mesh, I_PERIOD]
+    pitch = m_real[mesh, M_PITCH]
+    hmin = m_real[mesh, M_HMIN]
+    squeeze = m_real[mesh, M_SQUEEZE]
     m = math.floor(theta / pitch)
-    x_base = (theta - m * pitch) / m_real[M_DU]
+    x_base = (theta - m * pitch) / m_real[mesh, M_DU]
     first_pair = (jmin - int(m)) % period  # the pair in slot 0
     if original:
-        shift_warm_start(mesh_cache, slots, m)
+        shift_warm_start(mesh_cache, mesh, slots, m)
     for flank in range(2):
         for j in range(slots):
-            c = mesh_cache[flank, j]
             x = x_base + j * n
             if x < 0.0 or x > samples - 1:
-                c[C_VALID] = 0.0
+                mesh_cache[mesh, flank, j, C_VALID] = 0.0
                 continue
             k = int(x)
             if k > samples - 2:
@@ -263,60 +290,52 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
             if pair >= period:
                 pair -= period
             tooth = pair % z1 if pair >= z1 else pair
-            data = curves[0, flank, pair if ncurves > 1 else 0]
-            if data[k, F_FAR] > 0.5:
-                c[C_VALID] = 0.0
+            pc = pair if ncurves > 1 else 0  # its curve
+            if curves[mesh, 0, flank, pc, k, F_FAR] > 0.5:
+                mesh_cache[mesh, flank, j, C_VALID] = 0.0
                 continue
-            w0, w1, w2, w3 = catmull_rom_weights(x - k)
-            km1 = k - 1 if k > 0 else 0
-            kp2 = k + 2 if k + 2 < samples else samples - 1
-            r0 = data[km1]
-            r1 = data[k]
-            r2 = data[k + 1]
-            r3 = data[kp2]
-            gap = w0 * r0[F_GAP] + w1 * r1[F_GAP] + w2 * r2[F_GAP] + w3 * r3[F_GAP]
+            w = catmull_rom_weights(x - k)
+            rows = (k - 1 if k > 0 else 0, k, k + 1, k + 2 if k + 2 < samples else samples - 1)
+            gap = _curve_value(curves, mesh, 0, flank, pc, rows, F_GAP, w)
             if gap > FAR_SKIP_M:
-                c[C_VALID] = 0.0
-                c[C_FORCE] = 0.0
+                mesh_cache[mesh, flank, j, C_VALID] = 0.0
+                mesh_cache[mesh, flank, j, C_FORCE] = 0.0
                 continue
-            c[C_VALID] = 1.0
-            c[C_TOOTH] = tooth
-            c[C_GAP] = gap
+            mesh_cache[mesh, flank, j, C_VALID] = 1.0
+            mesh_cache[mesh, flank, j, C_TOOTH] = tooth
+            mesh_cache[mesh, flank, j, C_GAP] = gap
             for f in range(N_CACHED):
-                fi = CACHED_FIELDS[f]
-                c[C_FIRST + f] = w0 * r0[fi] + w1 * r1[fi] + w2 * r2[fi] + w3 * r3[fi]
-            c[C_P2X] -= centre_x
-            c[C_P2Y] -= centre_y
-            egap = w0 * r0[F_EGAP] + w1 * r1[F_EGAP] + w2 * r2[F_EGAP] + w3 * r3[F_EGAP]
+                mesh_cache[mesh, flank, j, C_FIRST + f] = _curve_value(
+                    curves, mesh, 0, flank, pc, rows, CACHED_FIELDS[f], w
+                )
+            mesh_cache[mesh, flank, j, C_P2X] -= centre_x
+            mesh_cache[mesh, flank, j, C_P2Y] -= centre_y
+            egap = _curve_value(curves, mesh, 0, flank, pc, rows, F_EGAP, w)
             if tables > 1:
-                low = curves[ta, flank, pair if ncurves > 1 else 0]
-                high = curves[ta + 1, flank, pair if ncurves > 1 else 0]
-                c[C_K] = _between_tables(low, high, F_K, km1, k, kp2, w0, w1, w2, w3, tw)
-                egap = _between_tables(low, high, F_EGAP, km1, k, kp2, w0, w1, w2, w3, tw)
-            c[C_SHIFT] = egap - gap
+                mesh_cache[mesh, flank, j, C_K] = _between_tables(curves, mesh, ta, flank, pc, rows, F_K, w, tw)
+                egap = _between_tables(curves, mesh, ta, flank, pc, rows, F_EGAP, w, tw)
+            mesh_cache[mesh, flank, j, C_SHIFT] = egap - gap
             if original:
-                cd = p.mesh.compliance[mesh, flank, pair if ncurves > 1 else 0]
-                s0 = cd[km1]
-                s1 = cd[k]
-                s2 = cd[k + 1]
-                s3 = cd[kp2]
-                c[C_ALPHA] = w0 * s0[CC_ALPHA] + w1 * s1[CC_ALPHA] + w2 * s2[CC_ALPHA] + w3 * s3[CC_ALPHA]
-                c[C_BETA] = w0 * s0[CC_BETA] + w1 * s1[CC_BETA] + w2 * s2[CC_BETA] + w3 * s3[CC_BETA]
+                cd = p.mesh.compliance
+                mesh_cache[mesh, flank, j, C_ALPHA] = _compliance_value(cd, mesh, flank, pc, rows, CC_ALPHA, w)
+                mesh_cache[mesh, flank, j, C_BETA] = _compliance_value(cd, mesh, flank, pc, rows, CC_BETA, w)
                 span = 2 * slots - 1
                 for f2 in range(2):
                     for j2 in range(slots):
                         fi = CC_FIRST + f2 * span + (j2 - j + slots - 1)
-                        c[C_ROW + f2 * slots + j2] = w0 * s0[fi] + w1 * s1[fi] + w2 * s2[fi] + w3 * s3[fi]
-            rho1 = w0 * r0[F_RHO1] + w1 * r1[F_RHO1] + w2 * r2[F_RHO1] + w3 * r3[F_RHO1]
-            rho2 = w0 * r0[F_RHO2] + w1 * r1[F_RHO2] + w2 * r2[F_RHO2] + w3 * r3[F_RHO2]
+                        mesh_cache[mesh, flank, j, C_ROW + f2 * slots + j2] = _compliance_value(
+                            cd, mesh, flank, pc, rows, fi, w
+                        )
+            rho1 = _curve_value(curves, mesh, 0, flank, pc, rows, F_RHO1, w)
+            rho2 = _curve_value(curves, mesh, 0, flank, pc, rows, F_RHO2, w)
             # the curvature radii jump where a contact moves onto a tip rounding;
             # keep the interpolated value positive
             r_eff = rho1 * rho2 / (rho1 + rho2) if rho1 > 0.0 and rho2 > 0.0 else 0.0
             r_eff = r_eff if r_eff > 1e-6 else 1e-6
-            c[C_REFF] = r_eff
+            mesh_cache[mesh, flank, j, C_REFF] = r_eff
             # squeeze-film coefficient at the threshold film thickness
-            ratio_h = r_eff / (2.0 * m_real[M_HMIN])
-            c[C_SQMAX] = m_real[M_SQUEEZE] * ratio_h * math.sqrt(ratio_h)
+            ratio_h = r_eff / (2.0 * hmin)
+            mesh_cache[mesh, flank, j, C_SQMAX] = squeeze * ratio_h * math.sqrt(ratio_h)
 
 
 @njit(cache=True)
@@ -357,11 +376,10 @@ def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
     ta, tw = table_weight(p, load)
     tables = p.drive.ints[OP_TABLES]
     for m in range(p.mesh.ints.shape[0]):
-        cache = mesh_cache[m]
-        cache[0, 0, C_OMEGA] = omega
-        cache[0, 0, C_TORQUE] = load
-        cache[0, 0, C_ACCEL] = accel
-        _slot_fields(p, m, cache, theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
+        mesh_cache[m, 0, 0, C_OMEGA] = omega
+        mesh_cache[m, 0, 0, C_TORQUE] = load
+        mesh_cache[m, 0, 0, C_ACCEL] = accel
+        _slot_fields(p, m, mesh_cache, theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
 
 
 @njit(cache=True)
@@ -395,7 +413,7 @@ def mesh_fields(p, mesh_cache, theta, ta, tw):
     """
     tables = p.drive.ints[OP_TABLES]
     for m in range(p.mesh.ints.shape[0]):
-        _slot_fields(p, m, mesh_cache[m], theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
+        _slot_fields(p, m, mesh_cache, theta, p.mesh.ints[m, I_MODEL] == MODEL_ORIGINAL, tables, ta, tw)
 
 
 @njit(cache=True)
@@ -427,7 +445,6 @@ def mesh_terms_steady(t, p, mesh_cache):
     """
     d_real = p.drive.reals
     for m in range(p.mesh.ints.shape[0]):
-        cache = mesh_cache[m]
-        cache[0, 0, C_OMEGA] = d_real[OP_OMEGA]
-        cache[0, 0, C_TORQUE] = d_real[OP_TLOAD]
-        _slot_fields(p, m, cache, d_real[OP_OMEGA] * t, False, 1, 0, 0.0)
+        mesh_cache[m, 0, 0, C_OMEGA] = d_real[OP_OMEGA]
+        mesh_cache[m, 0, 0, C_TORQUE] = d_real[OP_TLOAD]
+        _slot_fields(p, m, mesh_cache, d_real[OP_OMEGA] * t, False, 1, 0, 0.0)
