@@ -245,20 +245,20 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, mesh, diag, w
 
 
 @njit(cache=True, inline="always")
-def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
+def mesh_forces(q, qd, acc, m_int, m_real, dofs, factor, work, mesh_cache, diag, with_diag):
     """Add every mesh's forces to acc; diag (M, N_MESH_DIAG + slots) gets each mesh's diagnostics.
 
     The force kernel of the mesh group: per mesh the original model's contact solve (on the
-    work array p.contact_work) and the pair forces of its slots.
+    work array ``work``, p.contact_work) and the pair forces of its slots. m_int, m_real, dofs:
+    p.mesh.ints, reals, dofs; factor: p.roles.speed_factor. The arrays, not the parameter tuple:
+    numba counts a reference to every array of a tuple passed on, at each call.
     """
     if with_diag:
         diag[:] = 0.0
-    factor = p.roles.speed_factor
-    m_int, m_real, dofs = p.mesh.ints, p.mesh.reals, p.mesh.dofs
     for m in range(m_int.shape[0]):
         original = m_int[m, I_MODEL] == MODEL_ORIGINAL
         if original:
-            mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, m, p.contact_work)
+            mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, m, work)
         omega = mesh_cache[m, 0, 0, C_OMEGA]
         _add_pair_forces(
             q, qd, acc, m_real, dofs, factor, mesh_cache, m, diag, with_diag, m_int[m, I_SLOTS], omega, original
@@ -266,27 +266,14 @@ def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
 
 
 @njit(cache=True, inline="always")
-def mesh_forces_steady(q, qd, acc, p, mesh_cache, diag, with_diag):
-    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
+def mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, factor, omega, mesh_cache, diag, with_diag):
+    """:func:`mesh_forces` of the pre-calculated model at constant speed omega [rad/s] (the twin of
+    :func:`mesh_terms_steady`)."""
     if with_diag:
         diag[:] = 0.0
-    factor = p.roles.speed_factor
-    omega = p.drive.reals[OP_OMEGA]
-    for m in range(p.mesh.ints.shape[0]):
+    for m in range(m_int.shape[0]):
         _add_pair_forces(
-            q,
-            qd,
-            acc,
-            p.mesh.reals,
-            p.mesh.dofs,
-            factor,
-            mesh_cache,
-            m,
-            diag,
-            with_diag,
-            p.mesh.ints[m, I_SLOTS],
-            omega,
-            False,
+            q, qd, acc, m_real, dofs, factor, mesh_cache, m, diag, with_diag, m_int[m, I_SLOTS], omega, False
         )
 
 
@@ -441,7 +428,7 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
         fault_terms(kinematic_time(t - eps, p), p, work_balls)
     power = (up - bearing_energy(q, p, work_balls)) / (2.0 * eps)
     # the mesh, angle part: dU/dtheta omega at the table weight of T(t)
-    ta, tw = table_weight(p, load)
+    ta, tw = table_weight(tables, p.mesh.table_torques, load)
     dtheta = 1e-7
     _warm_start(mesh_cache, work_mesh)
     mesh_fields(p, work_mesh, theta + dtheta, ta, tw)
@@ -477,14 +464,15 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
     time goes to 0). Zero for the original model, whose energy does not
     depend on the table torque, and for one table.
     """
-    if p.drive.ints[OP_TABLES] == 1 or p.mesh.ints[0, I_MODEL] == MODEL_ORIGINAL:
+    tables = p.drive.ints[OP_TABLES]
+    if tables == 1 or p.mesh.ints[0, I_MODEL] == MODEL_ORIGINAL:
         return 0.0
     q = y[: p.linear.minv.shape[0]]
     theta, _, _, _ = operating_point(t, p)
-    ta, tw = table_weight(p, after)
+    ta, tw = table_weight(tables, p.mesh.table_torques, after)
     mesh_fields(p, work_mesh, theta, ta, tw)
     high = mesh_energy(q, p, work_mesh)
-    ta, tw = table_weight(p, before)
+    ta, tw = table_weight(tables, p.mesh.table_torques, before)
     mesh_fields(p, work_mesh, theta, ta, tw)
     return high - mesh_energy(q, p, work_mesh)
 
@@ -517,7 +505,9 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
         load = p.roles.load_dof
         acc[load] += p.roles.load_sign * mesh_cache[0, 0, 0, C_TORQUE] - f_ext[load]
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces(q, qd, acc, p, mesh_cache, mdiag, with_diag)
+    mesh = p.mesh
+    m_int, m_real, dofs, factor = mesh.ints, mesh.reals, mesh.dofs, p.roles.speed_factor
+    mesh_forces(q, qd, acc, m_int, m_real, dofs, factor, p.contact_work, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
     if d_int[OP_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration: -J alpha(t) s_i on each rotation
@@ -539,7 +529,10 @@ def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_dia
     acc = dydt[n:]
     linear_forces(y, dydt, p)
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces_steady(q, qd, acc, p, mesh_cache, mdiag, with_diag)
+    mesh = p.mesh
+    m_int, m_real, dofs, factor = mesh.ints, mesh.reals, mesh.dofs, p.roles.speed_factor
+    omega = p.drive.reals[OP_OMEGA]
+    mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, factor, omega, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
 

@@ -255,7 +255,7 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
     (:func:`cmsim.dynamics.pack.curves_in_kernel_frame`: the turn is linear, so it commutes with the
     interpolation, and is done once when packing); point 2 is cached from the driven gear's centre.
     Every array is indexed in full, never sliced (see :func:`_curve_value`)."""
-    m_int, m_real, curves = p.mesh.ints, p.mesh.reals, p.mesh.curves
+    m_int, m_real, curves, cd = p.mesh.ints, p.mesh.reals, p.mesh.curves, p.mesh.compliance
     hand = m_real[mesh, M_HAND]
     # the driven gear's centre in the kernel's frame, R (0, a): point 2 is cached from it
     centre_x = -m_real[mesh, M_SIN] * m_real[mesh, M_CENTRE]
@@ -316,7 +316,6 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
                 egap = _between_tables(curves, mesh, ta, flank, pc, rows, F_EGAP, w, tw)
             mesh_cache[mesh, flank, j, C_SHIFT] = egap - gap
             if original:
-                cd = p.mesh.compliance
                 mesh_cache[mesh, flank, j, C_ALPHA] = _compliance_value(cd, mesh, flank, pc, rows, CC_ALPHA, w)
                 mesh_cache[mesh, flank, j, C_BETA] = _compliance_value(cd, mesh, flank, pc, rows, CC_BETA, w)
                 span = 2 * slots - 1
@@ -373,8 +372,8 @@ def mesh_terms_at(t, p, mesh_cache, load):
 
 @njit(cache=True, inline="always")
 def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
-    ta, tw = table_weight(p, load)
     tables = p.drive.ints[OP_TABLES]
+    ta, tw = table_weight(tables, p.mesh.table_torques, load)
     for m in range(p.mesh.ints.shape[0]):
         mesh_cache[m, 0, 0, C_OMEGA] = omega
         mesh_cache[m, 0, 0, C_TORQUE] = load
@@ -383,18 +382,18 @@ def _mesh_terms_of(p, mesh_cache, theta, omega, accel, load):
 
 
 @njit(cache=True)
-def table_weight(p, load):
+def table_weight(tables, grid, load):
     """The torque tables around the load torque ``load`` [N m]: (index ta of the lower one, weight tw in [0, 1]).
 
-    The fields of the tables ta and ta + 1 are blended as (1 - tw) low + tw high
+    ``tables`` the number of tables (p.drive.ints[OP_TABLES]), ``grid`` their torques (p.mesh.table_torques)
+    [N m]: the arrays alone, not the parameter tuple, whose every array a compiled call would count a reference
+    to. The fields of the tables ta and ta + 1 are blended as (1 - tw) low + tw high
     (:func:`_slot_fields`); tw is linear in the torque between two table torques
     and held at 0 or 1 outside the tables' range. (0, 0.0) with one table.
     """
-    tables = p.drive.ints[OP_TABLES]
     ta = 0
     tw = 0.0
     if tables > 1:
-        grid = p.mesh.table_torques
         while ta < tables - 2 and load > grid[ta + 1]:
             ta += 1
         tw = (load - grid[ta]) / (grid[ta + 1] - grid[ta])
