@@ -491,9 +491,14 @@ def linear_forces(y, dydt, p):
         dydt[i] = y[n + i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
-    """dy/dt (in place) with the time terms already evaluated."""
+    """dy/dt (in place) with the time terms already evaluated.
+
+    Compiled without numba's reference counting (``_nrt=False``): it allocates nothing, and a
+    compiled function otherwise counts a reference to every array of the parameter tuple at each
+    call (a third of the original model's time, measured); an allocation here fails to compile.
+    """
     minv, f_ext = p.linear.minv, p.linear.f_ext
     n = minv.shape[0]
     q = y[:n]

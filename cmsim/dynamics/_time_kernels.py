@@ -337,9 +337,12 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
             mesh_cache[mesh, flank, j, C_SQMAX] = squeeze * ratio_h * math.sqrt(ratio_h)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mesh_terms(t, p, mesh_cache):
     """The pair-curve fields of every mesh's slots at its driver's nominal rotation, s_driver Phi(t).
+
+    Compiled without reference counting, like :func:`cmsim.dynamics._kernels.rhs_cached` (it allocates
+    nothing; the counts on the parameter tuple's arrays cost every stage).
 
     With several tables (a varying torque, pre-calculated model) the
     stiffness and the elastic gap are interpolated linearly between the two
