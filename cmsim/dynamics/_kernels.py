@@ -82,6 +82,16 @@ The hot functions that take the parameter tuple in the steady loop
 passes the tuple's arrays one by one, which cost the constant-speed kernel
 about 40 % of its speed (0.68 against 0.42 s per simulated second, measured).
 
+numba counts a reference to every array a compiled function receives or slices
+(an atomic increment and decrement each), and to every array of a tuple passed
+on: the hot loops index the full arrays with all their indices (the mesh's, the
+flank's, the slot's, the sample's) instead of taking rows, the inlined helpers
+take the arrays they read rather than ``p``, and :func:`rhs_cached` and
+:func:`mesh_terms`, which allocate nothing, are compiled without reference
+counting (``_nrt=False``; an allocation there fails to compile). The counts had
+cost the original model's run about two thirds of its time (0.74 against 0.25 s
+per simulated second of its kernel, measured).
+
 Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
 (pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
 :mod:`cmsim.stiffness.table`), or the load sharing of the original model: the forces
