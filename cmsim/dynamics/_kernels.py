@@ -82,6 +82,16 @@ The hot functions that take the parameter tuple in the steady loop
 passes the tuple's arrays one by one, which cost the constant-speed kernel
 about 40 % of its speed (0.68 against 0.42 s per simulated second, measured).
 
+numba counts a reference to every array a compiled function receives or slices
+(an atomic increment and decrement each), and to every array of a tuple passed
+on: the hot loops index the full arrays with all their indices (the mesh's, the
+flank's, the slot's, the sample's) instead of taking rows, the inlined helpers
+take the arrays they read rather than ``p``, and :func:`rhs_cached` and
+:func:`mesh_terms`, which allocate nothing, are compiled without reference
+counting (``_nrt=False``; an allocation there fails to compile). The counts had
+cost the original model's run about two thirds of its time (0.74 against 0.25 s
+per simulated second of its kernel, measured).
+
 Force laws: the seed's mesh force k max(delta - g_e, 0) along each pair's normal
 (pre-calculated model: k the table's tangent pair stiffness, g_e its elastic gap,
 :mod:`cmsim.stiffness.table`), or the load sharing of the original model: the forces
@@ -167,16 +177,19 @@ def contact_normal_force(q, qd, c, m_real, dofs, original=False):
 
 
 @njit(cache=True, inline="always")
-def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_diag, slots, omega, original):
-    """The loop of :func:`mesh_forces` over one mesh's valid slots: normal (elastic + squeeze) and friction
-    forces on both gears; the elastic force is the table's k pen, or the solved one (original model).
-    ``factor``: the dofs' speed factors (the gears' nominal speeds are factor omega)."""
-    mu = m_real[M_FRICTION]
-    v0 = m_real[M_V0]
-    sq = m_real[M_SQUEEZE]
-    hmin = m_real[M_HMIN]
-    hcut = m_real[M_HCUT]
-    g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
+def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, mesh, diag, with_diag, slots, omega, original):
+    """The loop of :func:`mesh_forces` over the valid slots of mesh ``mesh``: normal (elastic + squeeze) and
+    friction forces on both gears; the elastic force is the table's k pen, or the solved one (original model).
+    m_real, dofs: the meshes' rows (p.mesh.reals, p.mesh.dofs); mesh_cache (M, 2, slots, C_SIZE); diag
+    (M, N_MESH_DIAG + slots); every array indexed in full with ``mesh`` (a slice costs numba a reference
+    count). ``factor``: the dofs' speed factors (the gears' nominal speeds are factor omega)."""
+    mu = m_real[mesh, M_FRICTION]
+    v0 = m_real[mesh, M_V0]
+    sq = m_real[mesh, M_SQUEEZE]
+    hmin = m_real[mesh, M_HMIN]
+    hcut = m_real[mesh, M_HCUT]
+    g1x, g1y, g1t = dofs[mesh, MD_X1], dofs[mesh, MD_Y1], dofs[mesh, MD_T1]
+    g2x, g2y, g2t = dofs[mesh, MD_X2], dofs[mesh, MD_Y2], dofs[mesh, MD_T2]
     dx = q[g1x] - q[g2x]
     dy = q[g1y] - q[g2y]
     dvx = qd[g1x] - qd[g2x]
@@ -185,33 +198,33 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_di
     w2 = factor[g2t] * omega + qd[g2t]
     for flank in range(2):
         for j in range(slots):
-            if mesh_cache[flank, j, C_VALID] == 0.0:
+            if mesh_cache[mesh, flank, j, C_VALID] == 0.0:
                 continue
-            nx = mesh_cache[flank, j, C_NX]
-            ny = mesh_cache[flank, j, C_NY]
-            r1 = mesh_cache[flank, j, C_R1]
-            r2 = mesh_cache[flank, j, C_R2]
+            nx = mesh_cache[mesh, flank, j, C_NX]
+            ny = mesh_cache[mesh, flank, j, C_NY]
+            r1 = mesh_cache[mesh, flank, j, C_R1]
+            r2 = mesh_cache[mesh, flank, j, C_R2]
             # the law of contact_normal_force, written out in the hot loop
-            pen = dx * nx + dy * ny + r1 * q[g1t] - r2 * q[g2t] - mesh_cache[flank, j, C_GAP]
+            pen = dx * nx + dy * ny + r1 * q[g1t] - r2 * q[g2t] - mesh_cache[mesh, flank, j, C_GAP]
             if pen < -hcut:
                 continue
             vn = dvx * nx + dvy * ny + r1 * qd[g1t] - r2 * qd[g2t]
             if original:
-                f_el = mesh_cache[flank, j, C_FORCE]
+                f_el = mesh_cache[mesh, flank, j, C_FORCE]
             else:
-                shift = mesh_cache[flank, j, C_SHIFT]
-                f_el = mesh_cache[flank, j, C_K] * (pen - shift) if pen > shift else 0.0
+                shift = mesh_cache[mesh, flank, j, C_SHIFT]
+                f_el = mesh_cache[mesh, flank, j, C_K] * (pen - shift) if pen > shift else 0.0
             if -pen > hmin:  # separated by a film thicker than the threshold
-                ratio_h = mesh_cache[flank, j, C_REFF] / (-2.0 * pen)
+                ratio_h = mesh_cache[mesh, flank, j, C_REFF] / (-2.0 * pen)
                 f_sq = sq * ratio_h * math.sqrt(ratio_h) * vn
             else:
-                f_sq = mesh_cache[flank, j, C_SQMAX] * vn
+                f_sq = mesh_cache[mesh, flank, j, C_SQMAX] * vn
             normal = f_el + f_sq
             # friction (seed eq. 1) on gear 1: -mu F tanh(v_s / v0) t, t = n turned +90 deg
-            p1x = mesh_cache[flank, j, C_P1X]
-            p1y = mesh_cache[flank, j, C_P1Y]
-            p2x = mesh_cache[flank, j, C_P2X]
-            p2y = mesh_cache[flank, j, C_P2Y]
+            p1x = mesh_cache[mesh, flank, j, C_P1X]
+            p1y = mesh_cache[mesh, flank, j, C_P1Y]
+            p2x = mesh_cache[mesh, flank, j, C_P2X]
+            p2y = mesh_cache[mesh, flank, j, C_P2Y]
             tx = -ny
             ty = nx
             if mu > 0.0 and f_el > 0.0:
@@ -231,60 +244,46 @@ def _add_pair_forces(q, qd, acc, m_real, dofs, factor, mesh_cache, diag, with_di
             if not with_diag:
                 continue
             if flank == 0:
-                diag[0] += f_el
-                diag[N_MESH_DIAG + int(mesh_cache[flank, j, C_TOOTH]) % slots] += f_el
+                diag[mesh, 0] += f_el
+                diag[mesh, N_MESH_DIAG + int(mesh_cache[mesh, flank, j, C_TOOTH]) % slots] += f_el
             else:
-                diag[1] += f_el
-            diag[2] += f_sq
-            diag[3] += p1x * ffy - p1y * ffx
-            diag[4] += -(p2x * ffy - p2y * ffx)
-            diag[5] += f_sq * vn - ff * vs
+                diag[mesh, 1] += f_el
+            diag[mesh, 2] += f_sq
+            diag[mesh, 3] += p1x * ffy - p1y * ffx
+            diag[mesh, 4] += -(p2x * ffy - p2y * ffx)
+            diag[mesh, 5] += f_sq * vn - ff * vs
 
 
 @njit(cache=True, inline="always")
-def mesh_forces(q, qd, acc, p, mesh_cache, diag, with_diag):
+def mesh_forces(q, qd, acc, m_int, m_real, dofs, factor, work, mesh_cache, diag, with_diag):
     """Add every mesh's forces to acc; diag (M, N_MESH_DIAG + slots) gets each mesh's diagnostics.
 
     The force kernel of the mesh group: per mesh the original model's contact solve (on the
-    work array p.contact_work) and the pair forces of its slots.
+    work array ``work``, p.contact_work) and the pair forces of its slots. m_int, m_real, dofs:
+    p.mesh.ints, reals, dofs; factor: p.roles.speed_factor. The arrays, not the parameter tuple:
+    numba counts a reference to every array of a tuple passed on, at each call.
     """
     if with_diag:
         diag[:] = 0.0
-    factor = p.roles.speed_factor
-    for m in range(p.mesh.ints.shape[0]):
-        m_int = p.mesh.ints[m]
-        m_real = p.mesh.reals[m]
-        dofs = p.mesh.dofs[m]
-        cache = mesh_cache[m]
-        original = m_int[I_MODEL] == MODEL_ORIGINAL
+    for m in range(m_int.shape[0]):
+        original = m_int[m, I_MODEL] == MODEL_ORIGINAL
         if original:
-            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+            mesh_contact_forces(q, m_int, m_real, dofs, mesh_cache, m, work)
+        omega = mesh_cache[m, 0, 0, C_OMEGA]
         _add_pair_forces(
-            q, qd, acc, m_real, dofs, factor, cache, diag[m], with_diag, m_int[I_SLOTS], cache[0, 0, C_OMEGA], original
+            q, qd, acc, m_real, dofs, factor, mesh_cache, m, diag, with_diag, m_int[m, I_SLOTS], omega, original
         )
 
 
 @njit(cache=True, inline="always")
-def mesh_forces_steady(q, qd, acc, p, mesh_cache, diag, with_diag):
-    """:func:`mesh_forces` of the pre-calculated model at constant speed (the twin of :func:`mesh_terms_steady`)."""
+def mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, factor, omega, mesh_cache, diag, with_diag):
+    """:func:`mesh_forces` of the pre-calculated model at constant speed omega [rad/s] (the twin of
+    :func:`mesh_terms_steady`)."""
     if with_diag:
         diag[:] = 0.0
-    factor = p.roles.speed_factor
-    omega = p.drive.reals[OP_OMEGA]
-    for m in range(p.mesh.ints.shape[0]):
+    for m in range(m_int.shape[0]):
         _add_pair_forces(
-            q,
-            qd,
-            acc,
-            p.mesh.reals[m],
-            p.mesh.dofs[m],
-            factor,
-            mesh_cache[m],
-            diag[m],
-            with_diag,
-            p.mesh.ints[m, I_SLOTS],
-            omega,
-            False,
+            q, qd, acc, m_real, dofs, factor, mesh_cache, m, diag, with_diag, m_int[m, I_SLOTS], omega, False
         )
 
 
@@ -321,7 +320,7 @@ def mesh_energy(q, p, mesh_cache):
         dofs = p.mesh.dofs[m]
         cache = mesh_cache[m]
         if m_int[I_MODEL] == MODEL_ORIGINAL:
-            energy += contact_energy(q, m_int, p.mesh.reals[m], dofs, cache, p.contact_work)
+            energy += contact_energy(q, p.mesh.ints, p.mesh.reals, p.mesh.dofs, mesh_cache, m, p.contact_work)
             continue
         g1x, g1y, g1t, g2x, g2y, g2t = dofs[MD_X1], dofs[MD_Y1], dofs[MD_T1], dofs[MD_X2], dofs[MD_Y2], dofs[MD_T2]
         dx = q[g1x] - q[g2x]
@@ -355,7 +354,7 @@ def rigid_normal_power(q, qd, p, mesh_cache):
         f2 = factor[dofs[MD_T2]]
         original = m_int[I_MODEL] == MODEL_ORIGINAL
         if original:
-            mesh_contact_forces(q, m_int, m_real, dofs, cache, p.contact_work)
+            mesh_contact_forces(q, p.mesh.ints, p.mesh.reals, p.mesh.dofs, mesh_cache, m, p.contact_work)
         for flank in range(2):
             for j in range(m_int[I_SLOTS]):
                 c = cache[flank, j]
@@ -439,7 +438,7 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
         fault_terms(kinematic_time(t - eps, p), p, work_balls)
     power = (up - bearing_energy(q, p, work_balls)) / (2.0 * eps)
     # the mesh, angle part: dU/dtheta omega at the table weight of T(t)
-    ta, tw = table_weight(p, load)
+    ta, tw = table_weight(tables, p.mesh.table_torques, load)
     dtheta = 1e-7
     _warm_start(mesh_cache, work_mesh)
     mesh_fields(p, work_mesh, theta + dtheta, ta, tw)
@@ -475,14 +474,15 @@ def torque_jump_work(t, y, p, work_mesh, before, after):
     time goes to 0). Zero for the original model, whose energy does not
     depend on the table torque, and for one table.
     """
-    if p.drive.ints[OP_TABLES] == 1 or p.mesh.ints[0, I_MODEL] == MODEL_ORIGINAL:
+    tables = p.drive.ints[OP_TABLES]
+    if tables == 1 or p.mesh.ints[0, I_MODEL] == MODEL_ORIGINAL:
         return 0.0
     q = y[: p.linear.minv.shape[0]]
     theta, _, _, _ = operating_point(t, p)
-    ta, tw = table_weight(p, after)
+    ta, tw = table_weight(tables, p.mesh.table_torques, after)
     mesh_fields(p, work_mesh, theta, ta, tw)
     high = mesh_energy(q, p, work_mesh)
-    ta, tw = table_weight(p, before)
+    ta, tw = table_weight(tables, p.mesh.table_torques, before)
     mesh_fields(p, work_mesh, theta, ta, tw)
     return high - mesh_energy(q, p, work_mesh)
 
@@ -501,9 +501,14 @@ def linear_forces(y, dydt, p):
         dydt[i] = y[n + i]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
-    """dy/dt (in place) with the time terms already evaluated."""
+    """dy/dt (in place) with the time terms already evaluated.
+
+    Compiled without numba's reference counting (``_nrt=False``): it allocates nothing, and a
+    compiled function otherwise counts a reference to every array of the parameter tuple at each
+    call (a third of the original model's time, measured); an allocation here fails to compile.
+    """
     minv, f_ext = p.linear.minv, p.linear.f_ext
     n = minv.shape[0]
     q = y[:n]
@@ -515,7 +520,9 @@ def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False
         load = p.roles.load_dof
         acc[load] += p.roles.load_sign * mesh_cache[0, 0, 0, C_TORQUE] - f_ext[load]
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces(q, qd, acc, p, mesh_cache, mdiag, with_diag)
+    mesh = p.mesh
+    m_int, m_real, dofs, factor = mesh.ints, mesh.reals, mesh.dofs, p.roles.speed_factor
+    mesh_forces(q, qd, acc, m_int, m_real, dofs, factor, p.contact_work, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
     if d_int[OP_SPEED_VARIES] != 0:  # inertia of the nominal motion's acceleration: -J alpha(t) s_i on each rotation
@@ -537,7 +544,10 @@ def rhs_cached_steady(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_dia
     acc = dydt[n:]
     linear_forces(y, dydt, p)
     bearing_forces(q, acc, p.bearings.ints, p.bearings.reals, balls_cs, housing)
-    mesh_forces_steady(q, qd, acc, p, mesh_cache, mdiag, with_diag)
+    mesh = p.mesh
+    m_int, m_real, dofs, factor = mesh.ints, mesh.reals, mesh.dofs, p.roles.speed_factor
+    omega = p.drive.reals[OP_OMEGA]
+    mesh_forces_steady(q, qd, acc, m_int, m_real, dofs, factor, omega, mesh_cache, mdiag, with_diag)
     for i in range(n):
         acc[i] *= minv[i]
 
