@@ -113,7 +113,7 @@ import math
 import numpy as np
 from numba import njit
 
-from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
+from . import _numba_cache  # numba's cache folder, before any njit; the no-refcount option
 from ._contact_kernels import *  # noqa: F403  (re-exported: K.solve_contacts, ...)
 from ._layout import *  # noqa: F403  (the layout constants and groups, re-exported: K.Params, K.I_SLOTS, ...)
 from ._profile_kernels import *  # noqa: F403  (re-exported: K.profile_values, ...)
@@ -501,7 +501,7 @@ def linear_forces(y, dydt, p):
         dydt[i] = y[n + i]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, **_numba_cache.WITHOUT_REFCOUNT)
 def rhs_cached(y, dydt, p, balls_cs, mesh_cache, housing, mdiag, with_diag=False):
     """dy/dt (in place) with the time terms already evaluated.
 

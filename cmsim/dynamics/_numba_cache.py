@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numba
 
-__all__ = ["KERNEL_SOURCES", "kernel_cache_dir", "kernel_digest"]
+__all__ = ["KERNEL_SOURCES", "WITHOUT_REFCOUNT", "kernel_cache_dir", "kernel_digest"]
 
 #: the modules whose compiled functions share the cache (this folder's private modules)
 KERNEL_SOURCES = ("_contact_kernels.py", "_kernels.py", "_layout.py", "_profile_kernels.py", "_time_kernels.py")
@@ -48,3 +48,17 @@ def kernel_cache_dir(environ=os.environ) -> Path:
 
 
 numba.config.CACHE_DIR = str(kernel_cache_dir())
+
+
+def _refcount_option() -> dict:
+    """``{"_nrt": False}`` where numba's CPU target takes it (its option to compile a function that allocates
+    nothing without reference counting, private to numba), else ``{}``: the same kernels, counting."""
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:  # pragma: no cover - another numba layout
+        return {}
+    return {"_nrt": False} if hasattr(CPUTargetOptions, "_nrt") else {}
+
+
+#: the options of a kernel compiled without reference counting (see :func:`_refcount_option`)
+WITHOUT_REFCOUNT = _refcount_option()

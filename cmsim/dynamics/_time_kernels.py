@@ -12,7 +12,7 @@ import math
 
 from numba import njit
 
-from . import _numba_cache  # noqa: F401  (numba's cache folder, before any njit)
+from . import _numba_cache  # numba's cache folder, before any njit; the no-refcount option
 from ._contact_kernels import shift_warm_start
 from ._layout import *  # noqa: F403
 from ._profile_kernels import (  # noqa: F401
@@ -337,7 +337,7 @@ def _slot_fields(p, mesh, mesh_cache, phi, original, tables, ta, tw):
             mesh_cache[mesh, flank, j, C_SQMAX] = squeeze * ratio_h * math.sqrt(ratio_h)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, **_numba_cache.WITHOUT_REFCOUNT)
 def mesh_terms(t, p, mesh_cache):
     """The pair-curve fields of every mesh's slots at its driver's nominal rotation, s_driver Phi(t).
 
