@@ -1,4 +1,4 @@
-"""``simulate()``: one run of the dynamic model, the seed's 19 dofs (seed sections 2-5).
+"""``simulate()``: one run of the dynamic model: the seed's 19 dofs (seed sections 2-5) or any drivetrain.
 
 The chain: mesh table at the mesh torque (pre-calculated model; tables
 across the range of a varying torque), or the torque-independent compliance
@@ -210,7 +210,7 @@ def simulate(
     get_table: Callable[[float], MeshTable] | None = None,
     get_compliance: Callable[[], ComplianceTable] | None = None,
 ) -> Record:
-    """Integrate one run of the 19-degree-of-freedom gear-and-bearing model and return its record.
+    """Integrate one run of the gear-and-bearing model (the seed's 19 dofs, or a drivetrain's) and return its record.
 
     The mesh table (pre-calculated model) or the compliance table (original
     model) is obtained, the static equilibrium solved, ``options.settle_s`` is
@@ -220,9 +220,13 @@ def simulate(
 
     Parameters
     ----------
-    transmission : Transmission
+    transmission : Transmission or Drivetrain
         The machine: gears, shafts, bearings and couplings, SI units
-        (:func:`cmsim.paper_transmission` is the seed paper's, Tables 1-3).
+        (:func:`cmsim.paper_transmission` is the seed paper's, Tables 1-3),
+        or a :class:`cmsim.drivetrain.Drivetrain` of any number of meshes
+        (:mod:`cmsim.dynamics.trains`: its channels are named by its
+        elements; a one-stage train in the seed's layout runs as its
+        transmission).
     options : RunOptions
         Operating point and integration settings: load torque ``torque_nm``
         [N m], input speed ``speed_rpm`` [rpm], ``duration_s`` [s],
@@ -235,10 +239,12 @@ def simulate(
         A label named in the error message of a diverged run.
     get_table : callable, optional
         ``get_table(torque_nm)``: the mesh table at a gear-1 torque [N m]
-        (the engine passes its cached reader); default: build it.
+        (the engine passes its cached reader); default: build it. For a
+        drivetrain ``get_table(mesh_name, pair, torque_nm, faults)``
+        (:func:`cmsim.io.mesh_tables.train_table_getters`).
     get_compliance : callable, optional
         ``get_compliance()``: the compliance table of the original mesh model;
-        default: build it.
+        default: build it. For a drivetrain ``get_compliance(mesh_name, pair, faults)``.
 
     Returns
     -------
