@@ -89,6 +89,21 @@ def test_two_workers_and_resume_give_the_same_bytes(one_worker, tmp_path):
 
 
 @pytest.mark.slow
+def test_a_train_dataset_has_the_same_bytes_with_one_or_two_workers(tmp_path):
+    """The idler train (three shafts, two meshes, a crack on the idler: per-mesh tables, phases and
+    features) gives the same files whatever the number of workers."""
+    data = json.loads(json.dumps(load_scenario(Path("scenarios") / "idler.toml").resolved))
+    data["record"].update(duration_s=0.03, settle_s=0.01)
+    data["sweep"]["torque_nm"] = [20.0, 40.0]
+    data["split"]["values"] = [40.0]
+    scenario = scenario_from_mapping(data)
+    generate(scenario, tmp_path / "w1", workers=1, progress=False, records_per_shard=1)
+    generate(scenario, tmp_path / "w2", workers=2, progress=False, records_per_shard=1)
+    assert tree_bytes(tmp_path / "w1") == tree_bytes(tmp_path / "w2")
+    assert verify_dataset(tmp_path / "w2") == []
+
+
+@pytest.mark.slow
 def test_verify_fails_when_a_shard_is_altered(one_worker, tmp_path):
     import shutil
 
