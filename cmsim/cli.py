@@ -541,26 +541,9 @@ def simulate(
 
 def _check_train_torque(train, options, limit_option: str) -> None:
     """Refuse a load torque (or a first-mesh table torque) beyond the contact law of a train's meshes."""
-    from .dynamics.limits import contact_torque_limit_nm
-    from .dynamics.trains import train_torque_limit_nm
+    from .dynamics.trains import refuse_train_torques
 
-    limit_nm, mesh_name = train_torque_limit_nm(train)
-    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
-    if options.torque_nm > limit_nm:
-        driver = train.mesh(mesh_name).driver
-        raise InputError(
-            limit_option,
-            f"{options.torque_nm!r} N m is above the limit {limit_nm:.6g} N m of this train (mesh '{mesh_name}', "
-            f"on gear '{driver}'); {why}",
-        )
-    first = train.meshes[0]
-    if options.mesh_torque_nm is not None:
-        first_limit = contact_torque_limit_nm(train.mesh_pair(first.name))
-        if options.mesh_torque_nm > first_limit:
-            raise InputError(
-                "--mesh-torque-nm",
-                f"{options.mesh_torque_nm!r} N m on gear '{first.driver}' is above {first_limit:.6g} N m; {why}",
-            )
+    refuse_train_torques(train, options.torque_nm, limit_option, options.mesh_torque_nm, "--mesh-torque-nm")
 
 
 def _simulate_train(train, options, *, limit_option: str, compliance: str, out_path, as_json: bool, plot_dir):

@@ -54,6 +54,7 @@ here only each mesh's own element is checked (see :func:`mesh_pair`).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import re
@@ -855,18 +856,10 @@ def _xy(p: tuple[float, float]) -> str:
 
 
 def _placeholders() -> dict[str, Any]:
-    """The parts of a pair's Transmission that the contact analysis never reads: soft, undamped, heavy."""
-    bearing = BallBearing(
-        balls=9,
-        ball_diameter_m=12.7e-3,
-        outer_race_diameter_m=77.706e-3,
-        inner_race_diameter_m=52.291e-3,
-        outer_groove_radius_m=6.6e-3,
-        inner_groove_radius_m=6.6e-3,
-        contact_stiffness_n_per_m1_5=1.2e10,
-        damping_n_s_per_m=0.0,
-        node_mass_kg=1.0,
-        node_inertia_kg_m2=1e-2,
+    """The parts of a pair's Transmission that the contact analysis never reads: soft, undamped, heavy
+    (the paper's bearing geometry, without its damping, on a heavy node)."""
+    bearing = dataclasses.replace(
+        paper_transmission().bearings["1b1"], damping_n_s_per_m=0.0, node_mass_kg=1.0, node_inertia_kg_m2=1e-2
     )
     segment = ShaftSegment(
         flexion_stiffness_n_per_m=1e6,

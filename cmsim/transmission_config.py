@@ -389,19 +389,26 @@ def _coupling(table: Mapping, path: str) -> Coupling:
     return _build(Coupling, where, **coupling)
 
 
+def _array_of(
+    cls: type, value: Any, path: str, keys: tuple[str, ...], required: tuple[str, ...], hint: str = ""
+) -> list:
+    """An array of tables at ``path``, each checked (its keys, the required ones) and built as ``cls``."""
+    if not isinstance(value, list):
+        raise InputError(path, f"{describe(value)}, expected an array of tables" + (f" {hint}" if hint else ""))
+    out = []
+    for k, item in enumerate(value):
+        where = f"{path}[{k}]"
+        item = _table_at(item, where, keys)
+        _required(item, required, where)
+        out.append(_build(cls, where, **item))
+    return out
+
+
 def _shaft(table: Any, path: str) -> tuple[Shaft, bool]:
     """A shaft from its table, and whether it gave one ``segment`` for all."""
     table = _table_at(table, path, _SHAFT_TABLE_KEYS)
     _required(table, ("name", "nodes"), path)
-    nodes_path = join_path(path, "nodes")
-    if not isinstance(table["nodes"], list):
-        raise InputError(nodes_path, f"{describe(table['nodes'])}, expected an array of tables {{name = ...}}")
-    nodes = []
-    for j, item in enumerate(table["nodes"]):
-        where = f"{nodes_path}[{j}]"
-        item = _table_at(item, where, _NODE_KEYS)
-        _required(item, ("name",), where)
-        nodes.append(_build(ShaftNode, where, **item))
+    nodes = _array_of(ShaftNode, table["nodes"], join_path(path, "nodes"), _NODE_KEYS, ("name",), "{name = ...}")
     if ("segment" in table) == ("segments" in table):
         raise InputError(
             path,
@@ -415,14 +422,7 @@ def _shaft(table: Any, path: str) -> tuple[Shaft, bool]:
         segments = (_build(ShaftSegment, where, **one),) * max(len(nodes) - 1, 0)
     else:
         where = join_path(path, "segments")
-        if not isinstance(table["segments"], list):
-            raise InputError(where, f"{describe(table['segments'])}, expected an array of tables")
-        segments = []
-        for k, item in enumerate(table["segments"]):
-            at = f"{where}[{k}]"
-            item = _table_at(item, at, _SHAFT_FIELDS)
-            _required(item, _SHAFT_FIELDS, at)
-            segments.append(_build(ShaftSegment, at, **item))
+        segments = _array_of(ShaftSegment, table["segments"], where, _SHAFT_FIELDS, _SHAFT_FIELDS)
     shaft = _build(Shaft, path, name=table["name"], nodes=tuple(nodes), segments=tuple(segments))
     return shaft, "segment" in table
 

@@ -63,6 +63,7 @@ __all__ = [
     "mesh_phases",
     "tooth_signs",
     "pack_drivetrain",
+    "refuse_train_torques",
     "highest_mesh_order",
     "train_channels",
     "train_torque_limit_nm",
@@ -509,6 +510,41 @@ def _shaft_rotation_dof(train, layout, shaft) -> int:
         except KeyError:
             continue
     raise InputError(f"shafts.{shaft.name}", "has no node with a rotation; allowed: a shaft with a gear or bearing")
+
+
+def refuse_train_torques(
+    train, torque_nm: float, torque_field: str, mesh_torque_nm: float | None = None, mesh_field: str = "mesh_torque_nm"
+) -> float:
+    """Refuse a load torque beyond the contact law of a train's meshes, or a first-mesh table torque beyond
+    its pair's (one line naming the field); returns the load torque limit [N m].
+
+    The limit is :func:`train_torque_limit_nm`; the table torque is that on the first mesh's driver,
+    checked against :func:`cmsim.dynamics.limits.contact_torque_limit_nm` of its pair.
+
+    Raises
+    ------
+    InputError
+        At ``torque_field`` or ``mesh_field``, with the value (as given), the limit and the mesh.
+    """
+    from .limits import contact_torque_limit_nm
+
+    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
+    first = train.meshes[0]
+    if mesh_torque_nm is not None:
+        first_limit = contact_torque_limit_nm(train.mesh_pair(first.name))
+        if mesh_torque_nm > first_limit:
+            raise InputError(
+                mesh_field, f"{mesh_torque_nm!r} N m on gear '{first.driver}' is above {first_limit:.6g} N m; {why}"
+            )
+    allowed, limiting = train_torque_limit_nm(train)
+    if torque_nm > allowed:
+        on_driver = allowed * mesh_torque_factors(train)[limiting]
+        raise InputError(
+            torque_field,
+            f"{torque_nm!r} N m is above the limit {allowed:.6g} N m of this train (mesh '{limiting}', "
+            f"{on_driver:.6g} N m on gear '{train.mesh(limiting).driver}'); {why}",
+        )
+    return allowed
 
 
 def highest_mesh_order(packed: Packed) -> float:

@@ -7,6 +7,7 @@ tables (:func:`pair_slot_count`). :data:`CHANNELS` lists every other channel a r
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 
@@ -140,6 +141,7 @@ def train_catalogue(view) -> Catalogue:
     return Catalogue(groups, channels, pattern, tuple(f"{m}_force_pair" for m in meshes), resultants)
 
 
+@functools.lru_cache(maxsize=32)
 def catalogue_of(machine) -> Catalogue:
     """The :class:`Catalogue` of a scenario's machine (a transmission or a drivetrain; None: the seed's)."""
     if machine is None:

@@ -129,9 +129,9 @@ def _check_torques(scenario: Scenario) -> float:
     """The torque checks of the module doc; returns the largest effective load torque [N m]."""
     from ..dynamics.limits import contact_torque_limit_nm
 
-    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
     if scenario.train is not None:
-        return _check_train_torques(scenario, why)
+        return _check_train_torques(scenario)
+    why = "the tooth contact law (Weber-Banaschek) stiffens only up to that single-pair load"
     t = scenario.transmission
     ratio = t.gear1.teeth / t.gear2.teeth
     limit1 = contact_torque_limit_nm(t)  # gear 1
@@ -153,38 +153,23 @@ def _check_torques(scenario: Scenario) -> float:
     return torque + inertial
 
 
-def _check_train_torques(scenario: Scenario, why: str) -> float:
-    """The torque checks of a train: each mesh's driver torque (the load's times its torque factor) within
-    its pair's contact law (:func:`cmsim.dynamics.trains.train_torque_limit_nm`), with the inertial torque
-    of a speed profile; a first-mesh ``mesh_torque_nm`` within the first pair's."""
-    from ..dynamics.limits import contact_torque_limit_nm
-    from ..dynamics.trains import mesh_torque_factors, train_torque_limit_nm
+def _check_train_torques(scenario: Scenario) -> float:
+    """The torque checks of a train (:func:`cmsim.dynamics.trains.refuse_train_torques`: each mesh's
+    driver torque within its pair's contact law, a first-mesh ``mesh_torque_nm`` within the first pair's),
+    with the inertial torque of a speed profile; returns the largest effective load torque [N m]."""
+    from ..dynamics.trains import refuse_train_torques
 
-    train = scenario.train
-    first = train.meshes[0]
-    mesh = _largest(scenario, "mesh_torque_nm")
-    if mesh is not None:
-        first_limit = contact_torque_limit_nm(train.mesh_pair(first.name))
-        if mesh[1] > first_limit:
-            raise InputError(
-                mesh[0], f"{_user(mesh[1])} N m on gear '{first.driver}' is above {first_limit:.6g} N m; {why}"
-            )
-    allowed, limiting = train_torque_limit_nm(train)
-    driver = train.mesh(limiting).driver
-    on_driver = allowed * mesh_torque_factors(train)[limiting]
     key, torque = _largest(scenario, "torque_nm")
-    if torque > allowed:
-        raise InputError(
-            key,
-            f"{_user(torque)} N m is above the limit {allowed:.6g} N m of this train (mesh '{limiting}', "
-            f"{on_driver:.6g} N m on gear '{driver}'); {why}",
-        )
+    mesh = _largest(scenario, "mesh_torque_nm")
+    allowed = refuse_train_torques(
+        scenario.train, torque, key, mesh[1] if mesh else None, mesh[0] if mesh else "mesh_torque_nm"
+    )
     inertial = inertial_torque_nm(scenario)
     if torque + inertial > allowed:
         raise InputError(
             "profile.speed_rpm",
             f"its fastest change puts {inertial:.6g} N m of inertial torque on the load's shaft, "
-            f"{torque + inertial:.6g} N m with the load, above the limit {allowed:.6g} N m of mesh '{limiting}'; "
+            f"{torque + inertial:.6g} N m with the load, above the limit {allowed:.6g} N m of this train; "
             "allowed: a slower change",
         )
     return torque + inertial
