@@ -55,14 +55,15 @@ def harris_force(x, y, play, psi, loss=0.0):
 
 
 def one_bearing(psi, x_dof=0, faults=(), play=PLAY):
-    """Kernel arrays of one bearing: balls at the angles psi [rad], faults (kind, ball, ref, rate, size, depth)."""
+    """Kernel arrays of one bearing: balls at the angles psi [rad], faults (kind, ball, ref, rate, size, depth)
+    and, for an edged race defect, (ball radius, race radius) after them."""
     b_int = np.zeros((1, K.BI_FIRST + 2 * max(len(faults), 1)), dtype=np.int64)
     b_real = np.zeros((1, K.BR_FIRST + K.FAULT_REAL * max(len(faults), 1)))
     b_int[0, [K.BI_DOF, K.BI_BALLS, K.BI_FAULTS]] = x_dof, len(psi), len(faults)
     b_real[0, [K.BR_HERTZ, K.BR_PLAY]] = HERTZ, play
-    for f, (kind, ball, ref, rate, size, depth) in enumerate(faults):
+    for f, (kind, ball, *values) in enumerate(faults):
         b_int[0, K.BI_FIRST + 2 * f : K.BI_FIRST + 2 * f + 2] = kind, ball
-        b_real[0, K.BR_FIRST + K.FAULT_REAL * f : K.BR_FIRST + K.FAULT_REAL * (f + 1)] = ref, rate, size, depth
+        b_real[0, K.BR_FIRST + K.FAULT_REAL * f : K.BR_FIRST + K.FAULT_REAL * f + len(values)] = values
     balls_cs = np.zeros((1, len(psi), K.N_BALL_CACHE))
     balls_cs[0, :, 0] = np.cos(psi)
     balls_cs[0, :, 1] = np.sin(psi)
@@ -136,6 +137,27 @@ def test_race_defect_depth_is_taken_exactly_at_the_ball_angles_over_the_defect(p
     losses, p, balls_cs = fault_losses(plain_kernels, 0.0, np.array([centre]), outer)
     expected_force = HERTZ * (r - PLAY - depth) ** 1.5 * np.array([math.cos(centre), math.sin(centre)])
     np.testing.assert_allclose(kernel_force(plain_kernels, x, y, p, balls_cs), expected_force, rtol=1e-12)
+
+
+def test_edged_race_defect_is_the_path_of_the_ball_over_the_edges(plain_kernels):
+    """A ball of radius R over a spall of width w on a race of radius r pivots on the nearer edge, at s
+    from it: its centre drops R - sqrt(R^2 - s^2) until it reaches the bottom h (circle geometry)."""
+    ball_r, race_r, width, depth = 6e-3, 30e-3, 3e-3, 40e-6
+    centre, half = 0.3, 0.5 * width / race_r
+    edge = math.sqrt(2 * ball_r * depth - depth**2)  # the length over which the ball reaches the bottom
+    s = np.array([0.0, 0.25 * edge, 0.5 * edge, 0.9 * edge, 1.1 * edge, 0.5 * width, -1e-4])  # from the edge
+    psi = centre - half + s / race_r
+    drop = ball_r - np.sqrt(ball_r**2 - np.clip(s, 0.0, None) ** 2)
+    expected = np.where(s > 0, np.minimum(depth, drop), 0.0)
+    assert expected[3] < depth and expected[4] == depth and expected[5] == depth and expected[6] == 0.0
+    # the drop over a quarter of the edge length is a sixteenth of the depth (s^2 / 2R to first order)
+    assert expected[1] == pytest.approx(depth / 16, rel=0.01)
+    edged = [(K.FK_RACE_DEFECT, 0, centre, 0.0, half, depth, ball_r, race_r)]
+    losses, _, _ = fault_losses(plain_kernels, 0.0, psi, edged)
+    np.testing.assert_allclose(losses, expected, rtol=1e-9, atol=1e-18)
+    # symmetric about the centre: the trailing edge as the leading one
+    losses, _, _ = fault_losses(plain_kernels, 0.0, 2 * centre - psi, edged)
+    np.testing.assert_allclose(losses, expected, rtol=1e-9, atol=1e-18)
 
 
 def test_ball_defect_acts_on_its_ball_when_it_faces_a_race(plain_kernels):

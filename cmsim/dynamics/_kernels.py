@@ -32,7 +32,8 @@ of ``_layout``:
   sin of the ball spacing 2 pi / Z, then of each fault: the angle of its
   reference at t = 0 and its rate (defect centre, crest of the waviness or
   the ball's spin angle) [rad, rad/s], the half-width of the defect [rad] or
-  the order of the waviness, the depth reached or the waviness amplitude [m]
+  the order of the waviness, the depth reached or the waviness amplitude [m], and for an edged race
+  defect the ball radius and the race radius [m] (0, 0: the half-sine profile)
   (:func:`fault_terms`; packed by :mod:`cmsim.dynamics.pack` from
   :mod:`cmsim.faults.bearing`); p.bearings.slip (B, Zmax, knots): each ball's slip angle
   at the knots t_k = k * p.drive.reals[OP_SLIP_DT], interpolated linearly.
@@ -139,10 +140,11 @@ def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
             c = balls_cs[b, j, 0]
             sn = balls_cs[b, j, 1]
             d = x * c + y * sn - play - balls_cs[b, j, B_E]
+            f = balls_cs[b, j, B_F]  # an edged spall's impact on the ball (0 without)
             if d > 0.0:
-                f = kh * d * math.sqrt(d)
-                fx += f * c
-                fy += f * sn
+                f += kh * d * math.sqrt(d)
+            fx += f * c
+            fy += f * sn
         acc[ix] -= fx
         acc[ix + 1] -= fy
         housing[b, 0] = fx
@@ -474,7 +476,24 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
             power += du_dw * rate / (grid[ta + 1] - grid[ta])
     qd = y[q.shape[0] :]
     shafts = shaft_force_power(qd, p.roles.speed_factor, p.forces.ints, p.forces.reals, mesh_cache)
-    return power + rigid_normal_power(q, qd, p, mesh_cache) + shafts
+    return power + rigid_normal_power(q, qd, p, mesh_cache) + shafts + impact_power(qd, p, balls_cs)
+
+
+@njit(cache=True)
+def impact_power(qd, p, balls_cs):
+    """Power of the edged spalls' impacts on the shaft nodes [W]: -sum_j F_j (u_j . n_j), n_j the ball's
+    direction, F_j its impact force (balls_cs[..., B_F]; an imposed force, like the kinematics')."""
+    b_int = p.bearings.ints
+    power = 0.0
+    for b in range(b_int.shape[0]):
+        if b_int[b, BI_FAULTS] == 0:
+            continue
+        ix = b_int[b, BI_DOF]
+        for j in range(b_int[b, BI_BALLS]):
+            f = balls_cs[b, j, B_F]
+            if f != 0.0:
+                power -= f * (qd[ix] * balls_cs[b, j, 0] + qd[ix + 1] * balls_cs[b, j, 1])
+    return power
 
 
 @njit(cache=True)

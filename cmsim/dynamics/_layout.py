@@ -119,11 +119,12 @@ BI_DOF, BI_BALLS, BI_FAULTS, BI_FIRST = 0, 1, 2, 3
 # bearing_real columns: the healthy bearing's 7 (Hertz constant, radial play, cage speed, cage phase, viscous
 # damping, cos and sin of the ball spacing), then FAULT_REAL per fault (module doc)
 BR_HERTZ, BR_PLAY, BR_CAGE_SPEED, BR_CAGE_PHASE, BR_DAMPING, BR_STEP_COS, BR_STEP_SIN = 0, 1, 2, 3, 4, 5, 6
-BR_FIRST, FAULT_REAL = 7, 4
+BR_FIRST, FAULT_REAL = 7, 9
 # fault kinds: a race defect (the ball column is 1 where its angle follows the load zone), a ball defect, waviness
 FK_RACE_DEFECT, FK_BALL_DEFECT, FK_WAVINESS = 1, 2, 3
-# ball cache (4, Zmax, N_BALL_CACHE): cos and sin of each ball's angle, its fault term e_j (0 on healthy bearings)
-B_E, N_BALL_CACHE = 2, 3
+# ball cache (4, Zmax, N_BALL_CACHE): cos and sin of each ball's angle, its fault term e_j and the force of an
+# edged spall's impact on it [N] (both 0 on healthy bearings)
+B_E, B_F, N_BALL_CACHE = 2, 3, 4
 
 # Drive.reals: reference input speed [rad/s], constant load torque [N m], input coupling stiffness
 # [N m/rad] and damping [N m s/rad], the spacing of the ball-slip knots [s]; the motor: breakdown torque

@@ -202,7 +202,11 @@ def fault_terms(t, p, balls_cs):
     From the cached (cos, sin) of the ball angles: the angle u of a ball from
     a fault's reference angle phi(t) = phi_0 + rate t by angle addition and one
     atan2. A race defect of half-width a [rad] and depth h adds
-    h cos(pi u / (2 a)) for |u| < a; waviness of order n and amplitude A adds
+    h cos(pi u / (2 a)) for |u| < a (half-sine), or with a ball radius R > 0 in its fifth real and the
+    race radius r in its sixth (edged) min(h, R - sqrt(R^2 - s^2)), s = r (a - |u|) the distance from the
+    nearer edge, and an edged defect's impacts (seventh to ninth reals: the kinks' offset u_k [rad],
+    impulse J [N s], duration t_c [s]) put the force (pi J / (2 t_c)) sin(pi tau / t_c) on the ball for
+    0 <= tau = (u -+ u_k) / (cage speed - rate) < t_c in balls_cs[..., B_F]; waviness of order n and amplitude A adds
     -A cos(n u); a ball defect adds h cos(pi u / (2 a)) to its ball, u the spin
     angle from the nearer of 0 (outer race) and pi (inner race). Bearings
     without faults are skipped: their e_j stay the 0 of :func:`new_caches`,
@@ -217,6 +221,7 @@ def fault_terms(t, p, balls_cs):
         balls = b_int[b, BI_BALLS]
         for j in range(balls):
             balls_cs[b, j, B_E] = 0.0
+            balls_cs[b, j, B_F] = 0.0
         for f in range(nf):
             kind = b_int[b, BI_FIRST + 2 * f]
             r = BR_FIRST + FAULT_REAL * f
@@ -230,8 +235,15 @@ def fault_terms(t, p, balls_cs):
                 continue
             rc = math.cos(ref)
             rs = math.sin(ref)
-            # a defect (a < pi / Z) only acts on balls with cos(u) > cos(a)
-            near = math.cos(size) if kind == FK_RACE_DEFECT else -2.0
+            # a defect (a < pi / Z) only acts on balls with cos(u) > cos(a), its impacts up to the angle a
+            # ball turns in an impact's duration past the kink
+            impulse = b_real[b, r + 7]
+            duration = b_real[b, r + 8]
+            w_rel = b_real[b, BR_CAGE_SPEED] - b_real[b, r + 1]
+            reach = size
+            if impulse > 0.0:
+                reach = max(size, b_real[b, r + 6] + abs(w_rel) * duration)
+            near = math.cos(min(reach, math.pi)) if kind == FK_RACE_DEFECT else -2.0
             for j in range(balls):
                 c = balls_cs[b, j, 0]
                 sn = balls_cs[b, j, 1]
@@ -241,7 +253,24 @@ def fault_terms(t, p, balls_cs):
                 u = math.atan2(sn * rc - c * rs, dc)
                 if kind == FK_RACE_DEFECT:
                     if abs(u) < size:
-                        balls_cs[b, j, B_E] += depth * math.cos(0.5 * math.pi * u / size)
+                        ball_r = b_real[b, r + 4]
+                        if ball_r == 0.0:  # half-sine
+                            balls_cs[b, j, B_E] += depth * math.cos(0.5 * math.pi * u / size)
+                        else:  # edged: the ball pivots on the nearer edge, down to the bottom
+                            s = b_real[b, r + 5] * (size - abs(u))
+                            if s < ball_r:
+                                balls_cs[b, j, B_E] += min(depth, ball_r - math.sqrt(ball_r * ball_r - s * s))
+                            else:
+                                balls_cs[b, j, B_E] += depth
+                    if impulse > 0.0:  # half-sine impacts past the kinks at -offset and +offset
+                        offset = b_real[b, r + 6]
+                        peak = 0.5 * math.pi * impulse / duration
+                        tau = (u + offset) / w_rel
+                        if 0.0 <= tau < duration:
+                            balls_cs[b, j, B_F] += peak * math.sin(math.pi * tau / duration)
+                        tau = (u - offset) / w_rel
+                        if offset > 0.0 and 0.0 <= tau < duration:
+                            balls_cs[b, j, B_F] += peak * math.sin(math.pi * tau / duration)
                 else:
                     balls_cs[b, j, B_E] -= depth * math.cos(size * u)
 

@@ -8,7 +8,15 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness, defect_depth_m, validate_bearing_faults
+from ..faults.bearing import (
+    BallDefect,
+    ExtraClearance,
+    RaceDefect,
+    Waviness,
+    defect_depth_m,
+    edge_impact,
+    validate_bearing_faults,
+)
 from ..geometry.bearing import orders_of_bearing
 from ..stiffness.table import MeshTable
 from ..units import deg_to_rad, rpm_to_rad_s
@@ -203,7 +211,13 @@ def pack_bearing_faults(
             angle = math.nan if load_zone else deg_to_rad(fault.angle_deg or 0.0)
             rate = 0.0 if fault.race == "outer" else shaft_speed
             depth = defect_depth_m(fault.width_m, fault.depth_m, brg.ball_diameter_m)
-            terms[b].append((K.FK_RACE_DEFECT, int(load_zone), (angle, rate, 0.5 * fault.width_m / radius, depth)))
+            edge = (0.0,) * 5
+            if fault.profile == "edged":
+                cage = orders_of_bearing(brg, options.cage_slip_mean).ftf * shaft_speed
+                hit = edge_impact(fault.width_m, fault.depth_m, brg.ball_diameter_m, 2.0 * radius, cage - rate)
+                edge = (0.5 * brg.ball_diameter_m, radius, hit.offset_rad, hit.impulse_n_s, hit.duration_s)
+            half = 0.5 * fault.width_m / radius
+            terms[b].append((K.FK_RACE_DEFECT, int(load_zone), (angle, rate, half, depth, *edge)))
         elif isinstance(fault, BallDefect):
             spin = orders_of_bearing(brg, options.cage_slip_mean).bsf * abs(shaft_speed)
             depth = defect_depth_m(fault.width_m, fault.depth_m, brg.ball_diameter_m)
@@ -220,7 +234,7 @@ def pack_bearing_faults(
         f_int[b, 0] = len(bearing_terms)
         for f, (kind, ball, values) in enumerate(bearing_terms):
             f_int[b, 1 + 2 * f : 3 + 2 * f] = (kind, ball)
-            f_real[b, K.FAULT_REAL * f : K.FAULT_REAL * (f + 1)] = values
+            f_real[b, K.FAULT_REAL * f : K.FAULT_REAL * f + len(values)] = values
     return f_int, f_real, play
 
 

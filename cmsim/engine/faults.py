@@ -73,8 +73,8 @@ FAULT_TYPES = {
     "missing_tooth": (("gear", "tooth"), {}, None),
     "eccentricity": (("gear", "eccentricity_um"), {"phase_deg": 0.0}, "eccentricity_um"),
     "profile_errors": (("gear", "quality_grade"), {}, "quality_grade"),
-    "outer_race": (("bearing", "width_mm", "depth_um"), {"angle_deg": None}, "depth_um"),
-    "inner_race": (("bearing", "width_mm", "depth_um"), {"angle_deg": 0.0}, "depth_um"),
+    "outer_race": (("bearing", "width_mm", "depth_um"), {"angle_deg": None, "profile": None}, "depth_um"),
+    "inner_race": (("bearing", "width_mm", "depth_um"), {"angle_deg": 0.0, "profile": None}, "depth_um"),
     "ball": (("bearing", "width_mm", "depth_um"), {"ball": 0}, "depth_um"),
     "waviness": (("bearing", "race", "order", "amplitude_um"), {"phase_deg": 0.0}, "amplitude_um"),
     "clearance": (("bearing", "extra_um"), {}, "extra_um"),
@@ -98,10 +98,10 @@ FAULT_TYPES = {
 }
 _SCALE = {"_mm": mm_to_m(1.0), "_um": um_to_m(1.0)}
 _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
-_STRINGS = {"bearing", "race", "mesh", "node", "coupling"}
+_STRINGS = {"bearing", "race", "mesh", "node", "coupling", "profile"}
 #: optional keys a variant holds only when given (a drivetrain's mesh; an unbalance's place and size, one
-#: of each pair), so that the ids of other scenarios stay
-_ONLY_GIVEN = {"mesh", "gear", "node", "mass_kg_m", "grade"}
+#: of each pair; a race defect's profile), so that the ids of other scenarios stay
+_ONLY_GIVEN = {"mesh", "gear", "node", "mass_kg_m", "grade", "profile"}
 #: user keys checked here, in the user's unit (the others by the fault classes, in SI)
 _BOUNDS = {"position": {"ge": 0.0, "le": 1.0}}
 #: the field of a fault class that a user key becomes, where it is not the key with its unit suffix
@@ -300,7 +300,9 @@ def _objects(variant: dict, transmission, seed: int):
     if kind == "profile_errors":
         return [ProfileErrors(v["gear"], v["quality_grade"], seed)]
     if kind in ("outer_race", "inner_race"):
-        return [RaceDefect(v["bearing"], kind.split("_")[0], v["width_mm"], v["depth_um"], v["angle_deg"])]
+        race = kind.split("_")[0]
+        profile = v.get("profile") or "half_sine"
+        return [RaceDefect(v["bearing"], race, v["width_mm"], v["depth_um"], v["angle_deg"], profile)]
     if kind == "ball":
         return [BallDefect(v["bearing"], v["width_mm"], v["depth_um"], v["ball"])]
     if kind == "waviness":

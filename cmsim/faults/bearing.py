@@ -31,6 +31,29 @@ Faults
     (N. Sawalhi & R. B. Randall, "Simulating gear and bearing interactions in
     the presence of faults, Part I", MSSP 22 (2008) 1924-1951, section 3.2;
     the race is taken as flat at the scale of the defect).
+
+    ``profile = "edged"`` gives a spall its sharp edges instead: the ball
+    pivots on the nearer edge, its centre dropping by R - sqrt(R^2 - s^2)
+    (R = D/2, s = r (w / (2 r) - |u|) the distance from that edge along the
+    race), until it reaches the bottom h:
+
+        e = min(h, R - sqrt(R^2 - s^2))   for |u| < w / (2 r),  else 0.
+
+    The entry and exit take a length sqrt(2 R h) whatever the width, so a
+    wider spall keeps its steep edges and holds the ball off longer (the
+    rectangular spall of Sawalhi & Randall 2008 with the ball's path over its
+    edges; A. Moazen Ahmadi, D. Petersen & C. Howard, "A nonlinear dynamic
+    vibration model of defective bearings - the importance of modelling the
+    finite size of rolling elements", MSSP 52-53 (2015) 309-326).
+    The half-sine instead widens its slopes with the width: a growing spall
+    is the edged one. Where the edged path kinks (at the centre of a spall
+    the ball does not bottom in, else where it lands on the bottom and where
+    it leaves it) the ball's radial velocity jumps, and the race gives its
+    mass that momentum in a Hertzian impact (:func:`edge_impact`): a
+    half-sine force of that impulse and Hertz's contact time, added to the
+    ball's contact force. The balls are otherwise massless (their force
+    passes to both rings at once), and the impact's size and duration are
+    those of the run's reference speed.
 :class:`BallDefect`
     A defect on one ball, turning with the ball's spin relative to the cage
     at the ball spin frequency BSF (:func:`cmsim.geometry.bearing.orders_of_bearing`,
@@ -77,15 +100,21 @@ from ..validation import check_int, check_real, describe, range_error
 
 __all__ = [
     "BEARING_FAULT_TYPES",
+    "BALL_STEEL",
+    "DEFECT_PROFILES",
     "BallDefect",
+    "EdgeImpact",
     "ExtraClearance",
     "RaceDefect",
     "Waviness",
     "defect_depth_m",
+    "edge_impact",
     "validate_bearing_faults",
 ]
 
 RACES = ("outer", "inner")
+#: a race defect's profiles (module doc)
+DEFECT_PROFILES = ("half_sine", "edged")
 #: a bearing's name: a letter or digit, then letters, digits, '_' or '-', at most 40 characters
 _BEARING_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_\-]{0,39}")
 #: the largest extra clearance accepted [m]
@@ -118,6 +147,79 @@ def _set(obj, name, value):
     object.__setattr__(obj, name, value)
 
 
+#: the balls' and races' steel (AISI 52100): Young's modulus [Pa], Poisson's ratio, density [kg/m^3]
+BALL_STEEL = (208e9, 0.3, 7810.0)
+
+
+@dataclass(frozen=True)
+class EdgeImpact:
+    """The impacts of a ball on an edged spall: kink offset [rad] (0: one kink at the centre, else two at
+    +-offset from it), impulse [N s] and duration [s] of each (:func:`edge_impact`)."""
+
+    offset_rad: float
+    impulse_n_s: float
+    duration_s: float
+
+
+def edge_impact(
+    width_m: float,
+    depth_m: float,
+    ball_diameter_m: float,
+    race_diameter_m: float,
+    relative_speed_rad_s: float,
+) -> EdgeImpact:
+    """The impacts a ball of mass m takes where its path over an edged spall kinks.
+
+    The path (module doc, ``profile = "edged"``) has a slope dE/ds = s / sqrt(R^2 - s^2) at s from an
+    edge. Where its slope jumps by Delta, the ball's radial velocity jumps by V = Delta v, with
+    v = r |omega| the speed of its contact along the race (r the race radius, omega the ball's angular
+    speed about the defect): the race gives it the impulse J = m V. A spall no deeper than the ball's
+    sagitta over it (h = sagitta) kinks once, at its centre, where the ball passes from the leading edge
+    to the trailing one: Delta = 2 c / sqrt(R^2 - c^2), c = w / 2 (its strike on the trailing edge, which
+    grows with the width; A. Moazen Ahmadi, D. Petersen & C. Howard, MSSP 52-53 (2015) 309-326). A
+    shallower one kinks twice, where the ball lands on the bottom and where it leaves it against the
+    trailing edge, at s_b = sqrt(2 R h - h^2) from each edge: Delta = s_b / (R - h).
+
+    Each impact lasts Hertz's time of a sphere on a flat at approach speed V,
+    t_c = 2.87 (m^2 / (R E*^2 V))^(1/5), 1/E* = 2 (1 - nu^2) / E (K. L. Johnson, *Contact
+    Mechanics*, 1985, eq. 11.24); the race's mass is taken as infinite and the ball's as that of a steel
+    sphere (:data:`BALL_STEEL`).
+
+    Parameters
+    ----------
+    width_m, depth_m : float
+        The spall's width along the race and depth [m].
+    ball_diameter_m, race_diameter_m : float
+        Ball D and raceway diameters [m].
+    relative_speed_rad_s : float
+        The ball's angular speed about the spall's centre [rad/s] (cage speed less the race's).
+
+    Returns
+    -------
+    EdgeImpact
+        Offset of the kinks from the centre [rad of the race], impulse [N s] and duration [s] of each.
+    """
+    e, nu, rho = BALL_STEEL
+    radius, race_r = 0.5 * ball_diameter_m, 0.5 * race_diameter_m
+    h = defect_depth_m(width_m, depth_m, ball_diameter_m)
+    half = min(0.5 * width_m, radius)
+    sagitta = radius - math.sqrt(radius * radius - half * half)
+    if h >= sagitta:  # the ball never reaches the bottom: one kink at the centre
+        offset = 0.0
+        jump = 2.0 * half / max(math.sqrt(radius * radius - half * half), 1e-12 * radius)
+    else:
+        s_b = math.sqrt(2.0 * radius * h - h * h)
+        offset = 0.5 * width_m / race_r - s_b / race_r
+        jump = s_b / (radius - h)
+    speed = jump * race_r * abs(relative_speed_rad_s)
+    mass = rho * math.pi * ball_diameter_m**3 / 6.0
+    if speed <= 0.0:
+        return EdgeImpact(offset, 0.0, 0.0)
+    e_star = e / (2.0 * (1.0 - nu * nu))
+    duration = 2.87 * (mass * mass / (radius * e_star * e_star * speed)) ** 0.2
+    return EdgeImpact(offset, mass * speed, duration)
+
+
 def defect_depth_m(width_m: float, depth_m: float, ball_diameter_m: float) -> float:
     """Depth a ball reaches in a defect: min(depth, D/2 - sqrt((D/2)^2 - (w/2)^2)) [m] (module doc)."""
     r = 0.5 * ball_diameter_m
@@ -148,6 +250,10 @@ class RaceDefect:
         for the outer race, at t = 0 for the inner race. None: for the outer
         race, the direction of the bearing's static load (the load zone); for
         the inner race, 0.
+    profile : {"half_sine", "edged"}
+        The ball's loss of deflection over the defect (module doc): a
+        half-sine over the width, or the path of the ball over a spall's
+        sharp edges.
     """
 
     bearing: str
@@ -155,6 +261,7 @@ class RaceDefect:
     width_m: float
     depth_m: float
     angle_deg: float | None = None
+    profile: str = "half_sine"
 
     def __post_init__(self):
         _set(self, "bearing", _check_node(self.bearing))
@@ -163,6 +270,10 @@ class RaceDefect:
         _set(self, "depth_m", check_real("depth_m", self.depth_m, gt=0.0))
         if self.angle_deg is not None:
             _set(self, "angle_deg", check_real("angle_deg", self.angle_deg))
+        if self.profile not in DEFECT_PROFILES:
+            shown = repr(self.profile) if isinstance(self.profile, str) else describe(self.profile)
+            hint = did_you_mean(self.profile, DEFECT_PROFILES) if isinstance(self.profile, str) else ""
+            raise InputError("profile", f"{shown} is not a defect profile{hint}; allowed: 'half_sine', 'edged'")
 
     def label(self) -> tuple[str, str, float, str]:
         """("outer_race_defect" or "inner_race_defect", "<node>:<race>", depth [m], "m")."""
