@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -33,7 +34,10 @@ from .candidates import WORKING
 from .hertz import hertz_half_width
 from .ltca import ContactModel
 
-__all__ = ["MeshCycleLoads", "flank_wear_profiles", "grow_flank_wear", "mesh_cycle_loads"]
+__all__ = ["MeshCycleLoads", "flank_pass_depths", "flank_wear_profiles", "grow_flank_wear", "mesh_cycle_loads"]
+
+#: positions over the contact of :func:`flank_pass_depths` (fixed: a worn profile's radii are these positions')
+PASS_POSITIONS = 81
 
 
 @dataclass(frozen=True, eq=False)
@@ -272,3 +276,46 @@ def grow_flank_wear(
             added = np.interp(grids[g - 1], radius[order], per_pass[order], left=0.0, right=0.0)
             depth[g - 1] = np.minimum(depth[g - 1] + added * passes, 0.999e-3)
     return tuple(FlankWear(g, tuple(grids[g - 1]), tuple(depth[g - 1])) for g in (1, 2))
+
+
+@lru_cache(maxsize=256)
+def flank_pass_depths(transmission, gear: int, torque_nm: float) -> tuple[tuple, tuple]:
+    """Archard depth per pass and per unit wear coefficient along one gear's working flank [m / (m^2/N)].
+
+    The pair's unworn flanks at ``torque_nm`` on gear 1 (:func:`mesh_cycle_loads`, :data:`PASS_POSITIONS`
+    positions, Archard's k = 1e-17 m^2/N divided out): h_i / k = p s_i at the radii of the involute
+    contacts of the sweep, increasing. The radii are those of the rigid contact geometry at the sweep's
+    rotations, the same at every torque, so that the wear of several loads adds point by point: after
+    N_j passes at torques T_j the worn depth is k sum_j N_j h(T_j) / k (Archard's law at fixed geometry).
+    Points the load does not reach at this torque have 0.
+
+    Parameters
+    ----------
+    transmission : Transmission
+        The gear pair (a drivetrain's :meth:`~cmsim.drivetrain.Drivetrain.mesh_pair`).
+    gear : int
+        1 or 2: the worn gear of the pair.
+    torque_nm : float
+        Torque on gear 1 [N m], > 0.
+
+    Returns
+    -------
+    (tuple, tuple)
+        Radii [m] on that gear (increasing) and depths per pass per unit k [m / (m^2/N)].
+
+    References
+    ----------
+    .. [1] J. F. Archard, J. Appl. Phys. 24 (1953) 981-988; A. Flodin & S. Andersson, Wear 207 (1997) 16-23.
+    """
+    gear = check_int("gear", gear, ge=1, le=2)
+    wear = ArchardWear()
+    loads = mesh_cycle_loads(
+        ContactModel(transmission), check_real("torque_nm", torque_nm, gt=0.0), wear=wear, positions=PASS_POSITIONS
+    )
+    radius = loads.radius1_m if gear == 1 else loads.radius2_m
+    depth = loads.depth1_m if gear == 1 else loads.depth2_m
+    use = np.where(loads.involute)[0]
+    order = use[np.argsort(radius[use], kind="stable")]
+    r, d = radius[order], depth[order] / wear.coefficient_m2_per_n
+    keep = np.concatenate([[True], np.diff(r) > 0])
+    return tuple(float(x) for x in r[keep]), tuple(float(x) for x in d[keep])

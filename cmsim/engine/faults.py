@@ -42,6 +42,11 @@ healthy, the first part's for a compound fault::
     parallel_mm = [0.05, 0.1, 0.2]   # and/or angular_deg
 
     [[faults]]
+    type = "flank_wear"              # Archard wear of every tooth's working flank, its largest depth
+    gear = 2
+    depth_um = [5.0, 10.0, 20.0]     # the shape: Archard's at wear_torque_nm (default 100 N m)
+
+    [[faults]]
     type = "compound"
     parts = [{ type = "eccentricity", gear = 1, eccentricity_um = 20.0 },
              { type = "inner_race", bearing = "1b2", width_mm = 1.0, depth_um = 10.0 }]
@@ -51,14 +56,31 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+
 from ..errors import InputError, did_you_mean
 from ..faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness
-from ..faults.gear import ChippedTip, Eccentricity, MissingTooth, ProfileErrors, RootCrack, ToothSpall
+from ..faults.gear import ChippedTip, Eccentricity, FlankWear, MissingTooth, ProfileErrors, RootCrack, ToothSpall
 from ..faults.shaft import SHAFT_FAULTS, Misalignment, Unbalance
 from ..units import deg_to_rad, mm_to_m, um_to_m
 from ..validation import check_int, check_keys, check_real, describe, rescale_range_error
 
-__all__ = ["FAULT_TYPES", "build_faults", "build_shaft_faults", "fault_labels", "parse_faults", "severity_si"]
+__all__ = [
+    "FAULT_TYPES",
+    "WEAR_TORQUE_NM",
+    "build_faults",
+    "build_shaft_faults",
+    "fault_labels",
+    "flank_wear_fault",
+    "parse_faults",
+    "severity_si",
+    "wear_context",
+]
+
+#: the load torque [N m] whose Archard profile shapes a flank_wear fault given without wear_torque_nm or
+#: wear_history (the paper's rated load; the shape changes little with the torque: the load sharing at the
+#: ends of the double-contact zones moves, by about 5 % of the largest depth from 40 to 100 N m on the paper pair)
+WEAR_TORQUE_NM = 100.0
 
 #: type -> (required keys, optional keys with their defaults, the severity key that may list values)
 FAULT_TYPES = {
@@ -70,6 +92,7 @@ FAULT_TYPES = {
         "width_mm",
     ),
     "chipped_tip": (("gear", "tooth", "height_mm"), {}, "height_mm"),
+    "flank_wear": (("gear", "depth_um"), {"mesh": None, "wear_torque_nm": None, "wear_history": None}, "depth_um"),
     "missing_tooth": (("gear", "tooth"), {}, None),
     "eccentricity": (("gear", "eccentricity_um"), {"phase_deg": 0.0}, "eccentricity_um"),
     "profile_errors": (("gear", "quality_grade"), {}, "quality_grade"),
@@ -101,7 +124,9 @@ _INTS = {"gear", "tooth", "quality_grade", "ball", "order"}
 _STRINGS = {"bearing", "race", "mesh", "node", "coupling"}
 #: optional keys a variant holds only when given (a drivetrain's mesh; an unbalance's place and size, one
 #: of each pair), so that the ids of other scenarios stay
-_ONLY_GIVEN = {"mesh", "gear", "node", "mass_kg_m", "grade"}
+_ONLY_GIVEN = {"mesh", "gear", "node", "mass_kg_m", "grade", "wear_torque_nm", "wear_history"}
+#: keys whose value is a list of tables, not a list of severities (flank wear's load history)
+_HISTORIES = {"wear_history"}
 #: user keys checked here, in the user's unit (the others by the fault classes, in SI)
 _BOUNDS = {"position": {"ge": 0.0, "le": 1.0}}
 #: the field of a fault class that a user key becomes, where it is not the key with its unit suffix
@@ -120,6 +145,8 @@ def _severity_key(kind: str, table: dict):
 
 
 def _value(path: str, key: str, value):
+    if key in _HISTORIES:
+        return _wear_history(path, value)
     if key == "gear" and isinstance(value, str):  # a drivetrain's gear by name (checked against the machine)
         return value
     if key in _INTS:
@@ -175,7 +202,7 @@ def _single(path: str, table: dict, allow_list: bool) -> list[dict]:
         if key == "parts" or (key in _ONLY_GIVEN and key not in table):
             continue
         value = table.get(key, optional.get(key))
-        if isinstance(value, list):
+        if isinstance(value, list) and key not in _HISTORIES:
             if key != severity or not allow_list:
                 raise InputError(
                     f"{path}.{key}",
@@ -256,6 +283,8 @@ def _identity(variant: dict):
             continue
         if isinstance(value, float) and not isinstance(value, bool):
             value = value * _unit_scale(key)
+        if key in _HISTORIES:
+            value = tuple(tuple(sorted(entry.items())) for entry in value)
         items.append((key, value))
     return kind, tuple(sorted(items))
 
@@ -293,6 +322,8 @@ def _objects(variant: dict, transmission, seed: int):
         ]
     if kind == "chipped_tip":
         return [ChippedTip(v["gear"], v["tooth"], v["height_mm"])]
+    if kind == "flank_wear":
+        return [flank_wear_fault(variant, transmission)]
     if kind == "missing_tooth":
         return [MissingTooth(v["gear"], v["tooth"])]
     if kind == "eccentricity":
@@ -339,6 +370,83 @@ def _pair_of_gear(machine, gear, mesh_name: str | None = None) -> tuple:
     holding = [m for m in machine.meshes if gear in (m.driver, m.driven)]
     mesh = next((m for m in holding if m.name == mesh_name), holding[0])
     return machine.mesh_pair(mesh.name), 1 if gear == mesh.driver else 2
+
+
+def _wear_history(path: str, value) -> list[dict]:
+    """A flank wear's ``wear_history``: a list of ``{torque_nm, passes}`` (torque > 0, passes >= 0)."""
+    if not isinstance(value, list) or not value:
+        raise InputError(path, f"{describe(value)}, expected a list of {{torque_nm, passes}} tables")
+    out = []
+    for i, entry in enumerate(value):
+        where = f"{path}[{i}]"
+        if not isinstance(entry, dict):
+            raise InputError(where, f"{describe(entry)}, expected a table {{torque_nm, passes}}")
+        check_keys(entry, ("torque_nm", "passes"), where)
+        for key in ("torque_nm", "passes"):
+            if key not in entry:
+                raise InputError(f"{where}.{key}", "is missing; an entry needs torque_nm and passes")
+        out.append(
+            {
+                "torque_nm": check_real(f"{where}.torque_nm", entry["torque_nm"], gt=0.0),
+                "passes": check_real(f"{where}.passes", entry["passes"], ge=0.0),
+            }
+        )
+    return out
+
+
+def wear_context(machine, gear, mesh_name: str | None = None) -> tuple:
+    """(pair, 1 or 2, torque on the pair's gear 1 per unit load torque, revolutions of the gear per input
+    revolution) of a gear's working flank in the mesh ``mesh_name`` (default: the gear's first mesh;
+    :func:`_pair_of_gear`); on a one-stage transmission the load torque is gear 2's (T_1 = T z1 / z2)."""
+    pair, which = _pair_of_gear(machine, gear, mesh_name)
+    z1, z2 = pair.gear1.teeth, pair.gear2.teeth
+    if not hasattr(machine, "meshes"):
+        return pair, which, z1 / z2, (1.0 if which == 1 else z1 / z2)
+    from ..dynamics.trains import mesh_torque_factors
+
+    holding = [m for m in machine.meshes if gear in (m.driver, m.driven)]
+    mesh = next((m for m in holding if m.name == mesh_name), holding[0])  # as _pair_of_gear chooses
+    speed = abs(machine.speed_factors()[machine.gear(gear).shaft])
+    return pair, which, mesh_torque_factors(machine)[mesh.name], speed
+
+
+def flank_wear_fault(variant: dict, machine) -> FlankWear:
+    """The :class:`~cmsim.faults.gear.FlankWear` of a ``flank_wear`` variant: Archard's profile of its load
+    history scaled to its largest depth.
+
+    The profile is sum_j N_j h(T_j) over the history's entries (``wear_history``: N_j passes of the flank
+    at load torque T_j; ``wear_torque_nm`` T: one entry; neither: :data:`WEAR_TORQUE_NM`), h the depth per
+    pass of the unworn flank at that load (:func:`cmsim.contact.wear.flank_pass_depths`, the load's torque
+    on the pair from :func:`wear_context`), times ``depth_um`` / its largest value: the wear of that
+    history at fixed geometry for any Archard coefficient (Archard's law is linear in k and in the passes).
+    ``depth_um`` 0 is the unworn flank.
+
+    Raises
+    ------
+    InputError
+        At ``depth_um`` outside 0 to 1000 um, ``wear_history`` given with ``wear_torque_nm`` or wearing
+        nothing (all passes 0) under a depth above 0.
+    """
+    from ..contact.wear import flank_pass_depths
+
+    depth = check_real("depth_um", variant["depth_um"], ge=0.0, lt=1000.0)
+    history = variant.get("wear_history")
+    if history is not None and variant.get("wear_torque_nm") is not None:
+        raise InputError("wear_history", "is given with 'wear_torque_nm'; allowed: one of them")
+    if history is None:
+        torque = check_real("wear_torque_nm", variant.get("wear_torque_nm", WEAR_TORQUE_NM), gt=0.0)
+        history = [{"torque_nm": torque, "passes": 1.0}]
+    pair, which, torque_factor, _ = wear_context(machine, variant["gear"], variant.get("mesh"))
+    radius, total = None, 0.0
+    for entry in history:
+        radius, per_pass = flank_pass_depths(pair, which, entry["torque_nm"] * torque_factor)
+        total = total + entry["passes"] * np.asarray(per_pass)
+    total = np.zeros(len(radius)) + total
+    largest = float(total.max())
+    if depth > 0.0 and not largest > 0.0:
+        raise InputError("wear_history", "wears nothing (every entry's passes 0); allowed: passes > 0 somewhere")
+    shape = total / largest if largest > 0.0 else total
+    return FlankWear(variant["gear"], radius, tuple(um_to_m(depth) * shape), variant.get("mesh"))
 
 
 def build_faults(variant: dict, transmission, seed: int = 0) -> tuple[tuple, tuple]:
