@@ -131,7 +131,7 @@ def _inspection_points(scenario: Scenario) -> list[dict]:
                 if params["friction"] is None:
                     params["friction"] = scenario.machine.friction_coefficient
                 params["torque_nm"], params["speed_rpm"] = inspection.torque_nm, inspection.speed_rpm
-                params["fault"] = section.grown_fault(inspection.size_m)
+                params["fault"] = section.grown_fault(inspection.size_m, inspection.wear_history)
                 params["unit"] = unit
                 params["life"] = inspection_labels(traj, inspection)
                 points.append(params)

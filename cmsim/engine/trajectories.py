@@ -16,7 +16,18 @@ The loads the growth laws read, per duty block (torque T on the output, speed n 
   Technology*, 5th ed., CRC 2007, ch. 7) from the bearing's static radial load F_r in the nominal
   machine's static equilibrium at the block's torque, its Hertz pressure on the race
   (:func:`cmsim.contact.hertz.point_contact_pressure_pa`, bearing steel E = 210 GPa, nu = 0.3), one
-  cycle per ball pass (BPFO or BPFI orders of the shaft).
+  cycle per ball pass (BPFO or BPFI orders of the shaft);
+- flank wear (Archard, :func:`cmsim.faults.growth.archard_pass_depth_m`): each duty block's own LTCA
+  loads at its torque (pressure and sliding over the mesh cycle of the unworn flanks,
+  :func:`cmsim.contact.wear.flank_pass_depths`) give the depth per pass at each radius of the worn gear's
+  working flank, one pass per revolution of that gear. The worn profile after the blocks so far is the
+  sum of each block's per-pass profile times its passes (Archard's law at fixed geometry, linear in the
+  passes); its largest depth is the fault's size and fails at ``failure_depth_um``. The geometry is not
+  updated with the wear (as :func:`cmsim.contact.wear.grow_flank_wear` does): the growth is then exact
+  and piecewise linear, so the failure life that the life and size schedules place their inspections
+  by is found in closed form, and every inspection's profile is the wear history that a fault table
+  carries exactly (``wear_history``); updating would relieve the most worn band (the driver's start of
+  active profile) and lengthen the life somewhat.
 
 The blocks repeat until the fault reaches its failure size (the crack's critical depth, the spall's
 failure width). Each unit draws its laws' coefficients (:func:`cmsim.faults.growth.draw_growth_laws`)
@@ -58,6 +69,7 @@ class Inspection:
     torque_nm: float
     speed_rpm: float
     failed: bool
+    wear_history: tuple = ()  # flank wear: ((torque_nm, passes), ...) that wore the profile
 
 
 @dataclass(frozen=True)
@@ -268,6 +280,8 @@ def trajectory(machine, section: DegradationSection, unit: int) -> Trajectory:
     fault, duty = section.fault, section.duty
     rng = np.random.default_rng([section.seed, unit, 0xDE6])
     laws = growth.draw_growth_laws(rng, paris=section.paris, spall=section.spall, scatter=section.scatter)
+    if fault["type"] == "flank_wear":
+        return _wear_trajectory(machine, section, unit, laws.wear.coefficient_m2_per_n)
     thickness = 0.0
     if fault["type"] in ("root_crack", "spall"):
         loads, thickness, _ = _tooth_loads(machine, fault, duty)
@@ -329,6 +343,108 @@ def trajectory(machine, section: DegradationSection, unit: int) -> Trajectory:
         block = duty.blocks[b]
         at = section.inspect_at or {"torque_nm": block.torque_nm, "speed_rpm": block.speed_rpm}
         inspections.append(Inspection(i, float(t), float(n0 + n), size_i, at["torque_nm"], at["speed_rpm"], last))
+    return Trajectory(unit, tuple(inspections), float(failure_hours), float(failure_cycles))
+
+
+def _inspection_times(section: DegradationSection, unit: int, failure_hours: float) -> list[float] | None:
+    """The inspection hours of the life schedule or of ``every_hours`` (None for the size schedule)."""
+    if section.every_hours is not None:
+        times = list(np.arange(0.0, failure_hours, section.every_hours))
+        if len(times) >= 500:
+            raise InputError(
+                "degradation.every_hours",
+                f"gives {len(times)} inspections before unit {unit} fails at {failure_hours:.4g} h; "
+                "allowed: at most 500",
+            )
+        return [*times, failure_hours]
+    if section.schedule == "size":
+        return None
+    return list(np.linspace(0.0, failure_hours, section.inspections))
+
+
+def _wear_trajectory(machine, section: DegradationSection, unit: int, coefficient_m2_per_n: float) -> Trajectory:
+    """A unit's flank wear over the repeated duty to its failure depth, and its inspections (module doc).
+
+    The state is the passes N_T of the worn flank at each load torque T so far (an initial depth counts as
+    passes of its own shape); the profile is k sum_T N_T h(T) at the radii of
+    :func:`~cmsim.contact.wear.flank_pass_depths`, its size the largest depth. Within a block the profile
+    grows linearly, so the time it first reaches a depth is the least over the radii of (depth - P_i) / rate_i.
+    """
+    from ..contact.wear import flank_pass_depths
+    from .faults import WEAR_TORQUE_NM, wear_context
+
+    fault, duty, k = section.fault, section.duty, coefficient_m2_per_n
+    pair, which, torque_factor, speed_factor = wear_context(machine, fault["gear"], fault.get("mesh"))
+    shape = fault.get("wear_history") or [{"torque_nm": fault.get("wear_torque_nm", WEAR_TORQUE_NM), "passes": 1.0}]
+    torques = sorted({b.torque_nm for b in duty.blocks} | {e["torque_nm"] for e in shape})
+    per_pass = {t: k * np.asarray(flank_pass_depths(pair, which, t * torque_factor)[1]) for t in torques}
+    passes = dict.fromkeys(torques, 0.0)
+    depth0 = fault["depth_um"] * 1e-6
+    if depth0 > 0.0:  # the initial wear as passes of its shape's loads: scaled to its largest depth
+        initial = sum(e["passes"] * per_pass[e["torque_nm"]] for e in shape)
+        for e in shape:
+            passes[e["torque_nm"]] += e["passes"] * depth0 / float(np.max(initial))
+
+    def profile(state: dict) -> np.ndarray:
+        return sum(state[t] * per_pass[t] for t in torques)
+
+    def first_reach(start: np.ndarray, rate: np.ndarray, depth: float) -> float:
+        """Hours after ``start`` at which the profile growing at ``rate`` [m/h] first reaches ``depth``."""
+        grows = rate > 0.0
+        return float(np.min(np.maximum(depth - start[grows], 0.0) / rate[grows])) if grows.any() else math.inf
+
+    blocks = duty.blocks
+    per_hour = [SECONDS_PER_HOUR * rpm_to_hz(b.speed_rpm) * speed_factor for b in blocks]
+    rates = [per_pass[b.torque_nm] * n for b, n in zip(blocks, per_hour, strict=True)]  # [m/h]
+    failure = section.failure_depth_m
+    start = profile(passes)
+    repeats = min(first_reach(start, r, failure) / b.hours for b, r in zip(blocks, rates, strict=True))
+    nb = len(blocks)
+    if not repeats * nb <= MAX_BLOCKS:
+        raise InputError(
+            "degradation.duty",
+            f"unit {unit}: the wear would need more than {MAX_BLOCKS} duty blocks to fail (its fastest block alone "
+            f"{repeats:.3g} repeats of the cycle); allowed: longer blocks, a heavier duty, a larger wear "
+            "coefficient or a smaller failure_depth_um",
+        )
+    hours = cycles = 0.0
+    starts = []  # (hours, cycles, passes, profile, block) at each block's start
+    for j in range(MAX_BLOCKS + nb):
+        b = j % nb
+        p = profile(passes)
+        starts.append((hours, cycles, dict(passes), p, b))
+        left = first_reach(p, rates[b], failure)
+        if left <= blocks[b].hours:
+            failure_hours = hours + left
+            break
+        passes[blocks[b].torque_nm] += blocks[b].hours * per_hour[b]
+        hours, cycles = hours + blocks[b].hours, cycles + blocks[b].hours * per_hour[b]
+    else:  # pragma: no cover - bounded above
+        raise InputError("degradation.duty", f"unit {unit}: the wear has not failed after {MAX_BLOCKS} duty blocks")
+    times = _inspection_times(section, unit, failure_hours)
+    if times is None:  # at depths equally spaced from the initial to the failure depth
+        ends = [float(np.max(s[3] + rates[s[4]] * blocks[s[4]].hours)) for s in starts]
+        times = []
+        for target in np.linspace(float(np.max(starts[0][3])), failure, section.inspections)[:-1]:
+            j = next(i for i, end in enumerate(ends) if end >= target or i == len(ends) - 1)
+            h0, _, _, p, b = starts[j]
+            times.append(h0 + min(first_reach(p, rates[b], float(target)), blocks[b].hours))
+        times.append(failure_hours)
+    starts_h = [s[0] for s in starts]
+    inspections = []
+    for i, t in enumerate(times):
+        last = i == len(times) - 1
+        j = len(starts) - 1 if last else max(0, int(np.searchsorted(starts_h, t, side="right")) - 1)
+        h0, n0, state, _, b = starts[j]
+        dt = (failure_hours if last else t) - h0
+        state = {**state, blocks[b].torque_nm: state[blocks[b].torque_nm] + dt * per_hour[b]}
+        size = float(np.max(profile(state)))
+        at = section.inspect_at or {"torque_nm": blocks[b].torque_nm, "speed_rpm": blocks[b].speed_rpm}
+        history = tuple((t_, n) for t_, n in state.items() if n > 0.0)
+        inspections.append(
+            Inspection(i, float(t), float(n0 + dt * per_hour[b]), size, at["torque_nm"], at["speed_rpm"], last, history)
+        )
+    failure_cycles = starts[-1][1] + (failure_hours - starts[-1][0]) * per_hour[starts[-1][4]]
     return Trajectory(unit, tuple(inspections), float(failure_hours), float(failure_cycles))
 
 
