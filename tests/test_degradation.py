@@ -14,6 +14,7 @@ from cmsim.cli import run
 from cmsim.contact.hertz import effective_modulus, point_contact_pressure_pa
 from cmsim.engine.cases import expand_cases
 from cmsim.engine.cost import estimate_cost
+from cmsim.engine.faults import build_faults
 from cmsim.engine.runner import generate
 from cmsim.engine.scenario import load_scenario, scenario_from_mapping
 from cmsim.engine.trajectories import trajectory
@@ -25,6 +26,7 @@ from cmsim.transmission import paper_transmission
 
 NO_SCATTER = {"paris_coefficient_cov": 0.0, "toughness_cov": 0.0, "wear_coefficient_cov": 0.0, "spall_rate_cov": 0.0}
 CRACK = {"type": "root_crack", "gear": 1, "tooth": 0, "depth_mm": 0.3}
+WEAR = {"type": "flank_wear", "gear": 1, "depth_um": 0.0}
 
 
 def scenario(degradation: dict, **sections):
@@ -173,6 +175,18 @@ def test_a_race_spall_widens_exponentially_under_the_statics_load():
         ({"degradation": {"failure_width_mm": 2.0}}, "degradation.failure_width_mm"),
         ({"degradation": {"scatter": {"paris_cov": 0.1}}}, "degradation.scatter.paris_cov"),
         ({"degradation": {"fault": {**CRACK, "depth_mm": [0.3, 0.4]}}}, "degradation.fault.depth_mm"),
+        ({"degradation": {"failure_depth_um": 10.0}}, "degradation.failure_depth_um"),
+        ({"degradation": {"fault": WEAR, "failure_depth_um": 200.0}}, "degradation.failure_depth_um"),
+        ({"degradation": {"fault": WEAR, "failure_depth_um": -1.0}}, "degradation.failure_depth_um"),
+        ({"degradation": {"fault": {**WEAR, "depth_um": 25.0}}}, "degradation.fault.depth_um"),
+        ({"degradation": {"fault": WEAR, "failure_width_mm": 2.0}}, "degradation.failure_width_mm"),
+        ({"degradation": {"fault": {**WEAR, "depth_um": [1.0, 2.0]}}}, "degradation.fault.depth_um"),
+        (
+            {"degradation": {"fault": {**WEAR, "wear_history": [{"torque_nm": 40.0, "passes": -1.0}]}}},
+            "degradation.fault.wear_history[0].passes",
+        ),
+        ({"degradation": {"fault": {**WEAR, "wear_torque_nm": 0.0}}}, "degradation.fault.wear_torque_nm"),
+        ({"degradation": {"fault": {**WEAR, "gear": 3}}}, "degradation.fault.gear"),
     ],
 )
 def test_bad_degradation_input_is_one_line_naming_the_key(change, field):
@@ -231,3 +245,125 @@ def test_a_shipped_trajectory_dataset_and_its_prognostics(tmp_path, name, capsys
         assert g["rul_hours"].iloc[-1] == 0.0 and g["failed"].iloc[-1] and not g["failed"].iloc[:-1].any()
     assert run(["prognostics", str(root), "--smooth", "2"]) == 0
     assert "monotonicity" in capsys.readouterr().out
+
+
+WEAR_DUTY = [
+    {"hours": 50.0, "torque_nm": 40.0, "speed_rpm": 1500.0},
+    {"hours": 10.0, "torque_nm": 100.0, "speed_rpm": 1500.0},
+]
+
+
+def single_zone_pass_depth(pair, which: int, torque1_nm: float, radius_m, k: float):
+    """Archard's depth per pass [m] at radii of the worn gear's flank inside single-pair contact: the load
+    T_1 / r_b1, Hertz's line contact of the two involutes (radii of curvature from the line of action) and
+    the flanks' rolling speeds omega_i rho_i (Flodin & Andersson 1997)."""
+    geo = pair_geometry(pair)
+    tooth = geo.tooth1 if which == 1 else geo.tooth2
+    rho = np.sqrt(np.asarray(radius_m) ** 2 - tooth.base_radius_m**2)
+    ell = rho if which == 1 else geo.line_of_action_length_m - rho  # from T1 along the line of action
+    rho1, rho2 = ell, geo.line_of_action_length_m - ell
+    ratio = pair.gear1.teeth / pair.gear2.teeth
+    g1, g2 = pair.gear1, pair.gear2
+    e_star = 1.0 / ((1 - g1.poisson_ratio**2) / g1.youngs_modulus_pa + (1 - g2.poisson_ratio**2) / g2.youngs_modulus_pa)
+    force, b = torque1_nm / geo.tooth1.base_radius_m, g1.face_width_m
+    a = np.sqrt(4.0 * force * (rho1 * rho2 / (rho1 + rho2)) / (math.pi * b * e_star))
+    sliding = np.abs(rho1 - ratio * rho2)  # v_1 - v_2 per unit omega_1
+    speed = rho1 if which == 1 else ratio * rho2
+    single = (ell > geo.single_contact_start_m + 0.1 * geo.base_pitch_m) & (
+        ell < geo.single_contact_end_m - 0.1 * geo.base_pitch_m
+    )
+    return k * force / (2 * a * b) * 2.0 * a * sliding / speed, single
+
+
+def replay_passes(duty, hours: float, per_input_rev: float) -> dict:
+    """Passes of the worn flank at each torque in the first ``hours`` of the repeated duty."""
+    passes, t, i = {}, 0.0, 0
+    while t < hours:
+        block = duty[i % len(duty)]
+        h = min(block["hours"], hours - t)
+        passes[block["torque_nm"]] = passes.get(block["torque_nm"], 0.0) + h * 60.0 * block["speed_rpm"] * per_input_rev
+        t, i = t + h, i + 1
+    return passes
+
+
+def test_flank_wear_is_the_sum_of_archard_passes_over_the_duty_blocks():
+    s = scenario({"fault": WEAR, "duty": WEAR_DUTY, "scatter": NO_SCATTER, "inspections": 8})
+    traj = trajectory(s.machine, s.degradation, 0)
+    t = paper_transmission()
+    k = growth.ArchardWear().coefficient_m2_per_n
+    checked = 0
+    for inspection in traj.inspections[1:]:
+        (wear,), _ = build_faults(s.degradation.grown_fault(inspection.size_m, inspection.wear_history), s.machine)
+        radius = np.array(wear.radius_m)
+        passes = replay_passes(WEAR_DUTY, inspection.life_hours, 1.0)  # one pass per revolution of gear 1
+        expected = 0.0
+        for torque, n in passes.items():
+            depth, single = single_zone_pass_depth(t, 1, torque * 28 / 28, radius, k)
+            expected = expected + n * depth
+        assert single.sum() >= 8
+        np.testing.assert_allclose(
+            wear.depth_at(radius[single]), expected[single], rtol=1e-3, atol=1e-6 * expected.max()
+        )
+        assert inspection.size_m == pytest.approx(max(wear.depth_m), rel=1e-12)
+        assert inspection.life_cycles == pytest.approx(sum(passes.values()), rel=1e-12)
+        checked += 1
+    assert checked == 7
+    sizes = [i.size_m for i in traj.inspections]
+    ruls = [traj.rul(i)[0] for i in traj.inspections]
+    assert sizes[0] == 0.0 and np.all(np.diff(sizes) > 0) and np.all(np.diff(ruls) < 0)
+    assert sizes[-1] == pytest.approx(20e-6, rel=1e-9) and ruls[-1] == pytest.approx(0.0, abs=1e-9)
+    assert [i.failed for i in traj.inspections] == [False] * 7 + [True]
+
+
+def test_flank_wear_trajectories_scatter_by_unit_and_reproduce():
+    s = scenario({"fault": {**WEAR, "depth_um": 2.0}, "duty": WEAR_DUTY, "schedule": "size"})
+    trajectories = [trajectory(s.machine, s.degradation, u) for u in range(3)]
+    assert len({t.failure_hours for t in trajectories}) == 3  # each unit its own Archard coefficient
+    assert trajectory(s.machine, s.degradation, 2) == trajectories[2]
+    for traj in trajectories:  # equal depth steps from the initial 2 um to the failure depth
+        sizes = [i.size_m for i in traj.inspections]
+        np.testing.assert_allclose(sizes, np.linspace(2e-6, 20e-6, 6), rtol=1e-9)
+    first, again = (
+        expand_cases(s),
+        expand_cases(scenario({"fault": {**WEAR, "depth_um": 2.0}, "duty": WEAR_DUTY, "schedule": "size"})),
+    )
+    assert [c.case_id for c in first] == [c.case_id for c in again] and len(first) == 18
+    # the initial fault keeps the shape of its own keys (Archard's at 100 N m) and its depth
+    start = next(c for c in first if c.params["life"]["inspection"] == 0)
+    (initial,), _ = build_faults(start.params["fault"], s.machine)
+    (given,), _ = build_faults({**WEAR, "depth_um": 2.0}, s.machine)
+    np.testing.assert_allclose(initial.depth_m, given.depth_m, rtol=1e-9, atol=1e-18)
+    assert json.loads(json.dumps(first[3].params["fault"])) == first[3].params["fault"]
+
+
+def test_flank_wear_on_a_train_wears_the_idler_by_its_own_mesh():
+    from cmsim.drivetrain import mesh_pair
+
+    base = load_scenario(Path("scenarios/idler.toml")).resolved
+    fault = {"type": "flank_wear", "gear": "g_idler", "mesh": "m2", "depth_um": 0.0}
+    duty = [{"hours": 20.0, "torque_nm": 30.0, "speed_rpm": 1450.0}]
+    data = {
+        "name": "idler_wear",
+        "seed": 3,
+        "transmission": base["transmission"],
+        "record": {"duration_s": 0.04, "settle_s": 0.01, "channels": ["housing_accel"]},
+        "sweep": {"repeats": 1},
+        "model": {"positions": 16},
+        "degradation": {"fault": fault, "duty": duty, "scatter": NO_SCATTER, "inspections": 4, "units": 1},
+    }
+    s = scenario_from_mapping(data)
+    traj = trajectory(s.machine, s.degradation, 0)
+    inspection = traj.inspections[2]
+    # the idler (31 teeth) turns at 25/31 of the input; in m2 it drives the 40-tooth output: T = 30 x 31/40
+    per_rev = 25.0 / 31.0
+    assert inspection.life_cycles == pytest.approx(inspection.life_hours * 60.0 * 1450.0 * per_rev, rel=1e-12)
+    (wear,), _ = build_faults(s.degradation.grown_fault(inspection.size_m, inspection.wear_history), s.machine)
+    assert wear.gear == "g_idler" and wear.mesh == "m2"
+    radius = np.array(wear.radius_m)
+    pair = mesh_pair(s.machine, "m2")
+    k = growth.ArchardWear().coefficient_m2_per_n
+    depth, single = single_zone_pass_depth(pair, 1, 30.0 * 31.0 / 40.0, radius, k)
+    np.testing.assert_allclose(
+        wear.depth_at(radius[single]), inspection.life_cycles * depth[single], rtol=1e-3, atol=1e-6 * depth.max()
+    )
+    assert traj.inspections[-1].size_m == pytest.approx(20e-6, rel=1e-9)
