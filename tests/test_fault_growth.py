@@ -237,3 +237,42 @@ def test_scatter_draws_have_the_stated_moments():
     k_ic = np.array([law.paris.fracture_toughness_mpa_sqrt_m for law in laws])
     assert k_ic.std() / 60.0 == pytest.approx(0.1, abs=0.015)
     assert draw_growth_laws(np.random.default_rng(3)) == draw_growth_laws(np.random.default_rng(3))
+
+
+def test_flank_wear_fault_type_moves_the_te_as_its_gaps_open(paper, paper_pair):
+    from cmsim.engine.faults import build_faults, parse_faults
+
+    n, pair = 64, paper_pair
+    healthy, _ = mesh_table(paper, 100.0, positions=n, cache=False)
+    te = healthy.transmission_error_m
+    rb1, a, pb = pair.tooth1.base_radius_m, pair.start_of_contact_m, pair.base_pitch_m
+    ell = rb1 * (healthy.period_rotation_rad + pair.working_pressure_angle_rad + pair.tooth1.base_half_angle_rad)
+    u = np.mod(ell - a, pb) / pb
+    # the pairs on the path of contact: at L = A + u p_b, and at L + p_b while that is before its end E
+    double = a + (u + 1.0) * pb <= pair.end_of_contact_m
+    radius = [np.sqrt(rb1**2 + (a + (u + j) * pb) ** 2) for j in (0, 1)]
+    for depth_um, decreases in ((2.0, True), (5.0, None)):
+        (variant,) = parse_faults([{"type": "flank_wear", "gear": 1, "depth_um": depth_um}], paper)
+        (wear,), _ = build_faults(variant, paper)
+        assert max(wear.depth_m) == pytest.approx(depth_um * 1e-6, rel=1e-12)
+        worn, _ = mesh_table(paper, 100.0, positions=n, cache=False, faults=(wear,))
+        change = worn.transmission_error_m[:n] - te
+        loaded = worn.pairs_loaded[:n]
+        clean = (healthy.pairs_loaded == np.where(double, 2, 1)) & (loaded == healthy.pairs_loaded)
+        assert clean.sum() >= 40
+        single = clean & ~double
+        # one loaded pair: its gap opens by the worn depth at its radius on gear 1, the TE by as much
+        opening = wear.depth_at(radius[0])
+        np.testing.assert_allclose(change[single], opening[single], rtol=1e-6, atol=1e-12 * depth_um)
+        # two: the load is shared, so the TE moves by no less than the smaller opening, no more than the larger
+        second = np.where(double, wear.depth_at(radius[1]), opening)
+        lo, hi = np.minimum(opening, second), np.maximum(opening, second)
+        tol = 1e-9 * depth_um * 1e-6
+        assert np.all(change[clean] >= lo[clean] - tol) and np.all(change[clean] <= hi[clean] + tol)
+        # the peak-to-peak within the envelope the openings give
+        got = np.ptp(worn.transmission_error_m[:n][clean])
+        least = np.max((te + lo)[clean]) - np.min((te + hi)[clean])
+        most = np.max((te + hi)[clean]) - np.min((te + lo)[clean])
+        assert least - tol <= got <= most + tol
+        if decreases:  # Archard's wear is deepest at the driver's root, in the double-pair zone, as a relief
+            assert most < np.ptp(te[clean]) and got < np.ptp(te[clean])
