@@ -27,6 +27,7 @@ TABLES = {
     "missing_tooth": {"type": "missing_tooth", "gear": 1, "tooth": 5},
     "eccentricity": {"type": "eccentricity", "gear": 2, "eccentricity_um": 20.0},
     "profile_errors": {"type": "profile_errors", "gear": 1, "quality_grade": 7},
+    "flank_wear": {"type": "flank_wear", "gear": 2, "depth_um": 8.0},
     "outer_race": {"type": "outer_race", "bearing": "1b1", "width_mm": 1.0, "depth_um": 10.0},
     "inner_race": {"type": "inner_race", "bearing": "2b2", "width_mm": 1.0, "depth_um": 15.0},
     "ball": {"type": "ball", "bearing": "1b2", "width_mm": 0.5, "depth_um": 5.0},
