@@ -27,7 +27,7 @@ from cmsim.dynamics.dofs import N_DOF, dof
 from cmsim.dynamics.options import RunOptions
 from cmsim.dynamics.simulate import output_row, prepare, simulate
 from cmsim.errors import InputError
-from cmsim.faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness, defect_depth_m
+from cmsim.faults.bearing import BallDefect, ExtraClearance, RaceDefect, Waviness, defect_depth_m, edge_impact
 from cmsim.features.envelope import envelope_line_amplitudes, envelope_spectrum
 from cmsim.features.spectrum import amplitude_spectrum
 from cmsim.geometry import orders_of_bearing
@@ -342,6 +342,35 @@ def test_energy_balance_with_an_outer_race_defect(runs):
 
 
 @pytest.mark.slow
+def test_an_edged_spall_strikes_harder_as_it_widens(runs, orders):
+    """The ball's strike on an edged spall's trailing edge grows with the width (A. Moazen Ahmadi,
+    D. Petersen & C. Howard, MSSP 52-53 (2015) 309-326): the BPFO line of the housing's envelope above
+    its mode (10-30 kHz) rises from 1 to 2 to 3 mm (the depth in proportion, 80 um per mm)."""
+    bpfo = orders.bpfo * SHAFT_HZ
+
+    def line(profile, width_mm):
+        spall = RaceDefect("1b1", "outer", width_mm * 1e-3, 80e-6 * width_mm, profile=profile)
+        x = housing(runs([spall], 0.3))
+        return float(envelope_line_amplitudes(x, FS, [bpfo], band_hz=(10000.0, 30000.0))[0])
+
+    edged = [line("edged", w) for w in (1.0, 2.0, 3.0)]
+    assert edged[0] < 0.8 * edged[1] and edged[1] < 0.8 * edged[2], edged
+
+
+@pytest.mark.slow
+def test_energy_balance_with_an_edged_spall(runs):
+    """The balance closes with an edged spall too: its impacts' power on the shaft is in P_parametric."""
+    spall = RaceDefect("1b1", "outer", 2e-3, 160e-6, profile="edged")
+    r = runs([spall], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
+    t = r["time_s"]
+    p_in, p_out = r["power_input_w"].astype(float), r["power_output_w"].astype(float)
+    p_d, p_p = r["power_dissipated_w"].astype(float), r["power_parametric_w"].astype(float)
+    work = np.trapezoid(p_in + p_p - p_out - p_d, t)
+    change = float(r["mechanical_energy_j"][-1]) - float(r["mechanical_energy_j"][0])
+    assert abs(work - change) < 0.01 * np.trapezoid(p_d, t)
+
+
+@pytest.mark.slow
 def test_kernel_matches_dop853_with_faults(paper):
     """The rotated ball angles with fault terms at the stage times (RK4) against exact time terms (DOP853)."""
     faults = (
@@ -374,6 +403,40 @@ def test_defect_depth_is_bounded_by_the_sagitta():
     assert defect_depth_m(1e-3, 50e-6, 12.7e-3) == pytest.approx(19.716e-6, abs=1e-9)
     assert defect_depth_m(1e-3, 10e-6, 12.7e-3) == 10e-6
     assert defect_depth_m(20e-3, 1e-3, 12.7e-3) == 1e-3  # wider than the ball: the bottom is reached
+
+
+@pytest.mark.parametrize("width_m, depth_m", [(2e-3, 200e-6), (3e-3, 60e-6)])
+def test_edge_impact_is_the_momentum_of_the_ball_at_the_kink_over_hertz_time(width_m, depth_m):
+    """A ball over an edged spall: its centre's path R - sqrt(R^2 - s^2) kinks where it passes from edge
+    to edge (a spall deeper than the sagitta) or lands on and leaves the bottom; the race gives the
+    ball's mass m = rho pi D^3 / 6 the jump of its radial velocity V = r omega x (slope jump), over
+    Hertz's contact time 2.87 (m^2 / (R E*^2 V))^(1/5) (Johnson 1985, eq. 11.24)."""
+    ball_d, race_d, omega = 12.7e-3, 77.706e-3, 62.0
+    e, nu, rho = 208e9, 0.3, 7810.0
+    big_r, r = ball_d / 2, race_d / 2
+    hit = edge_impact(width_m, depth_m, ball_d, race_d, omega)
+    c = width_m / 2
+    sagitta = big_r - math.sqrt(big_r**2 - c**2)
+    if depth_m >= sagitta:  # 2 mm, 200 um: sagitta 79.2 um; the slope at the centre c / sqrt(R^2 - c^2) each side
+        assert hit.offset_rad == 0.0
+        jump = 2 * c / math.sqrt(big_r**2 - c**2)
+    else:  # 3 mm, 60 um: lands at s_b = sqrt(2 R h - h^2) = 0.8709 mm from each edge
+        s_b = math.sqrt(2 * big_r * depth_m - depth_m**2)
+        assert s_b == pytest.approx(0.8709e-3, rel=1e-4)
+        assert hit.offset_rad == pytest.approx((c - s_b) / r, rel=1e-12)
+        jump = s_b / (big_r - depth_m)
+    mass = rho * math.pi * ball_d**3 / 6  # 8.38 g
+    v = jump * r * omega
+    assert hit.impulse_n_s == pytest.approx(mass * v, rel=1e-12)
+    e_star = e / (2 * (1 - nu**2))
+    assert hit.duration_s == pytest.approx(2.87 * (mass**2 / (big_r * e_star**2 * v)) ** 0.2, rel=1e-12)
+    assert 20e-6 < hit.duration_s < 100e-6  # tens of microseconds: resolved by the 75 kHz record's substeps
+    # a spall twice as large: a deep one's strike (the trailing edge's) grows as its width, a shallow one's
+    # as the square root of its depth
+    ratio = edge_impact(2 * width_m, 2 * depth_m, ball_d, race_d, omega).impulse_n_s / hit.impulse_n_s
+    assert ratio > 2.0 if depth_m >= sagitta else ratio == pytest.approx(math.sqrt(2), rel=0.02)
+    # no motion about the spall, no impact
+    assert edge_impact(width_m, depth_m, ball_d, race_d, 0.0).impulse_n_s == 0.0
 
 
 def test_labels():
@@ -412,6 +475,8 @@ def test_faults_beyond_the_geometry_are_refused(paper, make, field, words):
         (lambda: ExtraClearance(3, 1e-6), "bearing", "allowed: 1b1, 1b2, 2b1, 2b2 on the seed's transmission"),
         (lambda: RaceDefect("1b1", "outter", 1e-3, 1e-5), "race", "did you mean 'outer'"),
         (lambda: RaceDefect("1b1", "outer", 0.0, 1e-5), "width_m", "allowed: > 0"),
+        (lambda: RaceDefect("1b1", "outer", 1e-3, 1e-5, profile="edge"), "profile", "did you mean 'edged'"),
+        (lambda: RaceDefect("1b1", "outer", 1e-3, 1e-5, profile=2), "profile", "allowed: 'half_sine', 'edged'"),
         (lambda: BallDefect("1b1", 1e-3, -1e-5), "depth_m", "allowed: > 0"),
         (lambda: BallDefect("1b1", 1e-3, 1e-5, ball=-1), "ball", "allowed: >= 0"),
         (lambda: Waviness("2b2", "inner", 0, 1e-6), "order", "allowed: >= 1"),

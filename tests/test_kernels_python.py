@@ -160,6 +160,39 @@ def test_edged_race_defect_is_the_path_of_the_ball_over_the_edges(plain_kernels)
     np.testing.assert_allclose(losses, expected, rtol=1e-9, atol=1e-18)
 
 
+@pytest.mark.parametrize("offset", [0.0, 0.02])
+def test_edged_spall_impact_is_a_half_sine_of_its_impulse_after_each_kink(plain_kernels, offset):
+    """The impact force on a ball passing a kink at cage speed omega: (pi J / 2 t_c) sin(pi tau / t_c) for
+    0 <= tau < t_c after it, so that its integral over the passage is the impulse J (one kink at the
+    centre, or two at +-offset)."""
+    ball_r, race_r, half, depth, impulse, duration, cage = 6.35e-3, 38.85e-3, 0.04, 2e-4, 3e-3, 5e-5, 60.0
+    times = np.linspace(-1.5e-3, 1.5e-3, 30001)  # the ball's passage: u = cage t about the centre
+    forces = []
+    for t in times:
+        p, balls_cs = one_bearing(
+            np.array([cage * t]),
+            faults=[(K.FK_RACE_DEFECT, 0, 0.0, 0.0, half, depth, ball_r, race_r, offset, impulse, duration)],
+        )
+        p.bearings.reals[0, K.BR_CAGE_SPEED] = cage
+        plain_kernels.fault_terms(0.0, p, balls_cs)
+        forces.append(balls_cs[0, 0, K.B_F])
+    forces = np.array(forces)
+    kinks = (0.0,) if offset == 0.0 else (-offset, offset)
+    expected = np.zeros_like(times)
+    for u_k in kinks:
+        tau = times - u_k / cage
+        inside = (tau >= 0) & (tau < duration)
+        expected[inside] += 0.5 * math.pi * impulse / duration * np.sin(math.pi * tau[inside] / duration)
+    np.testing.assert_allclose(forces, expected, rtol=1e-9, atol=1e-9)
+    assert np.trapezoid(forces, times) == pytest.approx(len(kinks) * impulse, rel=1e-3)
+    # the impact adds to the ball's contact force, along the ball's direction, even off the race (d <= 0)
+    p, balls_cs = one_bearing(np.array([0.3]))
+    balls_cs[0, 0, K.B_F] = 250.0
+    np.testing.assert_allclose(
+        kernel_force(plain_kernels, 0.0, 0.0, p, balls_cs), [250.0 * math.cos(0.3), 250.0 * math.sin(0.3)]
+    )
+
+
 def test_ball_defect_acts_on_its_ball_when_it_faces_a_race(plain_kernels):
     psi = 2 * math.pi / BALLS * np.arange(BALLS)
     half, depth, ball = 0.03, 4e-6, 4
