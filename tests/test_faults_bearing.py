@@ -326,18 +326,25 @@ def test_outer_race_defect_is_placed_in_the_load_zone(paper):
     assert np.all(b_int[[1, 2], K.BI_FAULTS] == 0)
 
 
-@pytest.mark.slow
-def test_energy_balance_with_an_outer_race_defect(runs):
-    """P_in + P_parametric = P_out + P_dissipated + dE/dt, integrated, with the defect's e_j in E and P_parametric."""
-    r = runs([RaceDefect("1b1", "outer", **DEFECT)], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
+def assert_energy_balance(r):
+    """P_in + P_parametric = P_out + P_dissipated + dE/dt, integrated over the record, within 1 % of the
+    dissipated energy."""
     t = r["time_s"]
     p_in, p_out = r["power_input_w"].astype(float), r["power_output_w"].astype(float)
     p_d, p_p = r["power_dissipated_w"].astype(float), r["power_parametric_w"].astype(float)
     work = np.trapezoid(p_in + p_p - p_out - p_d, t)
     change = float(r["mechanical_energy_j"][-1]) - float(r["mechanical_energy_j"][0])
     assert abs(work - change) < 0.01 * np.trapezoid(p_d, t)
+
+
+@pytest.mark.slow
+def test_energy_balance_with_an_outer_race_defect(runs):
+    """The balance closes with the defect's e_j in E and P_parametric."""
+    r = runs([RaceDefect("1b1", "outer", **DEFECT)], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
+    assert_energy_balance(r)
     # the defect's strikes do show in the parametric power (the ball dropping into the defect and climbing out)
     healthy = runs((), 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
+    p_p = r["power_parametric_w"].astype(float)
     assert np.abs(p_p).max() > 1.5 * np.abs(healthy["power_parametric_w"]).max()
 
 
@@ -348,12 +355,12 @@ def test_an_edged_spall_strikes_harder_as_it_widens(runs, orders):
     its mode (10-30 kHz) rises from 1 to 2 to 3 mm (the depth in proportion, 80 um per mm)."""
     bpfo = orders.bpfo * SHAFT_HZ
 
-    def line(profile, width_mm):
-        spall = RaceDefect("1b1", "outer", width_mm * 1e-3, 80e-6 * width_mm, profile=profile)
+    def line(width_mm):
+        spall = RaceDefect("1b1", "outer", width_mm * 1e-3, 80e-6 * width_mm, profile="edged")
         x = housing(runs([spall], 0.3))
         return float(envelope_line_amplitudes(x, FS, [bpfo], band_hz=(10000.0, 30000.0))[0])
 
-    edged = [line("edged", w) for w in (1.0, 2.0, 3.0)]
+    edged = [line(w) for w in (1.0, 2.0, 3.0)]
     assert edged[0] < 0.8 * edged[1] and edged[1] < 0.8 * edged[2], edged
 
 
@@ -361,13 +368,7 @@ def test_an_edged_spall_strikes_harder_as_it_widens(runs, orders):
 def test_energy_balance_with_an_edged_spall(runs):
     """The balance closes with an edged spall too: its impacts' power on the shaft is in P_parametric."""
     spall = RaceDefect("1b1", "outer", 2e-3, 160e-6, profile="edged")
-    r = runs([spall], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True)
-    t = r["time_s"]
-    p_in, p_out = r["power_input_w"].astype(float), r["power_output_w"].astype(float)
-    p_d, p_p = r["power_dissipated_w"].astype(float), r["power_parametric_w"].astype(float)
-    work = np.trapezoid(p_in + p_p - p_out - p_d, t)
-    change = float(r["mechanical_energy_j"][-1]) - float(r["mechanical_energy_j"][0])
-    assert abs(work - change) < 0.01 * np.trapezoid(p_d, t)
+    assert_energy_balance(runs([spall], 0.3, friction=0.03, cage_slip=0.01, energy_audit=True))
 
 
 @pytest.mark.slow

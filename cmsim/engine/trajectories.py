@@ -317,20 +317,10 @@ def trajectory(machine, section: DegradationSection, unit: int) -> Trajectory:
         hours, cycles = hours + block.hours, cycles + n_block
     else:  # pragma: no cover - bounded above
         raise InputError("degradation.duty", f"unit {unit}: the fault has not failed after {MAX_BLOCKS} duty blocks")
-    if section.every_hours is not None:
-        times = list(np.arange(0.0, failure_hours, section.every_hours))
-        if len(times) >= 500:
-            raise InputError(
-                "degradation.every_hours",
-                f"gives {len(times)} inspections before unit {unit} fails at {failure_hours:.4g} h; "
-                "allowed: at most 500",
-            )
-        times.append(failure_hours)
-    elif section.schedule == "size":  # at sizes equally spaced to the failure size
+    times = _inspection_times(section, unit, failure_hours)
+    if times is None:  # at sizes equally spaced to the failure size
         times = _times_of_sizes(starts, loads, advance, to_failure, failure_cycles, section.inspections)
         times.append(failure_hours)
-    else:
-        times = list(np.linspace(0.0, failure_hours, section.inspections))
     starts_h = [s[0] for s in starts]
     inspections = []
     for i, t in enumerate(times):
