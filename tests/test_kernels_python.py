@@ -185,12 +185,18 @@ def test_edged_spall_impact_is_a_half_sine_of_its_impulse_after_each_kink(plain_
         expected[inside] += 0.5 * math.pi * impulse / duration * np.sin(math.pi * tau[inside] / duration)
     np.testing.assert_allclose(forces, expected, rtol=1e-9, atol=1e-9)
     assert np.trapezoid(forces, times) == pytest.approx(len(kinks) * impulse, rel=1e-3)
-    # the impact adds to the ball's contact force, along the ball's direction, even off the race (d <= 0)
+    # the impact adds to the contact force of a ball the rings press (past the play), along its direction,
+    # even where the defect takes it off the race; a ball within the play takes none
     p, balls_cs = one_bearing(np.array([0.3]))
     balls_cs[0, 0, K.B_F] = 250.0
+    balls_cs[0, 0, K.B_E] = 1e-3
+    r = PLAY + 1e-6
     np.testing.assert_allclose(
-        kernel_force(plain_kernels, 0.0, 0.0, p, balls_cs), [250.0 * math.cos(0.3), 250.0 * math.sin(0.3)]
+        kernel_force(plain_kernels, r * math.cos(0.3), r * math.sin(0.3), p, balls_cs),
+        [250.0 * math.cos(0.3), 250.0 * math.sin(0.3)],
     )
+    r = PLAY - 1e-6
+    assert np.all(kernel_force(plain_kernels, r * math.cos(0.3), r * math.sin(0.3), p, balls_cs) == 0.0)
 
 
 def test_ball_defect_acts_on_its_ball_when_it_faces_a_race(plain_kernels):

@@ -33,7 +33,8 @@ of ``_layout``:
   reference at t = 0 and its rate (defect centre, crest of the waviness or
   the ball's spin angle) [rad, rad/s], the half-width of the defect [rad] or
   the order of the waviness, the depth reached or the waviness amplitude [m], and for an edged race
-  defect the ball radius and the race radius [m] (0, 0: the half-sine profile)
+  defect the ball radius and the race radius [m] (0, 0: the half-sine profile), its kinks' offset
+  [rad], its impacts' impulse [N s] and duration [s] (0 0 0: none)
   (:func:`fault_terms`; packed by :mod:`cmsim.dynamics.pack` from
   :mod:`cmsim.faults.bearing`); p.bearings.slip (B, Zmax, knots): each ball's slip angle
   at the knots t_k = k * p.drive.reals[OP_SLIP_DT], interpolated linearly.
@@ -139,8 +140,11 @@ def bearing_forces(q, acc, b_int, b_real, balls_cs, housing):
         for j in range(b_int[b, BI_BALLS]):
             c = balls_cs[b, j, 0]
             sn = balls_cs[b, j, 1]
-            d = x * c + y * sn - play - balls_cs[b, j, B_E]
-            f = balls_cs[b, j, B_F]  # an edged spall's impact on the ball (0 without)
+            pressed = x * c + y * sn - play  # the rings' approach at the ball, past the play
+            d = pressed - balls_cs[b, j, B_E]
+            f = 0.0
+            if pressed > 0.0:  # an edged spall's impact on a ball the rings press into it (0 without)
+                f = balls_cs[b, j, B_F]
             if d > 0.0:
                 f += kh * d * math.sqrt(d)
             fx += f * c
@@ -476,14 +480,15 @@ def parametric_power(t, y, p, balls_cs, mesh_cache, work_balls, work_mesh):
             power += du_dw * rate / (grid[ta + 1] - grid[ta])
     qd = y[q.shape[0] :]
     shafts = shaft_force_power(qd, p.roles.speed_factor, p.forces.ints, p.forces.reals, mesh_cache)
-    return power + rigid_normal_power(q, qd, p, mesh_cache) + shafts + impact_power(qd, p, balls_cs)
+    return power + rigid_normal_power(q, qd, p, mesh_cache) + shafts + impact_power(q, qd, p, balls_cs)
 
 
 @njit(cache=True)
-def impact_power(qd, p, balls_cs):
+def impact_power(q, qd, p, balls_cs):
     """Power of the edged spalls' impacts on the shaft nodes [W]: -sum_j F_j (u_j . n_j), n_j the ball's
-    direction, F_j its impact force (balls_cs[..., B_F]; an imposed force, like the kinematics')."""
-    b_int = p.bearings.ints
+    direction, F_j its impact force (balls_cs[..., B_F], on the balls the rings press: :func:`bearing_forces`;
+    an imposed force, like the kinematics')."""
+    b_int, b_real = p.bearings.ints, p.bearings.reals
     power = 0.0
     for b in range(b_int.shape[0]):
         if b_int[b, BI_FAULTS] == 0:
@@ -491,8 +496,9 @@ def impact_power(qd, p, balls_cs):
         ix = b_int[b, BI_DOF]
         for j in range(b_int[b, BI_BALLS]):
             f = balls_cs[b, j, B_F]
-            if f != 0.0:
-                power -= f * (qd[ix] * balls_cs[b, j, 0] + qd[ix + 1] * balls_cs[b, j, 1])
+            c, sn = balls_cs[b, j, 0], balls_cs[b, j, 1]
+            if f != 0.0 and q[ix] * c + q[ix + 1] * sn - b_real[b, BR_PLAY] > 0.0:
+                power -= f * (qd[ix] * c + qd[ix + 1] * sn)
     return power
 
 

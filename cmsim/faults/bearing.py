@@ -51,7 +51,9 @@ Faults
     it leaves it) the ball's radial velocity jumps, and the race gives its
     mass that momentum in a Hertzian impact (:func:`edge_impact`): a
     half-sine force of that impulse and Hertz's contact time, added to the
-    ball's contact force. The balls are otherwise massless (their force
+    ball's contact force while the rings press the ball (their approach
+    at it exceeds the play: a ball out of the load zone is not driven
+    along the path). The balls are otherwise massless (their force
     passes to both rings at once), and the impact's size and duration are
     those of the run's reference speed.
 :class:`BallDefect`
