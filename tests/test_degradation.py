@@ -76,8 +76,10 @@ def test_a_crack_grows_by_the_paris_integral_over_a_two_level_duty():
     traj = trajectory(s.machine, s.degradation, 0)
     per_nm, h = tooth_terms()
     per_hour = 60.0 * 1500.0  # one cycle per revolution of gear 1
-    # replay the blocks with the quadrature: each block's cycles take the crack from a to the next a
-    a, hours, cycles_at = 0.3e-3, 0.0, []
+    # replay the blocks with the quadrature: each block's cycles take the crack from a to the next a, its
+    # depth across the tooth (the crack's length 0.3 mm at 45 deg to the centre line, times sin 45 deg)
+    across = math.sin(math.pi / 4)
+    a, hours, cycles_at = 0.3e-3 * across, 0.0, []
     blocks = [(d["hours"], d["torque_nm"] * 28 / 28 * per_nm) for d in duty]
     k = 0
     while True:
@@ -97,7 +99,8 @@ def test_a_crack_grows_by_the_paris_integral_over_a_two_level_duty():
         cycles_at.append(hours)
     assert traj.failure_hours == pytest.approx(failure_h, rel=5e-3)
     assert traj.failure_cycles == pytest.approx(failure_h * per_hour, rel=5e-3)
-    assert traj.inspections[-1].size_m == pytest.approx(growth.paris_critical_depth_m(blocks[k % 2][1], h), rel=1e-9)
+    critical = growth.paris_critical_depth_m(blocks[k % 2][1], h)
+    assert traj.inspections[-1].size_m == pytest.approx(critical / across, rel=1e-9)
 
 
 def test_trajectories_grow_to_failure_with_their_useful_life_falling_to_zero():

@@ -6,7 +6,8 @@ The loads the growth laws read, per duty block (torque T on the output, speed n 
   zero-to-maximum cycle per revolution of the cracked gear, the single-pair load F_n = T_gear / r_b
   (:func:`~cmsim.faults.growth.single_pair_force_n`, the largest tooth load over the mesh cycle without
   dynamic factor) at the outer point of single-pair contact of that gear (ISO 6336-3 method B), and the
-  tooth's critical-section thickness;
+  tooth's critical-section thickness; the law grows the crack's depth across the tooth, a = q sin(nu) for
+  the fault's length q at its angle nu to the centre line (the fault's size is q);
 - a flank spall (exponential growth, :func:`~cmsim.faults.growth.spall_width_m`): the Hertz pressure of
   that load at the spall's radius, the line contact of the two involutes there (radii of curvature
   sqrt(r^2 - r_b^2) and the rest of the line of action, :func:`cmsim.contact.hertz.hertz_half_width`),
@@ -45,7 +46,7 @@ import numpy as np
 from ..errors import InputError
 from ..faults import growth
 from ..population.units import machine_parts
-from ..units import rpm_to_hz
+from ..units import deg_to_rad, rpm_to_hz
 from .degradation_section import DegradationSection
 
 __all__ = ["Inspection", "Trajectory", "trajectory", "MAX_BLOCKS"]
@@ -207,17 +208,28 @@ def _static_bearing_load_n(machine, bearing: str, torque_nm: float, speed_rpm: f
     return float(math.hypot(fx, fy))
 
 
+def _crack_projection(section: DegradationSection) -> float:
+    """sin(nu): a root crack of length q at nu to the tooth's centre line is q sin(nu) deep across the
+    tooth, the depth the Paris law's edge-crack factor reads and the cracked section of the tooth's
+    compliance loses (:class:`cmsim.contact.compliance.AnalyticCompliance`)."""
+    return math.sin(deg_to_rad(float(section.fault["angle_deg"])))
+
+
 def _law_functions(section: DegradationSection, laws, thickness_m: float):
     """(advance(size, cycles, stress), cycles_to_failure(size, stress)) of the section's fault."""
     if section.fault["type"] == "root_crack":
+        across = _crack_projection(section)
 
         def advance(size, cycles, stress):
-            return float(
-                growth.paris_depth_m(size, cycles, stress_range_pa=stress, thickness_m=thickness_m, law=laws.paris)
+            depth = growth.paris_depth_m(
+                size * across, cycles, stress_range_pa=stress, thickness_m=thickness_m, law=laws.paris
             )
+            return float(depth) / across
 
         def to_failure(size, stress):
-            return growth.paris_cycles_to_failure(size, stress_range_pa=stress, thickness_m=thickness_m, law=laws.paris)
+            return growth.paris_cycles_to_failure(
+                size * across, stress_range_pa=stress, thickness_m=thickness_m, law=laws.paris
+            )
 
     else:
 
@@ -237,7 +249,7 @@ def _check_failure_size(machine, section: DegradationSection, laws, thickness_m:
 
     fault, key = section.fault, section.size_key
     if fault["type"] == "root_crack":
-        largest = laws.paris.critical_fraction * thickness_m
+        largest = laws.paris.critical_fraction * thickness_m / _crack_projection(section)
     else:
         largest = laws.spall.failure_width_m
     if not float(fault[key]) * 1e-3 < largest:
