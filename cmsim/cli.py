@@ -575,11 +575,12 @@ def simulate(
         from .io.records import write_records
 
         write_records(out_path, [record], ["0"])
+    plots = []
     if plot_dir is not None:
         from .geometry.pair import pair_geometry
         from .plots.dynamics import plot_record
 
-        plot_record(
+        plots = plot_record(
             record,
             Path(plot_dir),
             gmf_hz=summary["gmf_hz"],
@@ -589,6 +590,7 @@ def simulate(
         )
     if as_json:
         _emit_json(summary)
+        _echo_plots(plots, err=True)
         return
     click.echo(
         f"{record.samples} samples at {record.sample_rate_hz:g} Hz in {summary['wall_s']:.2f} s: mean mesh force "
@@ -600,6 +602,13 @@ def simulate(
     )
     if out_path is not None:
         click.echo(f"record written to {out_path}")
+    _echo_plots(plots)
+
+
+def _echo_plots(paths, *, err: bool = False) -> None:
+    """Name the figures a command wrote (on stderr when stdout carries JSON)."""
+    for path in paths:
+        click.echo(f"plot written to {path}", err=err)
 
 
 def _check_train_torque(train, options, limit_option: str) -> None:
@@ -623,12 +632,16 @@ def _simulate_train(train, options, *, limit_option: str, compliance: str, out_p
         from .io.records import write_records
 
         write_records(out_path, [record], ["0"])
+    plots = []
     if plot_dir is not None:
         from .plots.dynamics import plot_train_record
 
-        plot_train_record(record, train, Path(plot_dir), speed_rpm=options.speed_rpm, torque_nm=options.torque_nm)
+        plots = plot_train_record(
+            record, train, Path(plot_dir), speed_rpm=options.speed_rpm, torque_nm=options.torque_nm
+        )
     if as_json:
         _emit_json(summary)
+        _echo_plots(plots, err=True)
         return
     click.echo(
         f"{record.samples} samples at {record.sample_rate_hz:g} Hz in {summary['wall_s']:.2f} s, "
@@ -646,6 +659,7 @@ def _simulate_train(train, options, *, limit_option: str, compliance: str, out_p
         )
     if out_path is not None:
         click.echo(f"record written to {out_path}")
+    _echo_plots(plots)
 
 
 @cli.command(short_help="Modes of the drivetrain linearised at a torque: frequencies, damping, mesh energy.")
@@ -903,22 +917,50 @@ def features_cmd(dataset):
     click.echo(f"features of {n} records written to {Path(dataset) / 'features.parquet'}")
 
 
-@cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit, resonance.")
+@cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit, resonance, envelope, features.")
 @click.argument("dataset")
-@click.option("--kind", type=click.Choice(["spectrum", "harmonics", "waterfall", "orbit", "resonance"]), required=True)
+@click.option(
+    "--kind",
+    type=click.Choice(["spectrum", "harmonics", "waterfall", "orbit", "resonance", "envelope", "features"]),
+    required=True,
+)
 @click.option("-o", "--output", required=True, help="PNG file (outside the dataset directory).")
 @click.option(
     "--channel",
     default=None,
-    help="Channel to draw (spectrum, harmonics, waterfall); default the first bearing's force along the line of "
-    "action the dataset keeps (bearing_1b1_force_loa_n on the seed's transmission), else its first housing "
-    "acceleration.",
+    help="Channel to draw (spectrum, harmonics, waterfall, envelope, features); default the first bearing's force "
+    "along the line of action the dataset keeps (envelope, features: its first housing acceleration), else the "
+    "other. orbit: the node (1b1; default the first node the dataset keeps the orbit of).",
 )
-def plot(dataset, kind, output, channel):
-    """The bearing-force spectrum against torque (seed figure 7), the GMF-harmonic bars (figure 8), ...
+@click.option(
+    "--x",
+    "x_axis",
+    type=click.Choice(["orders", "hz"]),
+    default="orders",
+    show_default=True,
+    help="Frequency axis of spectrum, waterfall and envelope: orders of each record's GMF (envelope: of its "
+    "bearing's shaft), or Hz.",
+)
+@click.option(
+    "--where", default=None, help='Only the records this pandas query on the cases keeps: "friction == 0.03".'
+)
+@click.option(
+    "--group",
+    default=None,
+    help="One line (row, bar group) per: class (fault class), operating_point, or a column (torque_nm, friction); "
+    "default per kind.",
+)
+@click.option("--feature", default=None, help="features: the feature drawn (<channel>__<Metric>, or a metric: RMS).")
+def plot(dataset, kind, output, channel, x_axis, where, group, feature):
+    """Figures of a dataset, each titled with its grouping, its records and what it averages.
 
-    resonance: DTE fluctuation RMS, dynamic factor and contact loss against GMF of a speed sweep, with
-    the natural frequencies (mesh mode, its 1/2 and 1/3) marked."""
+    spectrum: the mean amplitude spectrum per group [unit of the channel] (seed figure 7 with one group per
+    torque); harmonics: the first five GMF harmonics per group (figure 8); waterfall: one row per group in dB
+    below the peak; orbit: a node's orbit per torque over the last revolutions, with its bearing's clearance;
+    envelope: the envelope spectrum per fault class with the bearing's BPFO, BPFI, BSF and FTF marked;
+    features: a feature against torque per fault class; resonance: DTE fluctuation RMS, dynamic factor and
+    contact loss against GMF of a speed sweep, with the natural frequencies (mesh mode, its 1/2 and 1/3)
+    marked."""
     from .engine.reader import load_dataset
 
     out = _check_plot_path(output, "-o")
@@ -926,24 +968,8 @@ def plot(dataset, kind, output, channel):
     ds = load_dataset(dataset)
     from .plots.dataset import plot_dataset
 
-    if channel is None:
-        channel = _default_plot_channel(ds.channels)
-    if kind != "resonance" and channel not in ds.channels:
-        from .errors import did_you_mean
-
-        raise InputError("--channel", f"'{channel}' is not in the dataset{did_you_mean(channel, ds.channels)}")
-    plot_dataset(ds, kind, out, channel)
+    plot_dataset(ds, kind, out, channel, x=x_axis, where=where, group=group, feature=feature)
     click.echo(f"plot written to {out}")
-
-
-def _default_plot_channel(channels) -> str:
-    """The channel `cmsim plot` draws by default: a bearing force along the line of action, else a housing
-    acceleration, else the seed's name (which the check then refuses with the channels there are)."""
-    for kind in ("_force_loa_n", "_m_s2"):
-        found = [c for c in channels if c.endswith(kind) and c.startswith(("bearing_", "accel_"))]
-        if found:
-            return found[0]
-    return "bearing_1b1_force_loa_n"
 
 
 @cli.command(short_help="Export a dataset to one HDF5 file (h5py, MATLAB).")

@@ -1,124 +1,153 @@
-"""Figures of a dataset: spectra and GMF harmonics against torque (seed figures 7 and 8), orbits."""
+"""Figures of a dataset that say what they show: :func:`dataset_figure` (a matplotlib Figure) and
+:func:`plot_dataset` (the same, written to a PNG).
+
+Kinds: ``spectrum`` (mean amplitude spectrum per group, in the channel's unit), ``harmonics`` (the first five
+GMF harmonics per group, seed figure 8), ``waterfall`` (one row per group in dB below the peak), ``orbit``
+(a node's orbit per torque with the bearing's clearance circle), ``resonance`` (the resonance curve of a speed
+sweep), ``envelope`` (envelope spectrum per fault class, bearing defect lines marked) and ``features`` (a
+feature against load per fault class). ``where`` selects records with a pandas query on the cases table
+joined with the features (``"friction == 0.03"``); ``group`` chooses the lines (``class``,
+``operating_point`` or a column); titles and legends state the grouping, the records used and what each
+line averages over.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from ..errors import InputError
-from ..features.spectrum import amplitude_spectrum, harmonic_amplitudes
-from ._common import new_figure, save_figure
+from ._common import save_figure
 
-__all__ = ["plot_dataset", "mean_spectra_by_torque"]
+__all__ = ["KINDS", "dataset_figure", "default_channel", "plot_dataset"]
+
+#: the figure kinds of :func:`dataset_figure`
+KINDS = ("spectrum", "harmonics", "waterfall", "orbit", "resonance", "envelope", "features")
+#: the grouping each kind uses when ``group`` is not given ("auto": by class when there are several)
+_DEFAULT_GROUP = {
+    "spectrum": "auto",
+    "harmonics": "operating_point",
+    "waterfall": "operating_point",
+    "envelope": "class",
+    "features": "class",
+    "orbit": "torque_nm",
+}
 
 
-def mean_spectra_by_torque(ds, channel: str, max_order: float = 12.0):
-    """Mean amplitude spectrum of ``channel`` per torque, frequency in GMF orders (streams the shards)."""
-    cases = ds.cases.set_index("record_id")
-    gmf_column, shaft_column = _mesh_columns(cases)
-    sums, counts, orders = {}, {}, None
-    harmonics = {}
-    for ids, arrays in ds.iter_records([channel]):
-        for rid, x in zip(ids, arrays[channel], strict=True):
-            gmf = float(cases.loc[rid, gmf_column])
-            shaft = float(cases.loc[rid, shaft_column])
-            torque = float(cases.loc[rid, "torque_nm"])
-            f, a = amplitude_spectrum(x, ds.sample_rate_hz)
-            grid = np.linspace(0.0, max_order, 2400)
-            spec = np.interp(grid, f / gmf, a)
-            sums[torque] = sums.get(torque, 0.0) + spec
-            counts[torque] = counts.get(torque, 0) + 1
-            try:
-                h = harmonic_amplitudes(x, ds.sample_rate_hz, gmf, range(1, 6), period_hz=shaft)
-            except ValueError:
-                h = harmonic_amplitudes(x, ds.sample_rate_hz, gmf, range(1, 6))
-            harmonics.setdefault(torque, []).append(h)
-            orders = grid
-    torques = sorted(sums)
-    return (
-        torques,
-        orders,
-        np.array([sums[t] / counts[t] for t in torques]),
-        {t: np.mean(harmonics[t], axis=0) for t in torques},
+def default_channel(channels, kind: str = "spectrum") -> str | None:
+    """The channel a kind draws by default: a bearing's force along the line of action, else a housing
+    acceleration (the envelope and features kinds: a housing acceleration first); None when neither is kept."""
+    order = ("_m_s2", "_force_loa_n") if kind in ("envelope", "features") else ("_force_loa_n", "_m_s2")
+    for suffix in order:
+        found = [c for c in channels if c.endswith(suffix) and c.startswith(("bearing_", "accel_"))]
+        if found:
+            return found[0]
+    return None
+
+
+def _signal_channels(channels) -> list[str]:
+    return [c for c in channels if c.startswith(("bearing_", "accel_")) or c in ("dte_m", "te_angular_m")] or list(
+        channels
     )
 
 
-def _mesh_columns(cases) -> tuple[str, str]:
-    """The GMF and shaft columns the spectra are read in: the seed's ``gmf_hz`` and ``shaft1_hz``, or a
-    train's first mesh (``gmf_<mesh>_hz``) and its input shaft (the first ``shaft_<s>_hz``)."""
-    if "gmf_hz" in cases:
-        return "gmf_hz", "shaft1_hz"
-    gmf = next(c for c in cases.columns if c.startswith("gmf_") and c.endswith("_hz"))
-    shaft = next(c for c in cases.columns if c.startswith("shaft_") and c.endswith("_hz"))
-    return gmf, shaft
+def check_channel(ds, kind: str, channel: str | None) -> str:
+    """The channel of a spectral kind: ``channel`` or the default, refused (listing the channels the dataset
+    has) when the dataset lacks it."""
+    name = channel if channel is not None else default_channel(ds.channels, kind)
+    if name is None or name not in ds.channels:
+        from ..errors import did_you_mean
+
+        shown = ", ".join(_signal_channels(ds.channels))
+        if channel is None:
+            raise InputError(
+                "--channel",
+                f"the dataset keeps no bearing force along the line of action nor housing acceleration to draw by "
+                f"default; give --channel, one of: {shown}",
+            )
+        hint = did_you_mean(name, ds.channels)
+        raise InputError("--channel", f"'{name}' is not in the dataset{hint}; allowed: {shown}")
+    return name
 
 
-def plot_dataset(ds, kind: str, path: Path, channel: str) -> Path:
-    """Draw the figure ``kind`` of dataset ``ds`` to ``path`` (PNG); ``channel`` is the one the spectra use."""
-    if kind == "orbit":
-        return _orbits(ds, path)
+def _envelope_band(ds) -> tuple[float, float]:
+    """The envelope band of the dataset's features ([features].envelope_band_hz), else the default."""
+    from ..features.extract import FeatureOptions
+
+    scenario = ds.manifest.get("scenario", {}) if isinstance(ds.manifest, dict) else {}
+    band = (scenario.get("features") or {}).get("envelope_band_hz")
+    low, high = band if band else FeatureOptions().envelope_band_hz
+    return float(low), min(float(high), ds.sample_rate_hz / 2)
+
+
+def dataset_figure(ds, kind: str, *, channel=None, x: str = "orders", where=None, group=None, feature=None):
+    """The figure ``kind`` of dataset ``ds`` (a :class:`cmsim.engine.reader.Dataset` or its directory).
+
+    Parameters
+    ----------
+    ds : Dataset or path
+        The dataset.
+    kind : str
+        One of :data:`KINDS`.
+    channel : str, optional
+        The channel of the spectral kinds and of ``features`` (default :func:`default_channel`); the node of
+        ``orbit`` (``1b1``; default the first node with an orbit).
+    x : str
+        ``"orders"`` (of each record's GMF; envelope: of its bearing's shaft) or ``"hz"``: the frequency axis
+        of spectrum, waterfall and envelope.
+    where : str, optional
+        A pandas query on the cases joined with the features; only the records it keeps are drawn.
+    group : str, optional
+        ``"class"``, ``"operating_point"`` or a column; default per kind (spectrum: by class when the
+        selection has several classes, else by operating point; harmonics, waterfall: operating point;
+        envelope, features: class; orbit: torque).
+    feature : str, optional
+        The feature of ``features``: ``<channel>__<Metric>`` or a metric of ``channel`` (default RMS).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Drawn headless (Agg); the caller saves or closes it.
+    """
+    from ..engine.reader import load_dataset
+
+    ds = load_dataset(ds)
+    if kind not in KINDS:
+        raise InputError("--kind", f"'{kind}' is not allowed; allowed: {', '.join(KINDS)}")
     if kind == "resonance":
-        from .resonance import plot_resonance
+        from .resonance import resonance_figure
 
-        return plot_resonance(ds, path)
-    torques, orders, spectra, harmonics = mean_spectra_by_torque(ds, channel)
-    unit = dict((c["name"], c["unit"]) for c in ds.manifest["channels"])[channel]
+        return resonance_figure(ds)
+    from .dataset_select import select
+
+    shown = ("torque_nm",) if kind in ("features", "orbit") else ()
+    sel = select(ds, where=where, group=group, default_group=_DEFAULT_GROUP[kind], shown=shown)
+    if kind == "orbit":
+        from .dataset_orbits import orbit_figure, orbit_node
+        from .resonance import dataset_transmission
+
+        node = orbit_node(ds.channels, channel)
+        try:
+            machine = dataset_transmission(ds)
+        except Exception:  # noqa: BLE001 - a scenario this version cannot rebuild: the orbit without its circle
+            machine = None
+        return orbit_figure(ds, sel, node, machine)
+    if kind == "features":
+        from .dataset_features import feature_figure, feature_name
+
+        base = channel if channel is not None else default_channel(ds.channels, kind)
+        return feature_figure(ds, sel, feature_name(ds, feature, base))
+    from . import dataset_spectra as spectra
+
+    name = check_channel(ds, kind, channel)
     if kind == "spectrum":
-        fig, ax = new_figure(figsize=(9, 1.2 + 0.6 * len(torques)))
-        peak = spectra.max()
-        for i, (t, spec) in enumerate(zip(torques, spectra, strict=True)):
-            ax.plot(orders, i + 0.9 * spec / peak, lw=0.7)
-            ax.text(orders[-1], i + 0.05, f"{t:g} N m", ha="right", fontsize=8)
-        ax.set_yticks([])
-        ax.set_xlabel("frequency / GMF")
-        ax.set_title(f"mean spectrum of {channel} against torque (scaled)")
-    elif kind == "waterfall":
-        fig, ax = new_figure(figsize=(9, 5))
-        img = ax.pcolormesh(orders, torques, np.log10(np.maximum(spectra, 1e-9 * spectra.max())), shading="nearest")
-        fig.colorbar(img, ax=ax, label=f"log10 amplitude [{unit}]")
-        ax.set_xlabel("frequency / GMF")
-        ax.set_ylabel("torque [N m]")
-        ax.set_title(f"spectrum of {channel} against torque")
-    elif kind == "harmonics":
-        fig, ax = new_figure(figsize=(9, 4.5))
-        width = 0.8 / 5
-        x = np.arange(len(torques))
-        for k in range(5):
-            ax.bar(x + (k - 2) * width, [harmonics[t][k] for t in torques], width, label=f"{k + 1} x GMF")
-        ax.set_xticks(x, [f"{t:g}" for t in torques])
-        ax.set_xlabel("torque [N m]")
-        ax.set_ylabel(f"amplitude [{unit}]")
-        ax.set_title(f"first five GMF harmonics of {channel}")
-        ax.legend(fontsize=8)
-    else:
-        raise InputError(
-            "--kind", f"'{kind}' is not allowed; allowed: spectrum, harmonics, waterfall, orbit, resonance"
-        )
-    ax.grid(alpha=0.3)
-    return save_figure(fig, path)
+        return spectra.spectrum_figure(ds, sel, name, x=x)
+    if kind == "waterfall":
+        return spectra.waterfall_figure(ds, sel, name, x=x)
+    if kind == "harmonics":
+        return spectra.harmonics_figure(ds, sel, name)
+    return spectra.envelope_figure(ds, sel, name, x=x, band_hz=_envelope_band(ds))
 
 
-def _orbits(ds, path: Path) -> Path:
-    """Orbits of the first node the dataset keeps the x and y of (1b1 on the seed's transmission), one per torque."""
-    node = next((c[: -len("_x_m")] for c in ds.channels if c.endswith("_x_m") and f"{c[:-4]}_y_m" in ds.channels), None)
-    if node is None:
-        raise InputError("--kind", "orbit needs the 'orbits' channels in the dataset's record.channels")
-    need = [f"{node}_x_m", f"{node}_y_m"]
-    cases = ds.cases.set_index("record_id")
-    fig, ax = new_figure(figsize=(6, 6))
-    seen = set()
-    for ids, arrays in ds.iter_records(need):
-        for i, rid in enumerate(ids):
-            t = float(cases.loc[rid, "torque_nm"])
-            if t in seen:
-                continue
-            seen.add(t)
-            ax.plot(arrays[need[0]][i] * 1e6, arrays[need[1]][i] * 1e6, lw=0.5, label=f"{t:g} N m")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [um]")
-    ax.set_ylabel("y [um]")
-    ax.set_title(f"orbits of node {node}")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    return save_figure(fig, path)
+def plot_dataset(ds, kind: str, path: Path, channel=None, **options) -> Path:
+    """Draw :func:`dataset_figure` ``(ds, kind, channel=channel, **options)`` to the PNG ``path``."""
+    return save_figure(dataset_figure(ds, kind, channel=channel, **options), Path(path))

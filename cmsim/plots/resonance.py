@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..features.resonance import resonance_figures
 from ._common import new_figure, save_figure
 
-__all__ = ["dataset_transmission", "plot_resonance", "resonance_table", "system_modes"]
+__all__ = ["dataset_transmission", "plot_resonance", "resonance_figure", "resonance_table", "system_modes"]
 
 #: the channels the curve is computed from ([record].channels groups dte and mesh_forces)
 NEEDED = ("dte_m", "mesh_force_n")
@@ -111,14 +111,17 @@ def system_modes(transmission, torque_nm: float, friction: float) -> tuple[np.nd
 
 
 def plot_resonance(ds, path: Path, transmission=None, modes=system_modes) -> Path:
-    """Draw the resonance curve of a speed-sweep dataset.
+    """Draw :func:`resonance_figure` to the PNG ``path``; returns ``path``."""
+    return save_figure(resonance_figure(ds, transmission, modes), path)
+
+
+def resonance_figure(ds, transmission=None, modes=system_modes):
+    """The resonance curve of a speed-sweep dataset (a matplotlib Figure).
 
     Parameters
     ----------
     ds : Dataset
         The dataset (see :func:`resonance_table`).
-    path : Path
-        PNG file to write.
     transmission : Transmission, optional
         The machine; default the dataset's own.
     modes : callable
@@ -127,8 +130,8 @@ def plot_resonance(ds, path: Path, transmission=None, modes=system_modes) -> Pat
 
     Returns
     -------
-    Path
-        ``path``. Three panels against GMF [Hz]: the RMS of the DTE
+    matplotlib.figure.Figure
+        Three panels against GMF [Hz]: the RMS of the DTE
         fluctuation [um], the dynamic factor [1] and the contact-loss share
         [%]; one curve per (torque, friction); the natural frequencies within
         the GMF range as vertical lines (the mesh mode in the legend, its 1/2
@@ -164,4 +167,4 @@ def plot_resonance(ds, path: Path, transmission=None, modes=system_modes) -> Pat
     axes[2].legend(fontsize=7, loc="upper right", title="mesh mode and its subharmonic excitations", title_fontsize=7)
     for ax in axes:
         ax.grid(alpha=0.3)
-    return save_figure(fig, path)
+    return fig
