@@ -58,7 +58,7 @@ def feature_figure(ds, sel: Selection, feature: str, *, by: str = "torque_nm"):
     ax.set_ylabel(feature_label(feature, ds.units, definitions))
     ax.set_title(
         f"{feature} against {column_label(by).split(' [')[0]}, one colour per {sel.grouping}\n"
-        + sel.subtitle("points: records, lines: the mean of each group at each value"),
+        + sel.subtitle("points: records, lines: the mean of each group at each value", 100),
         fontsize=9,
         loc="left",
     )

@@ -60,14 +60,14 @@ class Selection:
     def counts(self) -> dict:
         return {k: int((self.table["group_key"] == k).sum()) for k in self.groups}
 
-    def subtitle(self, what: str = "each line the mean of its group's records") -> str:
+    def subtitle(self, what: str = "each line the mean of its group's records", width: int = 110) -> str:
         """One line: the selection, the number of records and what each line averages."""
         n = len(self.table)
         head = f"{n} record{'s' if n != 1 else ''}" + (f" where {self.where}" if self.where else "")
         import textwrap
 
         text = f"{head}; {what}" + (f", {self.averaged}" if self.averaged else "")
-        return "\n".join(textwrap.wrap(text, 110))
+        return "\n".join(textwrap.wrap(text, width))
 
     def legend_title(self) -> str:
         return f"{self.grouping} (records)"

@@ -117,7 +117,8 @@ def _x_label(x: str, envelope_shaft: str | None = None) -> str:
 
 
 def _title(ax, head: str, sel: Selection, what: str) -> None:
-    ax.set_title(f"{head}\n{sel.subtitle(what)}", fontsize=9, loc="left")
+    width = int(ax.figure.get_figwidth() * 12)
+    ax.set_title(f"{head}\n{sel.subtitle(what, width)}", fontsize=9, loc="left")
 
 
 def spectrum_figure(ds, sel: Selection, channel: str, *, x: str = "orders"):

@@ -11,11 +11,25 @@ import pandas as pd
 
 from cmsim.errors import InputError
 from cmsim.plots._common import new_figure, save_figure
+from cmsim.plots.labels import column_label, feature_label, feature_unit
 
 from . import _checks as ck
 from .rates import PER_BIN, SINGLE
 
-__all__ = ["plot_detection_heatmap", "plot_feature_levels", "plot_harmonics_vs_load"]
+__all__ = [
+    "detection_heatmap_figure",
+    "feature_levels_figure",
+    "harmonics_vs_load_figure",
+    "plot_detection_heatmap",
+    "plot_feature_levels",
+    "plot_harmonics_vs_load",
+]
+
+
+def _class_name(name: str) -> str:
+    """A fault class as a figure names it: the severity class ``single`` (one fault, not a compound) reads
+    ``single fault``, so that "single" is left to the single (pooled) level."""
+    return " / ".join("single fault" if part == "single" else part for part in str(name).split(" / "))
 
 
 def _png(path) -> Path:
@@ -51,15 +65,29 @@ def plot_feature_levels(
     label: str = "fault_type",
     healthy: str = "healthy",
 ) -> Path:
+    """Draw :func:`feature_levels_figure` to the PNG ``path``."""
+    path = _png(path)
+    return save_figure(feature_levels_figure(df, levels, feature, by, label=label, healthy=healthy), path)
+
+
+def feature_levels_figure(
+    df: pd.DataFrame,
+    levels: pd.DataFrame,
+    feature: str,
+    by: str = "torque_nm",
+    *,
+    label: str = "fault_type",
+    healthy: str = "healthy",
+):
     """Healthy and faulty records of ``feature`` against ``by``, with the per-bin and the single level.
 
     Healthy records are grey points (spread a little horizontally where
     they share a value), faulty records coloured by ``label``; the per-bin
     level is a line (value bins) or steps (range bins) with its confidence
     band, the single pooled level a horizontal dashed line with its band.
-    An unbounded interval side is drawn to the edge of the plot.
+    An unbounded interval side is drawn to the edge of the plot. Axis labels carry the units
+    (:func:`cmsim.plots.labels.column_label`, :func:`cmsim.plots.labels.feature_label`).
     """
-    path = _png(path)
     df = ck.check_frame(df)
     feature = ck.check_features(df, [feature])[0]
     x = ck.by_values(df, by)
@@ -126,23 +154,30 @@ def plot_feature_levels(
         a, b = _finite_band(np.array([s["level_ci_low"]], float), np.array([s["level_ci_high"]], float), y_range)
         ax.axhspan(a[0], b[0], color="k", alpha=0.08, lw=0, zorder=0)
     ax.set_ylim(*y_range)
-    ax.set_xlabel(by)
-    ax.set_ylabel(feature)
-    ax.set_title(f"alarm levels of {feature} against {by}")
+    ax.set_xlabel(column_label(by))
+    ax.set_ylabel(feature_label(feature))
+    ax.set_title(f"alarm levels of {feature} against {column_label(by).split(' [')[0]}")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    return save_figure(fig, path)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    return fig
 
 
 def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
-    """Detection rate by fault class (rows) and bin (columns), one heat map per feature.
-
-    The columns are the bins with their per-bin levels, then ``all (per-bin)``
-    (each record against its own bin's level) and ``all (single)`` (the
-    pooled level). Cells are annotated with the rate in percent; grey cells
-    have no level; bins without records of a class are blank.
-    """
+    """Draw :func:`detection_heatmap_figure` to the PNG ``path``."""
     path = _png(path)
+    return save_figure(detection_heatmap_figure(rates), path)
+
+
+def detection_heatmap_figure(rates: pd.DataFrame):
+    """Detection rate [%] by fault class (rows) and bin (columns), one heat map per feature.
+
+    The columns are the bins with their per-bin levels, then ``all (per-bin levels)``
+    (each record against its own bin's level) and ``all (single level)`` (the
+    pooled level). Cells are annotated with the rate in percent, the colour bar
+    in percent (0-100); grey cells have no level; bins without records of a
+    class are blank. The severity class ``single`` (not a compound fault) reads
+    ``single fault``.
+    """
     if not isinstance(rates, pd.DataFrame) or not {
         "feature",
         "fault_class",
@@ -167,7 +202,7 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
         per = r[(r["level_kind"] == PER_BIN) & (r["bin"] != ck.ALL_BIN)]
         order = per.drop_duplicates("bin").sort_values("bin_low")["bin"].tolist()
         columns = [(b, PER_BIN) for b in order] + [(ck.ALL_BIN, PER_BIN), (ck.ALL_BIN, SINGLE)]
-        names = order + ["all (per-bin)", "all (single)"]
+        names = order + ["all (per-bin levels)", "all (single level)"]
         grid = np.full((len(classes), len(columns)), np.nan)
         present = np.zeros_like(grid, dtype=bool)
         lookup = {
@@ -179,8 +214,8 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
                 if (cls, b, kind) in lookup:
                     present[i, j] = True
                     grid[i, j] = lookup[(cls, b, kind)]
-        shown = np.ma.masked_invalid(grid)
-        image = ax.imshow(shown, cmap=cmap, vmin=0, vmax=1, aspect="auto")
+        shown = np.ma.masked_invalid(100.0 * grid)
+        image = ax.imshow(shown, cmap=cmap, vmin=0, vmax=100, aspect="auto")
         for i, j in zip(*np.nonzero(~present), strict=True):
             ax.add_patch(matplotlib.patches.Rectangle((j - 0.5, i - 0.5), 1, 1, color="white", zorder=2))
         if grid.size <= 400:
@@ -196,17 +231,17 @@ def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
                 )
         ax.axvline(len(order) - 0.5, color="white", lw=2)
         ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=7)
-        ax.set_yticks(range(len(classes)), classes, fontsize=7)
+        ax.set_yticks(range(len(classes)), [_class_name(c) for c in classes], fontsize=7)
         ax.set_title(feature, fontsize=9)
     for ax in axes.ravel()[len(features) :]:
         ax.set_visible(False)
     if image is not None:
-        fig.colorbar(image, ax=axes, shrink=0.8, label="detection rate")
+        fig.colorbar(image, ax=axes, shrink=0.8, label="detection rate [%]")
     if not features:
         axes[0, 0].set_visible(True)
         axes[0, 0].text(0.5, 0.5, "no faulty records", ha="center", va="center")
     fig.suptitle("detection rate [%] by fault class and bin")
-    return save_figure(fig, path)
+    return fig
 
 
 def plot_harmonics_vs_load(
@@ -219,12 +254,25 @@ def plot_harmonics_vs_load(
     label: str = "fault_type",
     healthy: str = "healthy",
 ) -> Path:
+    """Draw :func:`harmonics_vs_load_figure` to the PNG ``path``."""
+    path = _png(path)
+    return save_figure(harmonics_vs_load_figure(df, features, by, bins=bins, label=label, healthy=healthy), path)
+
+
+def harmonics_vs_load_figure(
+    df: pd.DataFrame,
+    features,
+    by: str = "torque_nm",
+    *,
+    bins=None,
+    label: str = "fault_type",
+    healthy: str = "healthy",
+):
     """Grouped bars: the mean healthy amplitude of each feature (GMF harmonic) at each value or bin of ``by``.
 
     Error bars are one standard deviation of the healthy records; the legend
     uses the part of each name after ``"__"`` (``GMF2``).
     """
-    path = _png(path)
     df = ck.check_frame(df)
     features = ck.check_features(df, features)
     x = ck.by_values(df, by)
@@ -260,10 +308,12 @@ def plot_harmonics_vs_load(
             error_kw={"lw": 0.8},
         )
     ax.set_xticks(pos, names)
-    ax.set_xlabel(by)
+    ax.set_xlabel(column_label(by))
     prefix = {f.split("__")[0] for f in features if "__" in f}
-    ax.set_ylabel(f"mean healthy amplitude{' of ' + prefix.pop() if len(prefix) == 1 else ''}")
-    ax.set_title(f"healthy harmonic amplitudes against {by}")
+    units = {feature_unit(f) for f in features} - {""}
+    unit = f" [{units.pop()}]" if len(units) == 1 else ""
+    ax.set_ylabel(f"mean healthy amplitude{' of ' + prefix.pop() if len(prefix) == 1 else ''}{unit}")
+    ax.set_title(f"healthy harmonic amplitudes against {column_label(by).split(' [')[0]}")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8, ncol=min(len(features), 5))
-    return save_figure(fig, path)
+    return fig
