@@ -115,7 +115,8 @@ def _legend_texts(ax):
 
 
 def _title(ax):
-    return ax.get_title(loc="left") or ax.get_title()
+    """The axes' title, its wrapped lines joined by spaces."""
+    return " ".join((ax.get_title(loc="left") or ax.get_title()).split())
 
 
 # -- closed forms on the synthetic dataset ----------------------------------------------------------------
@@ -352,3 +353,77 @@ def test_cli_simulate_plot_names_the_files_it_wrote(tiny, tmp_path):
     written = [line.removeprefix("plot written to ") for line in out.stdout.splitlines() if "plot written" in line]
     assert sorted(Path(p).name for p in written) == ["dte.png", "orbits.png", "pair_forces.png", "spectrum.png"]
     assert all(Path(p).read_bytes()[:4] == b"\x89PNG" for p in written)
+
+
+# -- the geometry and threshold figures ---------------------------------------------------------------------
+
+
+def _inside(fig, artist):
+    box, extent = fig.bbox, artist.get_window_extent()
+    return box.x0 - 1 <= extent.x0 and extent.x1 <= box.x1 + 1 and box.y0 - 1 <= extent.y0 and extent.y1 <= box.y1 + 1
+
+
+def test_geometry_figure_keeps_titles_and_labels_inside_and_its_legend_off_the_panels(paper_pair):
+    from cmsim.plots.geometry import geometry_figure
+
+    fig = geometry_figure(paper_pair)
+    fig.canvas.draw()
+    for ax in fig.axes:
+        for text in (ax.title, ax.xaxis.label, ax.yaxis.label):
+            assert _inside(fig, text), text.get_text()
+        assert UNIT.search(ax.get_xlabel()) and UNIT.search(ax.get_ylabel())
+    [legend] = fig.legends
+    assert _inside(fig, legend)
+    for ax in fig.axes:
+        assert not legend.get_window_extent().overlaps(ax.get_window_extent())
+    _close(fig)
+
+
+def _threshold_table(seed=0):
+    """Healthy and cracked records at three torques, one Gaussian feature per channel metric."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for kind, shift, n in (("healthy", 0.0, 40), ("tooth_crack", 2.0, 10)):
+        t = np.repeat([10.0, 20.0, 30.0], n)
+        rows.append(
+            pd.DataFrame(
+                {
+                    "fault_type": kind,
+                    "fault_location": "none" if kind == "healthy" else "gear1",
+                    "severity_class": "none" if kind == "healthy" else "single",
+                    "torque_nm": t,
+                    "accel_1b1_m_s2__GMF2": rng.normal(1 + 0.1 * t + shift, 0.2),
+                }
+            )
+        )
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_threshold_figures_label_units_and_the_heat_map_scale():
+    from cmsim.thresholds import alarm_levels, detection_rates
+    from cmsim.thresholds.plots import detection_heatmap_figure, feature_levels_figure, harmonics_vs_load_figure
+
+    df = _threshold_table()
+    feature = "accel_1b1_m_s2__GMF2"
+    levels = alarm_levels(df, [feature], method="sigma", k=3.0)
+    fig = feature_levels_figure(df, levels, feature)
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "torque [N m]" and ax.get_ylabel() == "accel_1b1_m_s2__GMF2 [m/s^2]"
+    assert any(t.startswith("single level") for t in _legend_texts(ax))
+    fig.canvas.draw()
+    assert not ax.get_legend().get_window_extent().overlaps(ax.get_window_extent())  # beside the points
+    _close(fig)
+    rates = detection_rates(df, levels)
+    fig = detection_heatmap_figure(rates)
+    ax, colorbar = fig.axes[0], fig.axes[-1]
+    assert colorbar.get_ylabel() == "detection rate [%]" and ax.images[0].get_clim() == (0.0, 100.0)
+    # the crack is 10 sigma above the healthy level at every torque: all of it is detected, drawn as 100
+    assert np.nanmax(ax.images[0].get_array()) == pytest.approx(100.0)
+    ticks = [t.get_text() for t in ax.get_xticklabels()]
+    assert ticks[-2:] == ["all (per-bin levels)", "all (single level)"]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["tooth_crack / gear1 / single fault"]
+    _close(fig)
+    fig = harmonics_vs_load_figure(df, [feature])
+    ax = fig.axes[0]
+    assert ax.get_xlabel() == "torque [N m]" and ax.get_ylabel().endswith("[m/s^2]")
+    _close(fig)

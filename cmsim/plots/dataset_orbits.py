@@ -101,13 +101,11 @@ def orbit_figure(ds, sel: Selection, node: str, machine=None):
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(f"{node} x [um]")
     ax.set_ylabel(f"{node} y [um]")
-    ax.set_title(
-        f"orbit of node {node}: last {revs:.3g} revolutions of the slowest shaft, one record per torque\n"
-        + "; ".join(chosen)
-        + (f"; where {sel.where}" if sel.where else ""),
-        fontsize=9,
-        loc="left",
-    )
+    import textwrap
+
+    head = [f"orbit of node {node}, one record per torque:", f"last {revs:.3g} revolutions of the slowest shaft"]
+    tail = "; ".join(chosen) + (f"; where {sel.where}" if sel.where else "")
+    ax.set_title("\n".join(head + textwrap.wrap(tail, 80)), fontsize=9, loc="left")
     ax.legend(fontsize=8, title="torque", title_fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3)
     return fig
