@@ -579,6 +579,7 @@ def simulate(
     if plot_dir is not None:
         from .geometry.pair import pair_geometry
         from .plots.dynamics import plot_record
+        from .units import rpm_to_hz
 
         plots = plot_record(
             record,
@@ -587,6 +588,7 @@ def simulate(
             radial_play_m={n: b.radial_play_m for n, b in transmission.bearings.items()},
             torque_nm=record.meta["mesh_torque_nm"] or torque_nm * transmission.gear1.teeth / transmission.gear2.teeth,
             base_radius1_m=pair_geometry(transmission).tooth1.base_radius_m,
+            slowest_shaft_hz=rpm_to_hz(speed_rpm) * min(1.0, transmission.gear1.teeth / transmission.gear2.teeth),
         )
     if as_json:
         _emit_json(summary)
@@ -600,9 +602,9 @@ def simulate(
     click.echo(
         "GMF harmonics of bearing 1b1 (LOA): " + ", ".join(f"{a:.2f}" for a in summary["gmf_harmonics_n"]) + " N"
     )
+    _echo_plots(plots)
     if out_path is not None:
         click.echo(f"record written to {out_path}")
-    _echo_plots(plots)
 
 
 def _echo_plots(paths, *, err: bool = False) -> None:
@@ -657,9 +659,9 @@ def _simulate_train(train, options, *, limit_option: str, compliance: str, out_p
             + ", ".join(f"{a:.2f}" for a in m["gmf_harmonics_n"])
             + " N"
         )
+    _echo_plots(plots)
     if out_path is not None:
         click.echo(f"record written to {out_path}")
-    _echo_plots(plots)
 
 
 @cli.command(short_help="Modes of the drivetrain linearised at a torque: frequencies, damping, mesh energy.")

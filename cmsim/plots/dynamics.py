@@ -11,7 +11,44 @@ from ..features.spectrum import amplitude_spectrum
 from ..nodes import BEARING_NODES
 from ._common import new_figure, save_figure
 
-__all__ = ["plot_record", "plot_train_record"]
+__all__ = ["ORBIT_REVOLUTIONS", "plot_record", "plot_train_record"]
+
+#: revolutions of the slowest shaft the orbits of a record show (its last ones)
+ORBIT_REVOLUTIONS = 3
+
+
+def _orbit_grid(record: Record, panels, cols: int, slowest_shaft_hz: float | None):
+    """A grid of orbits, one panel per (title, node, radial play [m]), each with its clearance circle; the
+    last :data:`ORBIT_REVOLUTIONS` revolutions at ``slowest_shaft_hz``; panels as tall as their data."""
+    fs = record.sample_rate_hz
+    n = len(record["time_s"])
+    span = n if not slowest_shaft_hz else min(n, int(round(ORBIT_REVOLUTIONS * fs / slowest_shaft_hz)))
+    circle = np.linspace(0, 2 * np.pi, 200)
+    drawn, aspect = [], 0.3
+    for title, node, play in panels:
+        x, y, c = record[f"{node}_x_m"][-span:] * 1e6, record[f"{node}_y_m"][-span:] * 1e6, play * 1e6
+        width = max(c, x.max()) - min(-c, x.min())
+        height = max(c, y.max()) - min(-c, y.min())
+        aspect = max(aspect, height / width if width > 0 else 1.0)
+        drawn.append((title, x, y, c))
+    rows = -(-len(panels) // cols)
+    fig, axes = new_figure(rows, cols, figsize=(3.8 * cols, 0.9 + (3.2 * aspect + 0.9) * rows), squeeze=False)
+    for ax, (title, x, y, c) in zip(axes.ravel(), drawn, strict=False):
+        ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label=f"clearance (radial play {c:.3g} um)")
+        ax.plot(x, y, lw=0.4, label="orbit")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_title(title)
+        ax.set_xlabel("x [um]")
+        ax.set_ylabel("y [um]")
+        ax.grid(alpha=0.3)
+    for ax in axes.ravel()[len(panels) :]:
+        ax.set_visible(False)
+    revolutions = span * slowest_shaft_hz / fs if slowest_shaft_hz else None
+    shown = f"the last {revolutions:.3g} revolutions of the slowest shaft" if revolutions else "the whole record"
+    fig.suptitle(f"bearing orbits: {shown}", fontsize=10)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, ["clearance circle (radial play)", "orbit"], loc="outside lower center", ncol=2, fontsize=8)
+    return fig
 
 
 def plot_record(
@@ -22,8 +59,12 @@ def plot_record(
     radial_play_m: dict[str, float],
     torque_nm: float,
     base_radius1_m: float,
+    slowest_shaft_hz: float | None = None,
 ) -> list[Path]:
-    """Write dte.png, orbits.png, pair_forces.png and spectrum.png to ``folder``."""
+    """Write dte.png, orbits.png, pair_forces.png and spectrum.png to ``folder``.
+
+    The orbits are the last :data:`ORBIT_REVOLUTIONS` revolutions of the shaft turning at
+    ``slowest_shaft_hz`` (all of the record without it, or when it is shorter)."""
     folder = Path(folder)
     fs = record.sample_rate_hz
     t = record["time_s"]
@@ -38,19 +79,8 @@ def plot_record(
     ax.grid(alpha=0.3)
     paths.append(save_figure(fig, folder / "dte.png"))
 
-    fig, axes = new_figure(2, 2, figsize=(9, 9))
-    circle = np.linspace(0, 2 * np.pi, 200)
-    for ax, node in zip(axes.ravel(), BEARING_NODES, strict=True):
-        c = radial_play_m[node] * 1e6
-        ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label="clearance")
-        ax.plot(record[f"{node}_x_m"] * 1e6, record[f"{node}_y_m"] * 1e6, lw=0.6, label="orbit")
-        ax.set_aspect("equal")
-        ax.set_title(f"bearing {node}")
-        ax.set_xlabel("x [um]")
-        ax.set_ylabel("y [um]")
-        ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
-    paths.append(save_figure(fig, folder / "orbits.png"))
+    panels = [(f"bearing {n}", n, radial_play_m[n]) for n in BEARING_NODES]
+    paths.append(save_figure(_orbit_grid(record, panels, 2, slowest_shaft_hz), folder / "orbits.png"))
 
     fig, ax = new_figure(figsize=(8, 4))
     norm = torque_nm / base_radius1_m
@@ -128,23 +158,11 @@ def plot_train_record(record: Record, train, folder: Path, *, speed_rpm: float, 
     paths.append(save_figure(fig, folder / "dte.png"))
 
     bearings = train.bearings
-    cols = min(3, len(bearings))
-    rows = -(-len(bearings) // cols)
-    fig, axes = new_figure(rows, cols, figsize=(3.6 * cols, 3.6 * rows), squeeze=False)
-    circle = np.linspace(0, 2 * np.pi, 200)
-    for ax, b in zip(axes.ravel(), bearings, strict=False):
-        c = b.bearing.radial_play_m * 1e6
-        ax.plot(c * np.cos(circle), c * np.sin(circle), "k--", lw=0.8, label="clearance")
-        ax.plot(record[f"{b.node}_x_m"] * 1e6, record[f"{b.node}_y_m"] * 1e6, lw=0.6, label="orbit")
-        ax.set_aspect("equal")
-        ax.set_title(f"bearing {b.name}")
-        ax.set_xlabel("x [um]")
-        ax.set_ylabel("y [um]")
-        ax.grid(alpha=0.3)
-    for ax in axes.ravel()[len(bearings) :]:
-        ax.set_visible(False)
-    axes[0, 0].legend(fontsize=8)
-    paths.append(save_figure(fig, folder / "orbits.png"))
+    panels = [(f"bearing {b.name}", b.node, b.bearing.radial_play_m) for b in bearings]
+    slowest_shaft = min(
+        gmfs[m.name] / max(train.gear(m.driver).gear.teeth, train.gear(m.driven).gear.teeth) for m in train.meshes
+    )
+    paths.append(save_figure(_orbit_grid(record, panels, min(3, len(bearings)), slowest_shaft), folder / "orbits.png"))
 
     fig, axes = new_figure(len(train.meshes), 1, figsize=(8, 2.8 * len(train.meshes)), squeeze=False)
     for ax, m in zip(axes[:, 0], train.meshes, strict=True):
