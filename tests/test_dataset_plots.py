@@ -247,6 +247,13 @@ def test_a_channel_the_dataset_lacks_is_refused_listing_those_it_has(synthetic):
     assert err.value.field == "--channel" and "accel_1b1_m_s2" in str(err.value)
     with pytest.raises(InputError, match="allowed: spectrum, harmonics"):
         dataset_figure(synthetic, "spectra")
+    # a dataset without the default channels: the default is refused, naming those it has
+    manifest = dict(synthetic.manifest)
+    manifest["channels"] = [c for c in manifest["channels"] if c["name"].endswith(("_x_m", "_y_m"))]
+    orbits_only = Synthetic(Path("."), manifest, synthetic.checked_cases, synthetic.checked_features)
+    with pytest.raises(InputError) as err:
+        dataset_figure(orbits_only, "spectrum")
+    assert err.value.field == "--channel" and "give --channel, one of: 1b1_x_m, 1b1_y_m" in str(err.value)
 
 
 # -- a generated dataset: every kind, and the command line --------------------------------------------------
