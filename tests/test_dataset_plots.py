@@ -421,13 +421,13 @@ def test_threshold_figures_label_units_and_the_heat_map_scale():
     assert not ax.get_legend().get_window_extent().overlaps(ax.get_window_extent())  # beside the points
     _close(fig)
     rates = detection_rates(df, levels)
-    fig = detection_heatmap_figure(rates)
+    fig = detection_heatmap_figure(rates, by="torque_nm")
     ax, colorbar = fig.axes[0], fig.axes[-1]
     assert colorbar.get_ylabel() == "detection rate [%]" and ax.images[0].get_clim() == (0.0, 100.0)
     # the crack is 10 sigma above the healthy level at every torque: all of it is detected, drawn as 100
     assert np.nanmax(ax.images[0].get_array()) == pytest.approx(100.0)
     ticks = [t.get_text() for t in ax.get_xticklabels()]
-    assert ticks[-2:] == ["all (per-bin levels)", "all (single level)"]
+    assert ticks[-2:] == ["all (per-bin levels)", "all (single level)"] and ax.get_xlabel() == "bin of torque [N m]"
     assert [t.get_text() for t in ax.get_yticklabels()] == ["tooth_crack / gear1 / single fault"]
     _close(fig)
     fig = harmonics_vs_load_figure(df, [feature])

@@ -32,7 +32,7 @@ def report_figures(table: pd.DataFrame, report, out: Path, *, by: str = "torque_
         paths.append(plot_feature_levels(table, report.levels, feature, out / f"levels_{feature}.png", by=by))
     rates = report.rates[report.rates["feature"].isin(features)]
     if len(rates):
-        paths.append(plot_detection_heatmap(rates, out / "detection_heatmap.png"))
+        paths.append(plot_detection_heatmap(rates, out / "detection_heatmap.png", by=by))
     channels = list(dict.fromkeys(f.split("__")[0] for f in features))
     for channel in channels[:1]:
         harmonics = [c for c in table.columns if c.startswith(f"{channel}__GMF") and "_SB" not in c]

@@ -162,13 +162,13 @@ def feature_levels_figure(
     return fig
 
 
-def plot_detection_heatmap(rates: pd.DataFrame, path) -> Path:
+def plot_detection_heatmap(rates: pd.DataFrame, path, by: str | None = None) -> Path:
     """Draw :func:`detection_heatmap_figure` to the PNG ``path``."""
     path = _png(path)
-    return save_figure(detection_heatmap_figure(rates), path)
+    return save_figure(detection_heatmap_figure(rates, by), path)
 
 
-def detection_heatmap_figure(rates: pd.DataFrame):
+def detection_heatmap_figure(rates: pd.DataFrame, by: str | None = None):
     """Detection rate [%] by fault class (rows) and bin (columns), one heat map per feature.
 
     The columns are the bins with their per-bin levels, then ``all (per-bin levels)``
@@ -176,7 +176,7 @@ def detection_heatmap_figure(rates: pd.DataFrame):
     pooled level). Cells are annotated with the rate in percent, the colour bar
     in percent (0-100); grey cells have no level; bins without records of a
     class are blank. The severity class ``single`` (not a compound fault) reads
-    ``single fault``.
+    ``single fault``. ``by``: the column the bins are of, named with its unit under the columns.
     """
     if not isinstance(rates, pd.DataFrame) or not {
         "feature",
@@ -233,6 +233,8 @@ def detection_heatmap_figure(rates: pd.DataFrame):
         ax.set_xticks(range(len(names)), names, rotation=60, ha="right", fontsize=7)
         ax.set_yticks(range(len(classes)), [_class_name(c) for c in classes], fontsize=7)
         ax.set_title(feature, fontsize=9)
+        if by:
+            ax.set_xlabel(f"bin of {column_label(by)}", fontsize=8)
     for ax in axes.ravel()[len(features) :]:
         ax.set_visible(False)
     if image is not None:
