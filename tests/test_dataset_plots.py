@@ -144,6 +144,18 @@ def test_spectrum_reads_each_group_mean_amplitude_in_the_channel_unit(synthetic)
     _close(fig)
 
 
+def test_many_groups_are_stacked_on_shared_axes_in_order(synthetic):
+    """12 groups (one per record): one panel each, top to bottom in order, the same amplitude axis."""
+    fig = dataset_figure(synthetic, "spectrum", group="record_id")
+    assert len(fig.axes) == 12 and "one panel per record_id" in _title(fig.axes[0])
+    assert [_legend_texts(ax)[0] for ax in fig.axes] == [f"r{k:02d} (1)" for k in range(12)]
+    assert {ax.get_ylim() for ax in fig.axes} == {fig.axes[0].get_ylim()} and fig.axes[-1].get_xlabel()
+    assert fig.get_supylabel() == "amplitude [N]"
+    orders, amp = fig.axes[2].get_lines()[0].get_data()  # r02: 60 N m healthy, 6 N at 1 x GMF
+    assert amp[np.abs(orders - 1) < 0.05].max() == pytest.approx(6.0, rel=1e-3)
+    _close(fig)
+
+
 def test_where_keeps_only_the_records_it_selects(synthetic):
     """With --where on the fault class and torque, the one line is the mean of those two records only."""
     fig = dataset_figure(synthetic, "spectrum", where="fault_type == 'healthy' and torque_nm >= 20")

@@ -121,12 +121,19 @@ def _title(ax, head: str, sel: Selection, what: str) -> None:
     ax.set_title(f"{head}\n{sel.subtitle(what, width)}", fontsize=9, loc="left")
 
 
+#: more groups than this are drawn one panel each (sharing both axes) rather than overlaid
+OVERLAID_GROUPS = 4
+
+
 def spectrum_figure(ds, sel: Selection, channel: str, *, x: str = "orders"):
-    """Mean amplitude spectrum of ``channel`` per group, one line each, amplitude in the channel's unit (log)."""
+    """Mean amplitude spectrum of ``channel`` per group, one line each, amplitude in the channel's unit (log);
+    more than :data:`OVERLAID_GROUPS` groups are stacked, one panel each on shared axes."""
     unit = ds.units[channel]
     axis, spectra = group_spectra(ds, sel, channel, x=x)
-    fig, ax = new_figure(figsize=(10, 5.5))
     floor = np.nanmax(spectra) * 10 ** (-DYNAMIC_RANGE_DB / 20) if np.isfinite(spectra).any() else 1e-12
+    if len(sel.groups) > OVERLAID_GROUPS:
+        return _stacked_spectra(sel, channel, unit, axis, spectra, floor, x)
+    fig, ax = new_figure(figsize=(10, 5.5))
     for i, key in enumerate(sel.groups):
         ax.semilogy(axis, np.maximum(spectra[i], floor), lw=0.8, color=f"C{i % 10}", label=sel.legend_label(key))
     if x == "orders":
@@ -139,6 +146,33 @@ def spectrum_figure(ds, sel: Selection, channel: str, *, x: str = "orders"):
     _title(ax, f"mean spectrum of {channel}, one line per {sel.grouping}", sel, "each line the mean of its group")
     ax.legend(fontsize=8, title=sel.legend_title(), title_fontsize=8, loc="upper right", framealpha=0.85)
     ax.grid(alpha=0.3, which="both")
+    return fig
+
+
+def _stacked_spectra(sel: Selection, channel: str, unit: str, axis, spectra, floor: float, x: str):
+    """One panel per group, top to bottom in group order, on shared frequency and amplitude axes."""
+    n = len(sel.groups)
+    fig, axes = new_figure(n, 1, figsize=(10, 1.4 + 1.05 * n), sharex=True, sharey=True, squeeze=False)
+    top = float(np.nanmax(spectra)) * 2.0
+    for i, (ax, key) in enumerate(zip(axes[:, 0], sel.groups, strict=True)):
+        ax.semilogy(axis, np.maximum(spectra[i], floor), lw=0.7, color=f"C{i % 10}", label=sel.legend_label(key))
+        if x == "orders":
+            for k in range(1, int(_MAX_GMF_ORDER) + 1):
+                ax.axvline(k, color="0.5", lw=0.4, alpha=0.4, zorder=0)
+        ax.set_ylim(floor, top)
+        ax.set_ylabel(f"[{unit}]", fontsize=7)
+        ax.tick_params(labelsize=7)
+        ax.legend(fontsize=7, loc="upper right", handlelength=0, handletextpad=0, framealpha=0.85)
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_xlim(axis[0], axis[-1])
+    axes[-1, 0].set_xlabel(_x_label(x))
+    fig.supylabel(f"amplitude [{unit}]")
+    _title(
+        axes[0, 0],
+        f"mean spectrum of {channel}, one panel per {sel.grouping} (shared axes)",
+        sel,
+        "each line the mean of its group",
+    )
     return fig
 
 
