@@ -946,6 +946,25 @@ def _default_plot_channel(channels) -> str:
     return "bearing_1b1_force_loa_n"
 
 
+@cli.command(short_help="One self-contained HTML page describing a dataset: counts, figures, files and hashes.")
+@click.argument("dataset")
+@click.option("-o", "--output", required=True, help="HTML file (outside the dataset directory).")
+@click.option(
+    "--channel",
+    default=None,
+    help="Channel the figures draw; default the first housing acceleration with features.",
+)
+def report(dataset, output, channel):
+    """Scenario (name, description, seed, the resolved scenario), records per class, operating point and
+    split, example waveforms, spectra, envelope spectra and features against load per class, and every file
+    with its size and SHA-256, in one HTML page with its figures embedded (no script, nothing loaded from
+    elsewhere)."""
+    from .report import write_report
+
+    out = write_report(dataset, output, channel=channel, field="-o")
+    click.echo(f"report written to {out}")
+
+
 @cli.command(short_help="Export a dataset to one HDF5 file (h5py, MATLAB).")
 @click.argument("dataset")
 @click.option("--to", "fmt", type=click.Choice(["hdf5"]), default="hdf5", show_default=True)
