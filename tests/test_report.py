@@ -170,6 +170,21 @@ def test_waveform_figure_axes_window_and_classes(dataset):
     plt.close(fig)
 
 
+def test_a_dataset_without_records_still_gets_its_page(dataset):
+    import dataclasses
+
+    from cmsim.report import build_report
+
+    ds = load_dataset(dataset)
+    empty = dataclasses.replace(
+        ds, checked_cases=ds.checked_cases.iloc[:0], checked_features=ds.checked_features.iloc[:0]
+    )
+    text = build_report(empty)
+    assert "Not drawn: dataset: holds no records to draw" in text and "<img" not in text
+    header, *rows = _tables(text)["counts-class-split"]
+    assert rows == [["all classes", "0"]]
+
+
 @pytest.mark.parametrize(
     "args, words, code",
     [

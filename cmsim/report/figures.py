@@ -67,6 +67,8 @@ def report_channel(ds) -> str:
 def example_records(cases) -> list[tuple[str, str, str]]:
     """(class, record id, operating point) of one record per class, at one operating point they share when
     there is one (the one most classes have, the first of those in sorted order), else each class's first."""
+    if cases.empty:
+        return []
     columns = operating_point_columns(cases)
     classes = class_order(cases)
     labelled = cases.assign(_class=cases["fault_type"].astype(str)).sort_values([*columns, "record_id"])
@@ -111,6 +113,8 @@ def waveform_figure(ds, channel: str, window_s: float | None = None):
     from ..plots._common import new_figure
 
     examples = example_records(ds.checked_cases)
+    if not examples:
+        raise InputError("dataset", "holds no records to draw")
     if window_s is None:
         window_s = waveform_window_s(ds.checked_cases)
     wanted = {rid for _, rid, _ in examples}
@@ -162,7 +166,7 @@ def report_figures(ds, channel: str | None = None) -> list[ReportFigure]:
         )
     ]
     draw = _dataset_figure()
-    if draw is None:
+    if draw is None or ds.checked_cases.empty:
         return figures
     figures.append(
         _drawn(
