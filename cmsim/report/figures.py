@@ -140,12 +140,6 @@ def waveform_figure(ds, channel: str, window_s: float | None = None):
     return fig
 
 
-def _dataset_figure():
-    from ..plots import dataset as plots
-
-    return getattr(plots, "dataset_figure", None)
-
-
 def _drawn(title: str, caption: str, draw) -> ReportFigure:
     """The figure ``draw()`` returns, rendered; a figure the dataset cannot give (InputError) is noted instead."""
     try:
@@ -165,9 +159,10 @@ def report_figures(ds, channel: str | None = None) -> list[ReportFigure]:
             lambda: waveform_figure(ds, channel),
         )
     ]
-    draw = _dataset_figure()
-    if draw is None or ds.checked_cases.empty:
+    if ds.checked_cases.empty:
         return figures
+    from ..plots.dataset import dataset_figure as draw
+
     figures.append(
         _drawn(
             "Spectra per class",
