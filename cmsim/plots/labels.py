@@ -74,10 +74,18 @@ def feature_label(feature: str, units: dict[str, str] | None = None, definitions
     return f"{feature} [{unit}]" if unit else feature
 
 
+#: the most distinct values a title lists one by one; more are given as their count and range
+MAX_LISTED = 6
+
+
 def format_values(column: str, values) -> str:
-    """``"torque 20, 60 N m"``: the distinct values of a column, sorted, with its unit."""
+    """``"torque 20, 60 N m"``: the distinct values of a column, sorted, with its unit (more than
+    :data:`MAX_LISTED` numbers: ``"fault severity 14 values, 4e-05 to 0.00024 m"``)."""
     distinct = sorted({v for v in values}, key=_sort_key)
-    shown = ", ".join(f"{v:g}" if isinstance(v, float | int) else str(v) for v in distinct)
+    if len(distinct) > MAX_LISTED and all(isinstance(v, float | int) for v in distinct):
+        shown = f"{len(distinct)} values, {distinct[0]:g} to {distinct[-1]:g}"
+    else:
+        shown = ", ".join(f"{v:g}" if isinstance(v, float | int) else str(v) for v in distinct)
     if column in _COLUMNS:
         name, unit = _COLUMNS[column]
         return f"{name} {shown}" + ("" if unit == "1" else f" {unit}")
