@@ -993,24 +993,61 @@ def report(dataset, output, channel):
     click.echo(f"report written to {out}")
 
 
-@cli.command(short_help="Export a dataset to one HDF5 file (h5py, MATLAB).")
+@cli.command(short_help="Export a dataset: one HDF5 file, MATLAB .mat files or WAV audio.")
 @click.argument("dataset")
-@click.option("--to", "fmt", type=click.Choice(["hdf5"]), default="hdf5", show_default=True)
-@click.option("-o", "--output", default=None, help="Output file (default: DATASET/<name>.h5, or DATASET/dataset.h5).")
-def export(dataset, fmt, output):
-    """One dataset per channel (records x samples, chunked and compressed) and the labels under /cases.
+@click.option("--to", "fmt", type=click.Choice(["hdf5", "mat", "wav"]), default="hdf5", show_default=True)
+@click.option(
+    "-o",
+    "--output",
+    default=None,
+    help="hdf5: output file (default: DATASET/<name>.h5, or DATASET/dataset.h5); mat, wav: a folder outside the "
+    "dataset (required).",
+)
+@click.option(
+    "--channel",
+    "channels",
+    multiple=True,
+    help="mat: a channel to write (repeat; default all); wav: the one channel to write (default the first).",
+)
+def export(dataset, fmt, output, channels):
+    """hdf5: one dataset per channel (records x samples, chunked and compressed), the labels under /cases and
+    the features under /features, names MATLAB-safe (a name MATLAB refuses gets an x in front and underscores,
+    its original in the attribute original_name); the default file is named after the dataset when its name is
+    a plain file name, else dataset.h5; an export inside the dataset directory is listed in its
+    .work/exports.json.
 
-    The default file is named after the dataset when its name is a plain file name, else dataset.h5; an
-    export inside the dataset directory is listed in its .work/exports.json."""
-    from .engine.export import default_export_path, export_hdf5
+    mat: one MATLAB v7.3 .mat file per record (the channels as single columns, sample_rate_hz, the labels
+    and features as scalars), for fileEnsembleDatastore. wav: one mono float WAV per record of one channel,
+    divided by the channel's largest absolute value (index.csv states it). Both write a new folder whole or
+    not at all, or replace an earlier export of cmsim."""
     from .engine.reader import load_dataset
 
+    if fmt == "hdf5":
+        from .engine.export import default_export_path, export_hdf5
+
+        if channels:
+            raise InputError("--channel", "applies to --to mat and --to wav only; hdf5 writes every channel")
+        ds = load_dataset(dataset)
+        out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
+        if out.parent != Path("") and not out.parent.is_dir():
+            raise InputError("-o", f"folder '{out.parent}' does not exist")
+        export_hdf5(ds, out)
+        click.echo(f"{fmt} written to {out}")
+        return
+    from .engine.export_files import export_mat, export_wav
+
+    if output is None:
+        raise InputError("-o", f"--to {fmt} needs -o FOLDER, a folder outside the dataset")
+    _outside_dataset("-o", output, dataset)
     ds = load_dataset(dataset)
-    out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
-    if out.parent != Path("") and not out.parent.is_dir():
-        raise InputError("-o", f"folder '{out.parent}' does not exist")
-    export_hdf5(ds, out)
-    click.echo(f"{fmt} written to {out}")
+    if fmt == "mat":
+        out = export_mat(ds, output, list(channels) or None)
+        click.echo(f"mat: {len(ds.checked_cases)} files written to {out}")
+    else:
+        if len(channels) > 1:
+            raise InputError("--channel", f"--to wav writes one channel; got {len(channels)}")
+        out, scale = export_wav(ds, output, channels[0] if channels else None)
+        click.echo(f"wav: {len(ds.checked_cases)} files written to {out} (value = sample x {scale:.6g})")
 
 
 @cli.command(short_help="Classify the faults of a dataset: held-out repeats, a held-out torque, held-out units.")

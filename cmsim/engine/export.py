@@ -1,5 +1,10 @@
 """HDF5 export of a checked dataset, and where an export may be written.
 
+The file holds ``/channels/<name>`` (records x samples), ``/cases/<column>``
+and ``/features/<column>`` (one dataset per column, rows in record-id order),
+each under its MATLAB-safe name (:mod:`cmsim.engine.matnames`) with the
+attributes ``original_name``, and ``unit`` and ``description`` where known.
+
 The default file is ``DATASET/<name>.h5`` where ``<name>`` is the manifest's
 name only if it is a plain file name (:func:`plain_export_name`); otherwise
 :data:`FALLBACK_NAME`. An export written inside the dataset directory must be
@@ -13,6 +18,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -22,9 +28,10 @@ from ..errors import InputError
 from ..io import layout
 from ..io.atomic import atomic_path, atomic_write_bytes
 from ..io.plainfile import FileProblem, read_plain_file
+from .matnames import matlab_names
 from .reader import load_dataset
 
-__all__ = ["FALLBACK_NAME", "default_export_path", "export_hdf5", "plain_export_name"]
+__all__ = ["FALLBACK_NAME", "column_units", "default_export_path", "export_hdf5", "plain_export_name"]
 
 #: the default export's name when the dataset's name is no plain file name
 FALLBACK_NAME = "dataset.h5"
@@ -81,11 +88,37 @@ def _h5_text(value) -> str:
     return str(value).replace("\x00", "\\x00")
 
 
+#: units of the label columns, by the end of their names
+_SUFFIX_UNITS = (("_hz", "Hz"), ("_nm", "N m"), ("_rpm", "1/min"), ("_s", "s"))
+_DEFINED_UNIT = re.compile(r"\[([^\[\]]*)\]\s*$")
+
+
+def column_units(ds) -> dict[str, tuple[str | None, str | None]]:
+    """``{column: (unit, description)}`` of the cases and features tables; None where not known.
+
+    A feature's unit is the bracketed end of its definition in the manifest
+    (``"... [m/s^2]"``); a label column's unit is read from its name's ending
+    (``_hz``, ``_nm``, ``_rpm``, ``_s``).
+    """
+    definitions = ds.manifest.get("feature_definitions") or {}
+    out = {}
+    for col in [*ds.checked_cases.columns, *ds.checked_features.columns]:
+        text = definitions.get(col)
+        if isinstance(text, str):
+            found = _DEFINED_UNIT.search(text)
+            out[col] = (found.group(1) if found else None, text)
+        else:
+            unit = next((u for end, u in _SUFFIX_UNITS if col.endswith(end)), None)
+            out[col] = (unit, None)
+    return out
+
+
 def export_hdf5(path, out) -> Path:
-    """One HDF5 file: a dataset per channel (records x samples, chunked, gzip), labels alongside.
+    """One HDF5 file: a dataset per channel (records x samples, chunked, gzip), labels and features alongside.
 
     h5py and MATLAB (h5read) read it; string labels are stored as UTF-8
-    variable-length strings, numbers as float64 / int64 columns under /cases.
+    variable-length strings, numbers as float64 / int64 columns under /cases
+    and /features, booleans as int8; names are MATLAB-safe (module docstring).
     ``path`` is a dataset directory (checked by :func:`~cmsim.engine.reader.load_dataset`)
     or an open :class:`~cmsim.engine.reader.Dataset`.
     """
@@ -116,10 +149,37 @@ def export_hdf5(path, out) -> Path:
     return out
 
 
+def _write_table(h5py, grp, frame: pd.DataFrame, units: dict, field: str) -> None:
+    names = matlab_names(frame.columns, field)
+    for col in frame.columns:
+        values = frame[col]
+        if values.dtype == object or pd.api.types.is_string_dtype(values):
+            d = grp.create_dataset(
+                names[col],
+                data=np.array([_h5_text(v) for v in values], dtype=object),
+                dtype=h5py.string_dtype("utf-8"),
+            )
+        elif values.dtype == bool:
+            d = grp.create_dataset(names[col], data=values.to_numpy(dtype=np.int8))
+        else:
+            d = grp.create_dataset(
+                names[col], data=values.to_numpy(dtype=float if values.dtype.kind == "f" else np.int64)
+            )
+        d.attrs["original_name"] = _h5_text(col)
+        unit, description = units.get(col, (None, None))
+        if unit is not None:
+            d.attrs["unit"] = _h5_text(unit)
+        if description is not None:
+            d.attrs["description"] = _h5_text(description)
+
+
 def _write_hdf5(h5py, ds, out: Path) -> None:
     cases = ds.cases.sort_values("record_id").reset_index(drop=True)
+    features = ds.features.sort_values("record_id").reset_index(drop=True)
+    units = column_units(ds)
     n = len(cases)
     samples = ds.samples_per_record
+    channel_names = matlab_names(ds.channels, "channels")
     with atomic_path(out, field="-o") as tmp, h5py.File(tmp, "w") as h5:
         h5.attrs["sample_rate_hz"] = ds.sample_rate_hz
         h5.attrs["scenario_hash"] = ds.manifest["scenario_hash"]
@@ -128,7 +188,7 @@ def _write_hdf5(h5py, ds, out: Path) -> None:
         chans = {}
         for c in ds.manifest["channels"]:
             d = h5.create_dataset(
-                f"channels/{c['name']}",
+                f"channels/{channel_names[c['name']]}",
                 shape=(n, samples),
                 dtype="f4",
                 chunks=(1, min(samples, 65536)),
@@ -136,22 +196,12 @@ def _write_hdf5(h5py, ds, out: Path) -> None:
                 compression_opts=4,
             )
             d.attrs["unit"] = _h5_text(c["unit"])
+            d.attrs["original_name"] = _h5_text(c["name"])
             chans[c["name"]] = d
         for ids, arrays in ds.iter_records():
             rows = [index[r] for r in ids]
             for name, values in arrays.items():
                 for row, v in zip(rows, values, strict=True):
                     chans[name][row] = v
-        grp = h5.create_group("cases")
-        for col in cases.columns:
-            values = cases[col]
-            if values.dtype == object or pd.api.types.is_string_dtype(values):
-                grp.create_dataset(
-                    col,
-                    data=np.array([_h5_text(v) for v in values], dtype=object),
-                    dtype=h5py.string_dtype("utf-8"),
-                )
-            elif values.dtype == bool:
-                grp.create_dataset(col, data=values.to_numpy(dtype=np.int8))
-            else:
-                grp.create_dataset(col, data=values.to_numpy(dtype=float if values.dtype.kind == "f" else np.int64))
+        _write_table(h5py, h5.create_group("cases"), cases, units, "cases")
+        _write_table(h5py, h5.create_group("features"), features, units, "features")
