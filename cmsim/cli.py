@@ -1362,6 +1362,77 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+@cli.group(short_help="What the mesh-table and FE caches hold, and a safe clear.")
+def cache():
+    """The disk cache of mesh and compliance tables (mesh_tables/) and FE influence tensors (influence/), in
+    $CMSIM_CACHE_DIR or ~/.cache/cmsim. The compiled kernels (numba/) are not part of it."""
+
+
+def _cache_folder() -> Path:
+    from .io.table_cache import cache_dir
+
+    folder = cache_dir()
+    if folder is None:
+        raise InputError("CMSIM_CACHE_DIR", "is set empty, so the cache is off; allowed: unset it or name a folder")
+    return folder
+
+
+def _days(seconds: float) -> float:
+    return seconds / 86400.0
+
+
+@cache.command("info", short_help="Entries, size and age of each part of the cache.")
+@_json_option("Print one JSON object to stdout.")
+def cache_info(as_json):
+    """Per part: the entries, their total size and the ages of the oldest and newest (days since written),
+    and any temporaries left by interrupted writes."""
+    import time
+
+    from .io.table_cache import CACHE_KINDS, cache_entries
+
+    folder = _cache_folder()
+    now = time.time()
+    entries = cache_entries(folder)
+    parts = {}
+    for kind in CACHE_KINDS:
+        mine = [e for e in entries if e.kind == kind and not e.temporary]
+        temps = [e for e in entries if e.kind == kind and e.temporary]
+        parts[kind] = {
+            "entries": len(mine),
+            "size_bytes": sum(e.size_bytes for e in mine),
+            "oldest_days": round(_days(now - min(e.mtime_s for e in mine)), 3) if mine else None,
+            "newest_days": round(_days(now - max(e.mtime_s for e in mine)), 3) if mine else None,
+            "temporaries": len(temps),
+        }
+    if as_json:
+        click.echo(json.dumps({"folder": str(folder), "parts": parts}, indent=2))
+        return
+    click.echo(f"cache folder: {folder}")
+    for kind, p in parts.items():
+        age = f", {p['oldest_days']:.1f} to {p['newest_days']:.1f} days old" if p["entries"] else ""
+        temps = f", {p['temporaries']} temporaries of interrupted writes" if p["temporaries"] else ""
+        click.echo(f"  {kind}: {p['entries']} entries, {p['size_bytes'] / 1e6:.1f} MB{age}{temps}")
+
+
+@cache.command("clear", short_help="Remove cache entries (all, or those older than some days).")
+@click.option(
+    "--older-than", "older_than_days", type=float, default=None, help="Only entries written more than DAYS ago."
+)
+def cache_clear(older_than_days):
+    """Removes only the files the cache wrote (<hash>.npz in mesh_tables/ and influence/, and temporaries of
+    interrupted writes older than an hour); a run reading the cache meanwhile recomputes what it misses."""
+    import math
+
+    from .io.table_cache import clear_cache
+
+    if older_than_days is not None and not (math.isfinite(older_than_days) and older_than_days >= 0):
+        raise InputError("--older-than", f"{older_than_days:g} is no age; allowed: a number of days >= 0")
+    folder = _cache_folder()
+    removed = clear_cache(folder, older_than_s=None if older_than_days is None else older_than_days * 86400.0)
+    size = sum(e.size_bytes for e in removed)
+    click.echo(f"removed {len(removed)} files ({size / 1e6:.1f} MB) from {folder}")
+
+
 def run(argv: list[str] | None = None) -> int:
     """Run the command line on ``argv`` and return the exit code (no ``sys.exit``).
 

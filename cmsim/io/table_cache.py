@@ -9,6 +9,15 @@ temporary file renamed into place, so a killed process leaves no partial entry.
 
 The folder is ``$CMSIM_CACHE_DIR`` if set, else ``~/.cache/cmsim``; setting
 ``CMSIM_CACHE_DIR`` to an empty string disables the cache.
+
+:func:`cache_entries` lists what the cache holds (the mesh and compliance
+tables under ``mesh_tables/``, the FE influence tensors under ``influence/``);
+:func:`clear_cache` removes entries. Only files this module writes are ever
+removed: regular files named ``<64 hex digits>.npz`` in those two sub-folders,
+and its own temporaries (``.<entry>.XXXXXXXX.tmp``) once older than
+:data:`TEMPORARY_GRACE_S`, so that a write under way is left alone. A reader
+that loses an entry to a clear recomputes it (a missing or unreadable entry is
+a miss), and one that has the file open keeps reading it (POSIX unlink).
 """
 
 from __future__ import annotations
@@ -16,8 +25,11 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
+import time
 import zipfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +37,23 @@ import numpy as np
 from ..errors import InputError
 from .atomic import atomic_path
 
-__all__ = ["cache_dir", "table_key", "cached_table"]
+__all__ = [
+    "CACHE_KINDS",
+    "TEMPORARY_GRACE_S",
+    "CacheEntry",
+    "cache_dir",
+    "cache_entries",
+    "cached_table",
+    "clear_cache",
+    "table_key",
+]
+
+#: the sub-folders the cache writes: mesh and compliance tables, FE influence tensors
+CACHE_KINDS = ("mesh_tables", "influence")
+#: age [s] after which a temporary of an interrupted write may be removed (a write takes seconds)
+TEMPORARY_GRACE_S = 3600.0
+_ENTRY = re.compile(r"[0-9a-f]{64}\.npz")
+_TEMPORARY = re.compile(r"\.[0-9a-f]{64}\.npz\.[A-Za-z0-9_]{8}\.tmp")
 
 
 def cache_dir() -> Path | None:
@@ -134,3 +162,71 @@ def cached_table(
     except (OSError, InputError):
         pass  # an unwritable cache only costs time
     return table, False
+
+
+@dataclass(frozen=True)
+class CacheEntry:
+    """One file the cache wrote: its kind (sub-folder), path, size [bytes], last write (epoch [s]) and
+    whether it is a temporary of an unfinished write."""
+
+    kind: str
+    path: Path
+    size_bytes: int
+    mtime_s: float
+    temporary: bool = False
+
+
+def cache_entries(folder: Path | None = None) -> list[CacheEntry]:
+    """Every file of the cache's own making under ``folder`` (default :func:`cache_dir`), sorted by path.
+
+    Links, folders and files of other names are not listed (nor ever removed).
+    """
+    folder = cache_dir() if folder is None else Path(folder)
+    out = []
+    if folder is None:
+        return out
+    for kind in CACHE_KINDS:
+        sub = folder / kind
+        if sub.is_symlink() or not sub.is_dir():
+            continue
+        try:
+            names = os.listdir(sub)
+        except OSError:
+            continue
+        for name in names:
+            entry, temporary = _ENTRY.fullmatch(name), _TEMPORARY.fullmatch(name)
+            if not (entry or temporary):
+                continue
+            try:
+                st = os.lstat(sub / name)
+            except OSError:  # removed meanwhile
+                continue
+            if (st.st_mode & 0o170000) != 0o100000:  # regular files only
+                continue
+            out.append(CacheEntry(kind, sub / name, st.st_size, st.st_mtime, bool(temporary)))
+    return sorted(out, key=lambda e: str(e.path))
+
+
+def clear_cache(
+    folder: Path | None = None, *, older_than_s: float | None = None, now: float | None = None
+) -> list[CacheEntry]:
+    """Remove the cache's entries last written more than ``older_than_s`` seconds ago (all when None),
+    and its temporaries older than :data:`TEMPORARY_GRACE_S` as well; returns what was removed."""
+    if older_than_s is not None and not older_than_s >= 0:
+        raise InputError("--older-than", f"{older_than_s} is no age; allowed: a number of days >= 0")
+    now = time.time() if now is None else now
+    removed = []
+    for e in cache_entries(folder):
+        limit = max(older_than_s or 0.0, TEMPORARY_GRACE_S) if e.temporary else older_than_s
+        if limit is not None and now - e.mtime_s <= limit:
+            continue
+        try:
+            os.unlink(e.path)
+        except FileNotFoundError:
+            continue
+        except OSError as exc:
+            from ..errors import EnvironmentFailure
+
+            raise EnvironmentFailure("cache", f"cannot remove '{e.path}': {exc.strerror or exc}") from None
+        removed.append(e)
+    return removed
