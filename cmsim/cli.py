@@ -1416,7 +1416,12 @@ def cache_info(as_json):
 
 @cache.command("clear", short_help="Remove cache entries (all, or those older than some days).")
 @click.option(
-    "--older-than", "older_than_days", type=float, default=None, help="Only entries written more than DAYS ago."
+    "--older-than",
+    "older_than_days",
+    type=float,
+    default=None,
+    metavar="DAYS",
+    help="Only entries written more than DAYS ago.",
 )
 def cache_clear(older_than_days):
     """Removes only the files the cache wrote (<hash>.npz in mesh_tables/ and influence/, and temporaries of

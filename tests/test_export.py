@@ -10,6 +10,7 @@ import json
 import os
 import re
 import shutil
+import time
 
 import h5py
 import numpy as np
@@ -290,3 +291,22 @@ def test_a_damaged_dataset_is_refused_before_any_folder(built, tmp_path, capsys)
         assert code == 1 and "SHA-256" in err
         assert not (tmp_path / fmt).exists()
     assert sorted(os.listdir(tmp_path)) == ["ds"]
+
+
+def test_a_killed_exports_temporaries_are_removed_by_the_next_once_stale(built, tmp_path, capsys):
+    old = time.time() - 2 * 3600
+    stale = tmp_path / ".wav.abcd1234.tmp"
+    fresh = tmp_path / ".wav.efgh5678.tmp"
+    foreign = tmp_path / ".wav.ijkl9012.tmp"
+    moved = tmp_path / ".wav.mnop3456.old"
+    for folder in (stale, fresh, foreign):
+        folder.mkdir()
+        (folder / "a-0000.wav").write_bytes(b"partial")
+    (foreign / "notes.txt").write_text("mine")
+    (moved / "export").mkdir(parents=True)
+    (moved / "export" / "index.csv").write_text("file\n")
+    for folder in (stale, foreign, moved):
+        os.utime(folder, (old, old))
+    assert cli(capsys, "export", built, "--to", "wav", "-o", tmp_path / "wav")[0] == 0
+    assert sorted(os.listdir(tmp_path)) == sorted(["wav", fresh.name, foreign.name])
+    assert (foreign / "notes.txt").exists() and (fresh / "a-0000.wav").exists()

@@ -7,7 +7,10 @@ one, or an earlier export of cmsim (it holds :data:`MARKER`, which lists its
 files, and nothing else); an earlier export is replaced by two renames, so a
 reader sees the old folder or the new one, then its listed files are removed.
 Any other existing folder is refused. Each folder holds ``index.csv``: one row
-per record with its file, its labels and, for WAV, the scale.
+per record with its file, its labels and, for WAV, the scale. A temporary
+folder that a killed export left beside the target is removed by the next
+export to that target once older than :data:`STALE_S`, if it holds only the
+files an export writes.
 
 ``.mat`` (:func:`export_mat`): one file per record named ``<record_id>.mat``,
 an HDF5 file with MATLAB's 512-byte header (``MATLAB 7.3 MAT-file``, version
@@ -46,12 +49,15 @@ from .export import column_units
 from .matnames import matlab_names
 from .reader import load_dataset
 
-__all__ = ["MARKER", "MAT_HEADER_BYTES", "export_mat", "export_wav", "mat_header"]
+__all__ = ["MARKER", "MAT_HEADER_BYTES", "STALE_S", "export_mat", "export_wav", "mat_header"]
 
 #: the file naming an export folder cmsim wrote, and listing its files
 MARKER = ".cmsim-export"
 #: size of the MATLAB header (the HDF5 userblock) of a v7.3 .mat file [bytes]
 MAT_HEADER_BYTES = 512
+#: age [s] after which a temporary folder of a killed export may be removed (an export under way is younger)
+STALE_S = 3600.0
+_WRITTEN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,199}\.(mat|wav)|index\.csv|\.cmsim-export")
 _PLAIN_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,199}")
 _FIELDS_WITH_INDEX = ("record_id", "fault_type", "fault_location", "fault_severity", "torque_nm", "speed_rpm", "split")
 
@@ -80,6 +86,39 @@ def _listed(folder: Path) -> list[str] | None:
         return None
     present = {p.name for p in folder.iterdir()}
     return files if present <= {*files, MARKER} else None
+
+
+def _only_written(folder: Path) -> bool:
+    """True if ``folder`` holds nothing but regular files of the names an export writes."""
+    try:
+        return all(e.is_file(follow_symlinks=False) and _WRITTEN.fullmatch(e.name) for e in os.scandir(folder))
+    except OSError:
+        return False
+
+
+def _remove_stale(out: Path, now: float | None = None) -> None:
+    """Remove the temporary folders (``.<name>.XXXXXXXX.tmp``, ``.old``) a killed export to ``out`` left."""
+    now = time.time() if now is None else now
+    pattern = re.compile(re.escape(f".{out.name}.") + r"[A-Za-z0-9_]{8}\.(tmp|old)")
+    for entry in os.scandir(out.parent):
+        if not pattern.fullmatch(entry.name) or not entry.is_dir(follow_symlinks=False):
+            continue
+        if now - entry.stat(follow_symlinks=False).st_mtime <= STALE_S:
+            continue
+        folder = Path(entry.path)
+        if entry.name.endswith(".old"):  # an earlier export moved aside, not yet removed
+            if os.listdir(folder) != ["export"] or not _only_written(folder / "export"):
+                continue
+            parts = [folder / "export", folder]
+        elif _only_written(folder):
+            parts = [folder]
+        else:
+            continue
+        for part in parts:
+            for name in os.listdir(part):
+                if (part / name).is_file():
+                    (part / name).unlink()
+            part.rmdir()
 
 
 def _check_target(out: Path, dataset: Path, field: str) -> None:
@@ -125,6 +164,7 @@ def _export_folder(ds, out, field: str, write) -> Path:
     """Run ``write(folder) -> (files, index rows, extra marker fields)`` into a temporary folder, then commit."""
     out = Path(out)
     _check_target(out, ds.path, field)
+    _remove_stale(out)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
     try:
         files, rows, extra = write(tmp)
