@@ -908,6 +908,27 @@ def verify(dataset):
     return 0
 
 
+@cli.command(short_help="Rewrite the dataset card (README.md, Hugging Face format) and its split files.")
+@click.argument("dataset")
+@click.option("--license", "license_id", default=None, help="Licence identifier of the data (default: the card's).")
+def card(dataset, license_id):
+    """README.md with the YAML front matter of a Hugging Face datasets card (a features config split by the
+    split column, a records config of the shards) and features-<split>.parquet; the dataset is checked first
+    (stale split files aside, which this rewrites)."""
+    from .engine.integrity import inspect_dataset
+    from .io.card import card_problems, write_card
+
+    if license_id is not None and (not license_id.strip() or not license_id.isprintable()):
+        raise InputError("--license", f"{license_id!r} is not allowed; allowed: a licence identifier (cc-by-4.0)")
+    found = inspect_dataset(dataset, decode_records=False)
+    stale = set(card_problems(dataset, found.features)) if found.features is not None else set()
+    problems = [p for p in found.problems if p not in stale]
+    if problems:
+        raise DamagedDataset(str(dataset), problems[0])
+    written = write_card(dataset, found.manifest, found.features, license_id)
+    click.echo(f"{', '.join(written)} written to {dataset}")
+
+
 @cli.command(name="features", short_help="Recompute the features of a dataset from its records.")
 @click.argument("dataset")
 def features_cmd(dataset):

@@ -16,6 +16,8 @@ problem one line:
 - cases.parquet and features.parquet: SHA-256 and rows as listed, readable,
   the columns the commands use, unique record ids, the same ids in both,
   the labels of features.parquet those of cases.parquet, finite numbers;
+- the card's split files (:func:`cmsim.io.card.card_problems`): each holds
+  exactly the rows of its split of features.parquet;
 - every records shard: present, SHA-256 and rows as listed, readable, the
   manifest's channels as ``list<float32>`` columns, schema metadata
   ``cmsim.sample_rate_hz`` and ``cmsim.units`` as in the manifest, record ids
@@ -44,6 +46,7 @@ import pyarrow.parquet as pq
 
 from ..errors import InputError
 from ..io import layout
+from ..io.card import card_problems
 from ..io.manifest import REQUIRED_FILES, canonical_hash, parse_manifest
 from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
 from .channels import expand_channels
@@ -145,6 +148,8 @@ def inspect_dataset(path, *, decode_records: bool = True) -> Inspection:
         )
     if out.cases is not None and out.features is not None:
         _guarded(problems, layout.FEATURES, _check_features, out.cases, out.features, problems)
+    if out.features is not None:
+        problems.extend(_guarded(problems, layout.CARD, card_problems, root, out.features) or [])
     if not ({"shards", "channels", "sample_rate_hz", "samples_per_record"} & bad):
         _guarded(problems, layout.RECORDS, _check_shards, root, manifest, out, decode_records)
         rows = sum(s["rows"] for s in manifest["shards"])

@@ -7,8 +7,10 @@ import json
 
 import pandas as pd
 import pyarrow as pa
+import pyarrow.parquet as pq
 
 from ..dynamics.record import Record
+from ..io.card import write_card
 from ..io.dataset import atomic_write_bytes, parquet_bytes
 from ..io.layout import FEATURES, MANIFEST
 from ..io.plainfile import sha256_bytes
@@ -45,5 +47,6 @@ def recompute_features(path) -> int:
     manifest = copy.deepcopy(ds.manifest)
     manifest["files"][FEATURES] = {"rows": len(out), "sha256": sha256_bytes(data)}
     atomic_write_bytes(ds.path / FEATURES, data)
+    write_card(ds.path, manifest, pq.read_table(pa.BufferReader(data)).to_pandas())  # its split files follow
     atomic_write_bytes(ds.path / MANIFEST, json.dumps(manifest, indent=2, sort_keys=True).encode())
     return len(out)

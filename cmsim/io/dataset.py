@@ -175,5 +175,8 @@ def finalize_dataset(
         "failures": failures,
         **({"population": population} if population is not None else {}),
     }
+    from .card import write_card
+
+    write_card(root, manifest, pq.read_table(root / "features.parquet").to_pandas())  # the card, before the manifest
     atomic_write_bytes(root / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True).encode())
     return manifest

@@ -12,6 +12,8 @@ cmsim may write, and so the only files it ever replaces or removes, are:
     .work/shard-NNNNN.json             the journal: one entry per finished shard
     .work/features-NNNNN.parquet       a finished shard's feature rows
     .work/exports.json                 the exports written inside the directory (a list of names)
+    README.md                          the dataset card (cmsim.io.card)
+    features-<split>.parquet           the card's features rows of one split (derived, cmsim.io.card)
     <name>.h5                          an export listed in .work/exports.json
     .<one of these names>.<random>.tmp a temporary of one of them (atomic writes)
 
@@ -28,6 +30,7 @@ import re
 from pathlib import Path
 
 __all__ = [
+    "CARD",
     "CASES",
     "EXPORTS",
     "FEATURES",
@@ -54,9 +57,13 @@ RECORDS = "records"
 WORK = ".work"
 SCENARIO = f"{WORK}/scenario.json"
 EXPORTS = f"{WORK}/exports.json"
+CARD = "README.md"
 
-_FIXED = frozenset({MARKER, MANIFEST, CASES, FEATURES, SCENARIO, EXPORTS})
+_FIXED = frozenset({MARKER, MANIFEST, CASES, FEATURES, SCENARIO, EXPORTS, CARD})
+#: a split file of the card (features-<split>.parquet, the split a lower-case word)
+SPLIT_FILE = re.compile(r"features-[a-z][a-z0-9_]*\.parquet")
 _PATTERNS = (
+    SPLIT_FILE,
     re.compile(r"records/part-\d{5}\.parquet"),
     re.compile(r"\.work/shard-\d{5}\.json"),
     re.compile(r"\.work/features-\d{5}\.parquet"),
