@@ -245,6 +245,7 @@ def _stream(ds, channels, length, hop, chosen, labels, batch_size, shuffle, seed
                 r, w = row[at : at + take], first[at : at + take] // hop
                 x = np.stack([v[r, w] for v in views], axis=1).astype(np.float32, copy=False)
                 carry.append((x, y[at : at + take], rid[at : at + take], first[at : at + take]))
+                del x  # the batch alone holds it
                 carried += take
                 at += take
                 if carried == batch_size:
@@ -256,5 +257,5 @@ def _stream(ds, channels, length, hop, chosen, labels, batch_size, shuffle, seed
 
 
 def _batch(parts: list[tuple[np.ndarray, ...]], with_index: bool) -> tuple[np.ndarray, ...]:
-    joined = tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+    joined = parts[0] if len(parts) == 1 else tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
     return joined if with_index else joined[:2]
