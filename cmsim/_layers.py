@@ -37,7 +37,7 @@ LAYERS: tuple[tuple[str, ...], ...] = (
     ("engine",),
     # what is built on datasets
     ("plots",),
-    ("thresholds", "studies", "ml"),
+    ("thresholds", "studies", "ml", "report"),
     ("bench",),
     # the command line
     ("cli",),
