@@ -807,11 +807,34 @@ def _speed_range(text: str) -> tuple[float, float]:
     return low, high
 
 
+def _storage_option(f):
+    return click.option(
+        "--storage-options",
+        default=None,
+        metavar="JSON",
+        help="Options of the URL's file system as a JSON object (endpoint_url, key, secret, ...); default "
+        "CMSIM_STORAGE_OPTIONS, else the file system's own environment (AWS_*, GOOGLE_*).",
+    )(f)
+
+
+def _storage_options(text: str | None) -> dict | None:
+    """The parsed --storage-options; None (not given): the environment's (:mod:`cmsim.io.storage`)."""
+    from .io.storage import parse_storage_options
+
+    return None if text is None else parse_storage_options(text)
+
+
 @cli.command(short_help="Generate a labelled dataset from a scenario file (resumable).")
 @click.argument("scenario_file", metavar="SCENARIO")
-@click.option("-o", "--output", required=True, help="Dataset directory.")
+@click.option("-o", "--output", required=True, help="Dataset directory, or an fsspec URL (s3://bucket/prefix).")
 @_workers_option
 @click.option("--scheduler", default=None, help="Address of a Dask scheduler to run the cases on.")
+@click.option(
+    "--collect",
+    is_flag=True,
+    help="With --scheduler: stream each shard's bytes back and write it here (a local -o the workers cannot see).",
+)
+@_storage_option
 @click.option(
     "--force",
     is_flag=True,
@@ -838,6 +861,7 @@ def generate(scenario_file, output, max_bytes, **settings):
 
     _check_count("--workers", settings["workers"])
     _check_count("--records-per-shard", settings["records_per_shard"])
+    settings["storage_options"] = _storage_options(settings["storage_options"])
     scenario = load_scenario(scenario_file)
     from .engine.runner import generate as run_generate
 
@@ -857,12 +881,13 @@ def generate(scenario_file, output, max_bytes, **settings):
 @cli.command(short_help="Counts by label and operating point, size and hash of a dataset.")
 @click.argument("dataset")
 @_json_option("Print as JSON.")
-def info(dataset, as_json):
+@_storage_option
+def info(dataset, as_json, storage_options):
     """Summary of a dataset directory (checked against its manifest first, as every reading command does)."""
     from .engine.reader import load_dataset
     from .io.layout import owned_entries
 
-    ds = load_dataset(dataset)
+    ds = load_dataset(dataset, storage_options=_storage_options(storage_options))
     cases = ds.cases
     size = sum((ds.path / rel).stat().st_size for rel in owned_entries(ds.path))
     summary = {
@@ -894,12 +919,13 @@ def info(dataset, as_json):
 
 @cli.command(short_help="Check a dataset against everything its manifest promises; exit 1 if anything is wrong.")
 @click.argument("dataset")
-def verify(dataset):
+@_storage_option
+def verify(dataset, storage_options):
     """Marker and foreign files, manifest schema, scenario hash, hashes and rows of every file, channels and
     sample rate of every shard, the same record ids everywhere, finite features and samples."""
     from .engine.verify import verify_dataset
 
-    problems = verify_dataset(dataset)
+    problems = verify_dataset(dataset, storage_options=_storage_options(storage_options))
     if problems:
         for p in problems:
             click.echo(f"cmsim: verify: {' '.join(p.split())}", err=True)
@@ -914,9 +940,10 @@ def features_cmd(dataset):
     """Recompute features.parquet (and the manifest) from the records and the dataset's scenario; a dataset
     that does not match its manifest is refused and left as it is."""
     from .engine.recompute import recompute_features
+    from .io.storage import as_location
 
     n = recompute_features(dataset)
-    click.echo(f"features of {n} records written to {Path(dataset) / 'features.parquet'}")
+    click.echo(f"features of {n} records written to {as_location(dataset) / 'features.parquet'}")
 
 
 @cli.command(short_help="Figures of a dataset: spectrum, harmonics, waterfall, orbit, resonance, envelope, features.")
@@ -1006,6 +1033,8 @@ def export(dataset, fmt, output):
     from .engine.reader import load_dataset
 
     ds = load_dataset(dataset)
+    if output is None and not isinstance(ds.path, Path):
+        raise InputError("-o", f"'{dataset}' is on object storage; allowed: -o FILE, a local file to export to")
     out = Path(output) if output else default_export_path(ds.path, ds.manifest["name"])
     if out.parent != Path("") and not out.parent.is_dir():
         raise InputError("-o", f"folder '{out.parent}' does not exist")

@@ -262,6 +262,10 @@ def check_cost(
                 f"{cost.internal_channels + cost.feature_channels} internal and feature channels, and its shard) = "
                 f"{_gib(need)}; the machine has {_gib(memory)} available{hint}",
             )
+    from ..io.storage import ObjectPath
+
+    if isinstance(out, ObjectPath):
+        return cost  # object storage: no free space to read
     root = Path(out)
     parent = _existing_parent(root)
     try:

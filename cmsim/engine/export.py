@@ -50,6 +50,8 @@ def default_export_path(root, name) -> Path:
 
 def _inside(root: Path, out: Path) -> str | None:
     """The path of ``out`` relative to the dataset directory ``root``, or None if it lies outside."""
+    if not isinstance(root, Path):
+        return None  # a dataset on object storage: a local file is never inside it
     try:
         rel = Path(os.path.realpath(out.parent)).relative_to(os.path.realpath(root))
     except ValueError:

@@ -46,6 +46,7 @@ from ..errors import InputError
 from ..io import layout
 from ..io.manifest import REQUIRED_FILES, canonical_hash, parse_manifest
 from ..io.plainfile import FileProblem, read_plain_file, sha256_bytes
+from ..io.storage import as_location
 from .channels import expand_channels
 from .scenario import scenario_from_mapping
 
@@ -99,13 +100,14 @@ def _short(exc: BaseException) -> str:
     return text if len(text) <= 160 else text[:157] + "..."
 
 
-def inspect_dataset(path, *, decode_records: bool = True) -> Inspection:
+def inspect_dataset(path, *, decode_records: bool = True, storage_options: dict | None = None) -> Inspection:
     """Check the dataset directory ``path`` (see the module doc); problems in ``Inspection.problems``.
 
-    Raises :class:`~cmsim.errors.InputError` only when ``path`` is no dataset at
+    ``path`` may be an fsspec URL (``s3://bucket/prefix``; :func:`cmsim.io.storage.as_location`, with
+    ``storage_options``). Raises :class:`~cmsim.errors.InputError` only when ``path`` is no dataset at
     all: not a directory, or no ``manifest.json`` (generation never finished).
     """
-    root = Path(path)
+    root = as_location(path, storage_options)
     if not root.is_dir():
         raise InputError("dataset", f"'{path}' is not a directory; allowed: a dataset directory")
     if not (root / layout.MANIFEST).exists() and not (root / layout.MANIFEST).is_symlink():

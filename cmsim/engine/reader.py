@@ -116,7 +116,7 @@ class Dataset:
         return ids, np.concatenate(parts) if parts else np.empty((0, self.samples_per_record), np.float32)
 
 
-def load_dataset(path: str | os.PathLike[str] | Dataset) -> Dataset:
+def load_dataset(path: str | os.PathLike[str] | Dataset, storage_options: dict | None = None) -> Dataset:
     """Open a dataset directory for reading, after checking every file against its manifest.
 
     The checks are those of the module doc (:func:`~cmsim.engine.integrity.inspect_dataset`);
@@ -125,8 +125,13 @@ def load_dataset(path: str | os.PathLike[str] | Dataset) -> Dataset:
     Parameters
     ----------
     path : str, path-like or Dataset
-        The dataset directory written by :func:`cmsim.generate`; a
+        The dataset directory written by :func:`cmsim.generate`, local or an
+        fsspec URL (``s3://bucket/prefix``, read through fsspec); a
         :class:`Dataset` is returned as it is.
+    storage_options : dict, optional
+        Options of the URL's file system (endpoint, credentials); None: those
+        of the environment variable ``CMSIM_STORAGE_OPTIONS`` (JSON), else the
+        file system's own environment (``AWS_*`` for S3).
 
     Returns
     -------
@@ -164,7 +169,7 @@ def load_dataset(path: str | os.PathLike[str] | Dataset) -> Dataset:
     """
     if isinstance(path, Dataset):
         return path
-    found = inspect_dataset(path, decode_records=False)
+    found = inspect_dataset(path, decode_records=False, storage_options=storage_options)
     if found.problems:
         raise DamagedDataset(str(path), found.problems[0])
-    return Dataset(Path(path), found.manifest, found.cases, found.features, found.shard_ids)
+    return Dataset(found.root, found.manifest, found.cases, found.features, found.shard_ids)

@@ -30,9 +30,13 @@ import pandas as pd
 
 from ..dynamics.options import RunOptions
 from ..errors import EnvironmentFailure, InputError
-from ..io.dataset import finalize_dataset, read_journal, write_journal, write_shard
+from ..io import layout
+from ..io.atomic import atomic_write_bytes
+from ..io.dataset import finalize_dataset, read_journal, shard_payload, write_journal, write_shard
 from ..io.mesh_tables import TABLE_VERSIONS
 from ..io.ownership import claim_directory, release_claim
+from ..io.plainfile import sha256_bytes
+from ..io.storage import ObjectPath, as_location, claim_store, release_store_claim
 from ..validation import field_default
 from .case_run import (
     feature_channels,
@@ -167,13 +171,78 @@ def drive_labels(scenario: Scenario) -> dict:
     return labels
 
 
-def run_shard(scenario: Scenario, root: str, index: int, cases: list[Case], keep_going: bool) -> dict:
+def run_shard(scenario: Scenario, root, index: int, cases: list[Case], keep_going: bool) -> dict:
     """Run the cases of one shard, write it and its journal; return the journal entry (runs in workers).
 
+    ``root``: the dataset folder (a path string) or prefix (:class:`cmsim.io.storage.ObjectPath`).
     A case that fails on its input is reported in the entry (InputError); a failing machine (a file that
     cannot be written, no memory) raises :class:`EnvironmentFailure` naming the case or the shard and the file.
     """
-    out = Path(root)
+    out = as_location(root)
+    ran = _run_cases(scenario, index, cases, keep_going)
+    if "failed" in ran:
+        return ran
+    try:
+        entry = write_shard(out, index, ran["records"], ran["ids"], ran["feature_rows"])
+        entry.update(_entry_facts(ran))
+        write_journal(out, index, entry)
+    except (EnvironmentFailure, OSError, MemoryError) as exc:
+        raise EnvironmentFailure(_shard_label(index, cases), _machine_failure(exc)) from None
+    return entry
+
+
+def collect_shard(scenario: Scenario, index: int, cases: list[Case], keep_going: bool) -> dict:
+    """Run the cases of one shard and return its journal entry with the bytes of its files, written by
+    the caller (:func:`commit_collected`); runs on a worker that cannot see the output folder.
+
+    The entry's ``"bytes"`` maps the files' relative paths to the bytes :func:`run_shard` would write there.
+    """
+    ran = _run_cases(scenario, index, cases, keep_going)
+    if "failed" in ran:
+        return ran
+    try:
+        files = shard_payload(index, ran["records"], ran["ids"], ran["feature_rows"])
+    except (EnvironmentFailure, OSError, MemoryError) as exc:
+        raise EnvironmentFailure(_shard_label(index, cases), _machine_failure(exc)) from None
+    shard = files.get(layout.shard_name(index))
+    entry = {
+        "shard": index,
+        "path": layout.shard_name(index),
+        "record_ids": ran["ids"],
+        "rows": len(ran["records"]),
+        "sha256": None if shard is None else sha256_bytes(shard),
+        **_entry_facts(ran),
+    }
+    return {**entry, "bytes": files}
+
+
+def commit_collected(root, entry: dict) -> dict:
+    """Write a collected shard's files (:func:`collect_shard`) under ``root``, then its journal entry; return
+    the entry without its bytes. The shard's bytes must hash to the entry's SHA-256."""
+    files = entry.pop("bytes")
+    shard = files.get(entry["path"])
+    if (shard is None) != (entry["sha256"] is None) or (shard is not None and sha256_bytes(shard) != entry["sha256"]):
+        raise EnvironmentFailure(f"shard {entry['shard']}", "the bytes received from the worker do not hash as sent")
+    for rel in sorted(files):
+        atomic_write_bytes(root / rel, files[rel])
+    write_journal(root, entry["shard"], entry)
+    return entry
+
+
+def _entry_facts(ran: dict) -> dict:
+    records = ran["records"]
+    return {
+        "failures": ran["failures"],
+        "channels": ran["channels"],
+        "units": ran["units"],
+        "samples": records[0].samples if records else None,
+        "table_versions": TABLE_VERSIONS,
+    }
+
+
+def _run_cases(scenario: Scenario, index: int, cases: list[Case], keep_going: bool) -> dict:
+    """The records, ids, feature rows, failures, channels and units of a shard's cases; or
+    ``{"shard", "failed"}`` for a case failing on its input without ``keep_going``."""
     records, ids, feature_rows, failures = [], [], [], []
     channels, units = None, None
     for case in cases:
@@ -191,17 +260,14 @@ def run_shard(scenario: Scenario, root: str, index: int, cases: list[Case], keep
         ids.append(case.record_id)
         feature_rows.append({"record_id": case.record_id, **features})
         channels, units = record.names, record.units
-    try:
-        entry = write_shard(out, index, records, ids, feature_rows)
-        entry["failures"] = failures
-        entry["channels"] = channels
-        entry["units"] = units
-        entry["samples"] = records[0].samples if records else None
-        entry["table_versions"] = TABLE_VERSIONS
-        write_journal(out, index, entry)
-    except (EnvironmentFailure, OSError, MemoryError) as exc:
-        raise EnvironmentFailure(_shard_label(index, cases), _machine_failure(exc)) from None
-    return entry
+    return {
+        "records": records,
+        "ids": ids,
+        "feature_rows": feature_rows,
+        "failures": failures,
+        "channels": channels,
+        "units": units,
+    }
 
 
 def _shard_label(index: int, cases: list[Case]) -> str:
@@ -250,6 +316,8 @@ def generate(
     on_shard: Callable[[dict], None] | None = None,
     max_records: int | None = None,
     max_bytes: int | None = None,
+    storage_options: dict | None = None,
+    collect: bool = False,
 ) -> GenerateResult:
     """Generate (or resume) the labelled dataset of ``scenario`` in the directory ``out``.
 
@@ -265,7 +333,9 @@ def generate(
         A validated scenario (:func:`cmsim.load_scenario`).
     out : str or path-like
         The dataset directory; created if missing, else it must be empty, hold
-        this scenario's dataset (a resume) or ``force`` must be given.
+        this scenario's dataset (a resume) or ``force`` must be given. An
+        fsspec URL (``s3://bucket/prefix``, ``gs://``, ``abfs://``) writes the
+        dataset to object storage (:mod:`cmsim.io.storage`).
     workers : int, optional
         Worker processes; None: the number of CPUs, 1: in-process.
     scheduler : str, optional
@@ -285,6 +355,12 @@ def generate(
     max_records, max_bytes : int, optional
         Raise the limits of the cost check [records], [bytes on disk]
         (:mod:`cmsim.engine.cost`).
+    storage_options : dict, optional
+        Options of the URL's file system (endpoint, credentials); None: those
+        of ``CMSIM_STORAGE_OPTIONS`` (JSON), else the file system's environment.
+    collect : bool
+        With ``scheduler``: the workers return each shard's bytes and this
+        process writes them (a local ``out`` that the workers cannot see).
 
     Returns
     -------
@@ -317,16 +393,16 @@ def generate(
     >>> result.records  # doctest: +SKIP
     12
     """
+    root = as_location(out, storage_options)
     check_cost(
         scenario,
-        out,
+        root,
         workers=workers,
         scheduler=scheduler,
         records_per_shard=records_per_shard,
         max_records=max_records,
         max_bytes=max_bytes,
     )
-    root = Path(out)
     cases = expand_cases(scenario)
     if not cases:
         raise InputError("sweep", "expands to no case")
@@ -334,13 +410,24 @@ def generate(
         scenario, cases, channels=max(4, len(scenario.channels) * 4), records_per_shard=records_per_shard
     )
     # everything that can be refused is refused before the directory is touched
+    if collect and not scheduler:
+        raise InputError("--collect", "needs --scheduler; allowed: --collect with a Dask scheduler address")
     client = _connect_scheduler(scheduler) if scheduler else None
     try:
-        claim = claim_directory(root, scenario.hash, scenario.name, force)
+        if client is not None:
+            _check_workers_see(client, root, collect)
+        remote = isinstance(root, ObjectPath)
+        if remote:
+            claim = claim_store(root, scenario.hash, scenario.name, force)
+        else:
+            claim = claim_directory(root, scenario.hash, scenario.name, force)
         try:
-            return _run_and_finalize(root, scenario, cases, shards, client, workers, keep_going, progress, on_shard)
+            return _run_and_finalize(
+                root, scenario, cases, shards, client, workers, keep_going, progress, on_shard, collect
+            )
         except InputError:
-            release_claim(claim)  # a refused run leaves a directory it made as it found it
+            # a refused run leaves a directory it made as it found it
+            (release_store_claim if remote else release_claim)(claim)
             raise
     finally:
         if client is not None:
@@ -348,7 +435,16 @@ def generate(
 
 
 def _run_and_finalize(
-    root: Path, scenario: Scenario, cases, shards, client, workers, keep_going, progress, on_shard
+    root: Path | ObjectPath,
+    scenario: Scenario,
+    cases,
+    shards,
+    client,
+    workers,
+    keep_going,
+    progress,
+    on_shard,
+    collect: bool = False,
 ) -> GenerateResult:
     """Run the shards the journal does not hold yet, then write cases, features and manifest."""
     from ..features.extract import feature_definitions
@@ -384,12 +480,13 @@ def _run_and_finalize(
 
     try:
         if client is not None:
-            _run_dask(client, scenario, root, shards, todo, keep_going, finished)
+            _run_dask(client, scenario, root, shards, todo, keep_going, finished, collect)
         else:
+            where = root if isinstance(root, ObjectPath) else str(root)
             run_tasks(
                 workers or os.cpu_count() or 1,
                 run_shard,
-                ((k, (scenario, str(root), k, shards[k], keep_going)) for k in todo),
+                ((k, (scenario, where, k, shards[k], keep_going)) for k in todo),
                 finished,
                 describe=lambda k: _shard_label(k, shards[k]),
                 warm_up=lambda: _warm_up(scenario, shards[todo[0]][0]),
@@ -458,10 +555,50 @@ def _connect_scheduler(address: str):
         raise InputError("--scheduler", f"cannot reach the Dask scheduler at '{address}': {reason}") from None
 
 
-def _run_dask(client, scenario, root, shards, todo, keep_going, finished) -> None:
+def _host_is_local(address: str) -> bool:
+    """True for an address of this machine's loopback (``tcp://127.0.0.1:8786``, ``inproc://``, localhost)."""
+    import ipaddress
+    from urllib.parse import urlsplit
+
+    if address.startswith("inproc://"):
+        return True
+    host = urlsplit(address if "://" in address else f"tcp://{address}").hostname or ""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def worker_addresses(client) -> list[str]:
+    """The scheduler's address and those of its workers."""
+    info = client.scheduler_info()
+    return [client.scheduler.address, *sorted(info.get("workers", {}))]
+
+
+def _check_workers_see(client, root, collect: bool) -> None:
+    """Refuse a local output folder when the scheduler or a worker is on another machine (the shards would
+    land on the workers' disks), unless ``collect`` streams the shards back to this process."""
+    if collect or isinstance(root, ObjectPath):
+        return
+    far = [a for a in worker_addresses(client) if not _host_is_local(a)]
+    if far:
+        raise InputError(
+            "-o",
+            f"'{root}' is a local path and the Dask cluster runs on other machines ({far[0]}): the shards would "
+            "land on the workers' disks; allowed: an object-storage URL (s3://bucket/prefix) or --collect",
+        )
+
+
+def _run_dask(client, scenario, root, shards, todo, keep_going, finished, collect: bool = False) -> None:
     from distributed import KilledWorker, as_completed
 
-    futures = {client.submit(run_shard, scenario, str(root), k, shards[k], keep_going, pure=False): k for k in todo}
+    if collect:
+        futures = {client.submit(collect_shard, scenario, k, shards[k], keep_going, pure=False): k for k in todo}
+    else:
+        where = root if isinstance(root, ObjectPath) else os.path.abspath(root)
+        futures = {client.submit(run_shard, scenario, where, k, shards[k], keep_going, pure=False): k for k in todo}
     try:
         for fut in as_completed(list(futures)):
             try:
@@ -471,6 +608,8 @@ def _run_dask(client, scenario, root, shards, todo, keep_going, finished) -> Non
                 raise EnvironmentFailure(
                     "", f"the Dask workers died while running {_shard_label(k, shards[k])}: killed or out of memory"
                 ) from None
+            if collect and "bytes" in entry:
+                entry = commit_collected(root, entry)
             finished(entry)
     except BaseException:
         client.cancel(list(futures))

@@ -76,7 +76,13 @@ def atomic_path(path, suffix: str = ".tmp", field: str = "output") -> Iterator[s
 
 
 def atomic_write_bytes(path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (flushed to disk before the rename)."""
+    """Write ``data`` to ``path`` atomically (flushed to disk before the rename); a key on object storage
+    (:class:`cmsim.io.storage.ObjectPath`) is committed by one PUT of the bytes."""
+    from .storage import ObjectPath
+
+    if isinstance(path, ObjectPath):
+        path.write_bytes(data)
+        return
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(data)
         fh.flush()

@@ -48,6 +48,7 @@ __all__ = [
     "parquet_bytes",
     "read_journal",
     "sha256_file",
+    "shard_payload",
     "write_journal",
     "write_shard",
 ]
@@ -55,7 +56,15 @@ __all__ = [
 WORK = ".work"
 
 
+def _is_object(path) -> bool:
+    from .storage import ObjectPath
+
+    return isinstance(path, ObjectPath)
+
+
 def sha256_file(path) -> str:
+    if _is_object(path):
+        return hashlib.sha256(path.read_bytes()).hexdigest()
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
@@ -65,6 +74,9 @@ def sha256_file(path) -> str:
 
 def atomic_write_parquet(path: Path, table: pa.Table) -> None:
     """Write a zstd-compressed Parquet file atomically."""
+    if _is_object(path):
+        path.write_bytes(parquet_bytes(table))
+        return
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp, compression="zstd")
 
@@ -74,6 +86,12 @@ def parquet_bytes(table: pa.Table) -> bytes:
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd")
     return sink.getvalue().to_pybytes()
+
+
+def _read_parquet(path) -> pd.DataFrame:
+    if _is_object(path):
+        return pq.read_table(pa.BufferReader(path.read_bytes())).to_pandas()
+    return pd.read_parquet(path)
 
 
 def clean_temporaries(root: Path) -> int:
@@ -103,6 +121,21 @@ def write_shard(root: Path, index: int, records, record_ids: list[str], feature_
             root / WORK / f"features-{index:05d}.parquet", pa.Table.from_pandas(features, preserve_index=False)
         )
     return entry
+
+
+def shard_payload(index: int, records, record_ids: list[str], feature_rows: list[dict]) -> dict[str, bytes]:
+    """The files :func:`write_shard` writes for a shard (relative path -> bytes), built in memory."""
+    from .records import records_bytes
+
+    files = {}
+    if records:
+        files[f"records/{shard_name(index)}"] = records_bytes(records, record_ids)
+    features = pd.DataFrame(feature_rows)
+    if len(features):
+        files[f"{WORK}/features-{index:05d}.parquet"] = parquet_bytes(
+            pa.Table.from_pandas(features, preserve_index=False)
+        )
+    return files
 
 
 def write_journal(root: Path, index: int, entry: dict) -> None:
@@ -147,7 +180,7 @@ def finalize_dataset(
     atomic_write_parquet(root / "cases.parquet", pa.Table.from_pandas(cases_frame, preserve_index=False))
     parts = [root / WORK / f"features-{e['shard']:05d}.parquet" for e in entries if e["rows"] > 0]
     feats = (
-        pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True) if parts else pd.DataFrame({"record_id": []})
+        pd.concat([_read_parquet(p) for p in parts], ignore_index=True) if parts else pd.DataFrame({"record_id": []})
     )
     label_cols = [c for c in cases_frame.columns if c not in ("case_uid", "root_seed")]
     feats = cases_frame[label_cols].merge(feats, on="record_id", how="inner").sort_values("record_id")

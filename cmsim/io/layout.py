@@ -81,9 +81,16 @@ def feature_part_name(index: int) -> str:
     return f"{WORK}/features-{index:05d}.parquet"
 
 
+def _as_root(root):
+    """``root`` as a Path, or as it is when it is a key prefix on object storage (:mod:`cmsim.io.storage`)."""
+    from .storage import ObjectPath
+
+    return root if isinstance(root, ObjectPath) else Path(root)
+
+
 def is_marked(root) -> bool:
     """True if ``root`` holds the marker as a regular file (not a link)."""
-    marker = Path(root) / MARKER
+    marker = _as_root(root) / MARKER
     return marker.is_file() and not marker.is_symlink()
 
 
@@ -95,7 +102,7 @@ def is_export_name(name: str) -> bool:
 def listed_exports(root) -> set[str]:
     """The export file names that ``.work/exports.json`` lists (plain ``*.h5`` names only)."""
     try:
-        names = json.loads((Path(root) / EXPORTS).read_text())
+        names = json.loads((_as_root(root) / EXPORTS).read_text())
     except (OSError, ValueError):
         return set()
     if not isinstance(names, list):
@@ -117,6 +124,9 @@ def _is_owned(rel: str, exports: set[str]) -> bool:
 
 def _walk(root: Path):
     """(relative path, is a plain file) of every entry below ``root``, links not followed."""
+    if not isinstance(root, Path):  # a prefix on object storage: keys only, no links, no folders
+        yield from ((rel, True) for rel in root.walk_files())
+        return
     for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
         base = Path(dirpath)
         for name in sorted(dirnames):
@@ -130,7 +140,7 @@ def _walk(root: Path):
 
 def owned_entries(root) -> list[str]:
     """The files below ``root`` that are cmsim's by the layout (empty unless ``root`` is marked)."""
-    root = Path(root)
+    root = _as_root(root)
     if not is_marked(root):
         return []
     exports = listed_exports(root)
@@ -140,13 +150,15 @@ def owned_entries(root) -> list[str]:
 def foreign_entries(root) -> list[str]:
     """Entries below ``root`` that cmsim did not write: every entry of an unmarked directory;
     in a marked one, links, and files and folders outside the layout. Sorted."""
-    root = Path(root)
+    root = _as_root(root)
     marked = is_marked(root)
     exports = listed_exports(root) if marked else set()
     out = []
     for rel, plain in _walk(root):
         if not (marked and plain and _is_owned(rel, exports)):
             out.append(rel)
+    if not isinstance(root, Path):
+        return sorted(out)
     for dirpath, dirnames, _ in os.walk(root, followlinks=False):
         for name in dirnames:
             rel = (Path(dirpath) / name).relative_to(root).as_posix()

@@ -216,6 +216,12 @@ def claim_directory(root, scenario_hash: str, name: str, force: bool = False) ->
     return Claim(root, created, was_empty)
 
 
+#: the checks of a marked directory, shared with the claim of a prefix on object storage (:mod:`cmsim.io.storage`)
+check_marked_directory = _check_marked_directory
+MARKER_TEXT = _MARKER_TEXT
+one_of = _one_of
+
+
 def release_claim(claim: Claim) -> None:
     """Undo a refused run in a directory that was empty before it: remove cmsim's files there, then the
     folders it made if they are empty. A directory that held a dataset before keeps everything."""

@@ -30,7 +30,12 @@ def read_plain_file(path, limit_bytes: int | None = None) -> bytes:
 
     Raises :class:`FileProblem` ("missing", "a symbolic link", "not a regular file",
     "larger than N bytes", "unreadable (reason)").
+    A key on object storage (:class:`cmsim.io.storage.ObjectPath`) is read as one object ("missing" if absent).
     """
+    from .storage import ObjectPath
+
+    if isinstance(path, ObjectPath):
+        return _read_object(path, limit_bytes)
     path = Path(path)
     try:
         if path.is_symlink():
@@ -61,6 +66,19 @@ def read_plain_file(path, limit_bytes: int | None = None) -> bytes:
         raise FileProblem(f"unreadable ({exc.strerror or exc})") from None
     finally:
         os.close(fd)
+
+
+def _read_object(path, limit_bytes: int | None) -> bytes:
+    try:
+        if limit_bytes is not None and path.stat().st_size > limit_bytes:
+            raise FileProblem(f"larger than {limit_bytes} bytes")
+        return path.read_bytes()
+    except FileNotFoundError:
+        raise FileProblem("missing") from None
+    except IsADirectoryError:
+        raise FileProblem("not a regular file") from None
+    except OSError as exc:
+        raise FileProblem(f"unreadable ({' '.join(str(exc).split())[:160]})") from None
 
 
 def sha256_bytes(data: bytes) -> str:

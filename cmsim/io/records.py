@@ -22,7 +22,7 @@ from ..dynamics.record import Record
 from ..errors import InputError
 from .atomic import atomic_path
 
-__all__ = ["write_records", "read_records", "records_table"]
+__all__ = ["write_records", "read_records", "records_bytes", "records_table"]
 
 
 def records_table(records: list[Record], record_ids: list[str]) -> pa.Table:
@@ -56,18 +56,39 @@ def records_table(records: list[Record], record_ids: list[str]) -> pa.Table:
 def write_records(
     path, records: list[Record], record_ids: list[str] | None = None, row_group_bytes: int = 64 * 2**20
 ) -> Path:
-    """Write records to a Parquet file at ``path`` atomically; returns the path."""
+    """Write records to a Parquet file at ``path`` atomically (a key on object storage: one PUT of the
+    finished bytes, :class:`cmsim.io.storage.ObjectPath`); returns the path."""
+    from .storage import ObjectPath
+
+    if isinstance(path, ObjectPath):
+        path.write_bytes(records_bytes(records, record_ids, row_group_bytes))
+        return path
     path = Path(path)
     record_ids = record_ids or [str(i) for i in range(len(records))]
     table = records_table(records, record_ids)
-    per_row = max(1, table.nbytes // max(1, table.num_rows))
-    rows = max(1, row_group_bytes // per_row)
+    rows = _row_group_rows(table, row_group_bytes)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise InputError("output", f"folder '{folder}' does not exist")
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp, compression="zstd", row_group_size=rows)
     return path
+
+
+def _row_group_rows(table: pa.Table, row_group_bytes: int) -> int:
+    per_row = max(1, table.nbytes // max(1, table.num_rows))
+    return max(1, row_group_bytes // per_row)
+
+
+def records_bytes(
+    records: list[Record], record_ids: list[str] | None = None, row_group_bytes: int = 64 * 2**20
+) -> bytes:
+    """The bytes :func:`write_records` writes to a file for these records (built in memory)."""
+    record_ids = record_ids or [str(i) for i in range(len(records))]
+    table = records_table(records, record_ids)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression="zstd", row_group_size=_row_group_rows(table, row_group_bytes))
+    return sink.getvalue().to_pybytes()
 
 
 def read_records(path: str | os.PathLike[str], columns: list[str] | None = None) -> list[Record]:
