@@ -239,6 +239,7 @@ BIGGER = {**SMALL, "name": "bigger", "sweep": {**SMALL["sweep"], "repeats": 5}}
 
 @pytest.mark.slow
 def test_sigkill_mid_run_then_resume_on_s3_gives_the_local_bytes(s3, tmp_path):
+    """Two pool workers write to the bucket; the driver is killed once a shard's journal entry is there."""
     scenario_path = tmp_path / "bigger.toml"
     scenario_path.write_text(_to_toml(json.loads(json.dumps(BIGGER))))
     reference = tmp_path / "local"
@@ -256,7 +257,7 @@ def test_sigkill_mid_run_then_resume_on_s3_gives_the_local_bytes(s3, tmp_path):
             "-o",
             url,
             "--workers",
-            "1",
+            "2",
             "--records-per-shard",
             "1",
         ],
@@ -284,7 +285,7 @@ def test_sigkill_mid_run_then_resume_on_s3_gives_the_local_bytes(s3, tmp_path):
 
     assert foreign_entries(as_location(url)) == []  # no temporary key, nothing outside the layout
     result = generate(
-        small(**{k: BIGGER[k] for k in ("name", "sweep")}), url, workers=1, progress=False, records_per_shard=1
+        small(**{k: BIGGER[k] for k in ("name", "sweep")}), url, workers=2, progress=False, records_per_shard=1
     )
     assert result.skipped_shards >= len(journal) and result.records == 20
     assert verify_dataset(url) == []
@@ -375,3 +376,15 @@ def test_locations():
     assert str(loc / "records/part-00000.parquet") == "s3://bucket/a/b/records/part-00000.parquet"
     with pytest.raises(InputError, match="no bucket"):
         as_location("s3://")
+
+
+def test_a_memory_dataset_is_generated_in_process_and_reads_back(local):
+    import fsspec
+
+    url = "memory://cmsim-test/small"
+    generate(small(), url, workers=2, progress=False, records_per_shard=2)
+    fs = fsspec.filesystem("memory")
+    stored = {k.split("/small/", 1)[1]: fs.cat_file(k) for k in fs.find("/cmsim-test/small")}
+    assert {k: v for k, v in stored.items() if not k.startswith(".work/")} == tree_bytes(local)
+    assert verify_dataset(url) == []
+    fs.rm("/cmsim-test", recursive=True)

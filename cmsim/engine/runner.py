@@ -483,8 +483,9 @@ def _run_and_finalize(
             _run_dask(client, scenario, root, shards, todo, keep_going, finished, collect)
         else:
             where = root if isinstance(root, ObjectPath) else str(root)
+            in_memory = isinstance(root, ObjectPath) and root.protocol == "memory"  # not shared with a child
             run_tasks(
-                workers or os.cpu_count() or 1,
+                1 if in_memory else workers or os.cpu_count() or 1,
                 run_shard,
                 ((k, (scenario, where, k, shards[k], keep_going)) for k in todo),
                 finished,
@@ -580,7 +581,13 @@ def worker_addresses(client) -> list[str]:
 def _check_workers_see(client, root, collect: bool) -> None:
     """Refuse a local output folder when the scheduler or a worker is on another machine (the shards would
     land on the workers' disks), unless ``collect`` streams the shards back to this process."""
-    if collect or isinstance(root, ObjectPath):
+    if collect:
+        return
+    if isinstance(root, ObjectPath):
+        if root.protocol == "memory":
+            raise InputError(
+                "-o", f"'{root}' lives in this process's memory, which Dask workers cannot see; allowed: --collect"
+            )
         return
     far = [a for a in worker_addresses(client) if not _host_is_local(a)]
     if far:

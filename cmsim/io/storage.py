@@ -8,6 +8,8 @@ endpoints come from the usual environment of each file system (for S3:
 ``AWS_ACCESS_KEY_ID``, ``AWS_SECRET_ACCESS_KEY``, ``AWS_ENDPOINT_URL``,
 ``~/.aws``); ``storage_options`` (``--storage-options JSON``, or the
 environment variable :data:`OPTIONS_VARIABLE`) are handed to the file system.
+A ``memory://`` dataset lives in one process: it is generated in that process
+(no pool), and on a Dask cluster only with ``collect``.
 
 On object storage a file is committed by a single PUT of its finished bytes
 (:meth:`ObjectPath.write_bytes`): an object store shows an object only once
