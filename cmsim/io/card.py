@@ -80,6 +80,13 @@ LABELS = {
 _SUFFIX_UNITS = (("_hz", "Hz"), ("_nm", "N m"), ("_rpm", "rpm"), ("_m_s2", "m/s^2"), ("_mm", "mm"), ("_um", "um"))
 
 
+def _location(root):
+    """A dataset directory: a local path, or a prefix on object storage as it is."""
+    from .storage import ObjectPath
+
+    return root if isinstance(root, ObjectPath) else Path(root)
+
+
 def split_file_name(split: str) -> str:
     """``features-<split>.parquet``: the features rows of one split (a derived file of the card)."""
     return f"features-{split}.parquet"
@@ -238,7 +245,7 @@ def _parquet(frame: pd.DataFrame) -> bytes:
 def existing_license(root) -> str | None:
     """The licence the card in ``root`` names, or None (no card, or none readable)."""
     try:
-        text = (Path(root) / CARD).read_text(encoding="utf-8")
+        text = (_location(root) / CARD).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         return None
     if not text.startswith("---\n"):
@@ -257,7 +264,7 @@ def existing_license(root) -> str | None:
 def write_card(root, manifest: dict, features: pd.DataFrame, license: str | None = None) -> list[str]:
     """Write the split files and the card in the dataset directory ``root`` (atomically, each); the names
     written. ``license`` None keeps the licence of the card already there, else :data:`DEFAULT_LICENSE`."""
-    root = Path(root)
+    root = _location(root)
     chosen = license or existing_license(root) or DEFAULT_LICENSE
     written = []
     for split, frame in split_frames(features).items():
@@ -272,10 +279,10 @@ def card_problems(root, features: pd.DataFrame) -> list[str]:
     """Problems of the card's split files in ``root`` against ``features`` (features.parquet, checked):
     a split file that does not hold exactly its split's rows, or one the card needs that is missing.
     A dataset without a card (written before cards) has none."""
-    root = Path(root)
+    root = _location(root)
     expected = split_frames(features)
     names = {split_file_name(s) for s in expected}
-    present = sorted(p.name for p in root.glob("features-*.parquet") if SPLIT_FILE.fullmatch(p.name))
+    present = sorted(p.name for p in root.iterdir() if SPLIT_FILE.fullmatch(p.name))
     if not (root / CARD).exists() and not present:
         return []
     problems = []

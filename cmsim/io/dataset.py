@@ -210,6 +210,6 @@ def finalize_dataset(
     }
     from .card import write_card
 
-    write_card(root, manifest, pq.read_table(root / "features.parquet").to_pandas())  # the card, before the manifest
+    write_card(root, manifest, _read_parquet(root / "features.parquet"))  # the card, before the manifest
     atomic_write_bytes(root / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True).encode())
     return manifest
