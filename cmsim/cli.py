@@ -1030,6 +1030,7 @@ _THRESHOLD_REPORT_FILES = (
     "levels.parquet",
     "rates.parquet",
     "gain.parquet",
+    "false_alarms.parquet",
     "levels_*.png",
     "detection_heatmap.png",
     "harmonics_*.png",
@@ -1059,9 +1060,18 @@ def _outside_dataset(option: str, path: str | None, dataset: str) -> None:
     "-o",
     "--output",
     default=None,
-    help="Report folder (outside the dataset directory): levels.parquet, rates.parquet, gain.parquet, PNGs.",
+    help="Report folder (outside the dataset directory): levels.parquet, rates.parquet, gain.parquet, "
+    "false_alarms.parquet, PNGs.",
 )
-def thresholds(dataset, features, by, method, k, percentile, min_records, output):
+@click.option(
+    "--holdout-fraction",
+    type=float,
+    default=None,
+    help="Part of the healthy records (per load, whole groups of repeats) kept out of the levels to measure "
+    "the false-alarm rates on, in (0, 1); default: none (in-sample rates only, biased low).",
+)
+@click.option("--holdout-seed", type=int, default=0, show_default=True, help="Seed of the held-out draw.")
+def thresholds(dataset, features, by, method, k, percentile, min_records, output, holdout_fraction, holdout_seed):
     """Load-dependent alarm levels with confidence intervals, detection and false-alarm rates, and their
     gain over one load-independent level."""
     from .engine.reader import load_dataset
@@ -1084,6 +1094,8 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
         min_records=min_records,
         out_dir=output,
         figures=False,
+        holdout=holdout_fraction,
+        holdout_seed=holdout_seed,
     )
     if output:
         record_report_files(output, [*report.paths, *report_figures(table, report, Path(output), by=by)])
@@ -1096,6 +1108,7 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
     )
     for status, n in per_bin.loc[per_bin["status"] != "ok", "status"].value_counts().items():
         click.echo(f"  {n} bins: {status}")
+    _echo_false_alarms(report.false_alarms, report.heldout)
     gain = report.gain
     if len(gain):
         best = gain.dropna(subset=["gain"]).sort_values("gain", ascending=False).head(5)
@@ -1103,10 +1116,39 @@ def thresholds(dataset, features, by, method, k, percentile, min_records, output
             click.echo(
                 f"  {row['feature']}, {row['fault_class']}: detection {row['detection_per_bin']:.2f} with "
                 f"per-load levels vs {row['detection_single']:.2f} with one level "
-                f"(false alarms {row['false_alarm_per_bin']:.3f} vs {row['false_alarm_single']:.3f})"
+                f"(false alarms {row['false_alarm_per_bin']:.3f} vs {row['false_alarm_single']:.3f}"
+                + (
+                    f" in-sample, {row['false_alarm_per_bin_heldout']:.3f} vs "
+                    f"{row['false_alarm_single_heldout']:.3f} held out)"
+                    if "false_alarm_per_bin_heldout" in row
+                    else ")"
+                )
             )
     if output:
         click.echo(f"report written to {output}")
+
+
+def _echo_false_alarms(table, heldout) -> None:
+    """False alarms over every feature, per kind of level: in-sample and, with a holdout, held out."""
+    if table is None or not len(table):
+        return
+    rows = table[table["bin"] == "all"]
+    if heldout is not None:
+        click.echo(f"false alarms: levels from {int((~heldout).sum())} records, {int(heldout.sum())} healthy held out")
+    for kind, name in (("per-bin", "per-load levels"), ("single", "one level")):
+        part = rows[rows["level_kind"] == kind].dropna(subset=["n_false_alarms"])
+        if not len(part):
+            continue
+        n, fa = int(part["n_healthy"].sum()), int(part["n_false_alarms"].sum())
+        text = f"  {name}: in-sample {fa}/{n} = {fa / n if n else float('nan'):.4f}"
+        if "n_false_alarms_heldout" in part:
+            n2, fa2 = int(part["n_healthy_heldout"].sum()), int(part["n_false_alarms_heldout"].fillna(0).sum())
+            worst = part.sort_values("false_alarm_rate_heldout", ascending=False).iloc[0]
+            text += (
+                f", held out {fa2}/{n2} = {fa2 / n2 if n2 else float('nan'):.4f} "
+                f"(highest: {worst['feature']} {worst['false_alarm_rate_heldout']:.4f})"
+            )
+        click.echo(text + " (record x feature pairs above the level)")
 
 
 @cli.command(short_help="Health-indicator metrics and a baseline RUL model on a run-to-failure dataset.")

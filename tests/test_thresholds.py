@@ -483,6 +483,7 @@ def test_threshold_study_writes_tables_and_figures(tmp_path):
             "levels.parquet",
             "rates.parquet",
             "gain.parquet",
+            "false_alarms.parquet",
             "detection_heatmap.png",
             "harmonics_accel_1b1_m_s2.png",
             *(f"levels_{f}.png" for f in default_features(df)),

@@ -13,18 +13,22 @@ per record, a ``fault_type`` label with ``"healthy"`` for healthy records):
 * :func:`detection_rates` -- detection rate of each fault class and
   false-alarm rate, per feature and bin, with per-bin and single levels;
   :func:`level_gain` -- what the load-dependent levels gain;
+* :func:`holdout_split`, :func:`false_alarm_rates` -- healthy records held out of the levels
+  (per bin, whole groups) and the false-alarm rates measured on them, which the in-sample
+  rates underestimate;
 * :func:`plot_feature_levels`, :func:`plot_detection_heatmap`,
   :func:`plot_harmonics_vs_load` -- figures;
 * :func:`threshold_study` -- all of it, written to a folder.
 """
 
-from .levels import LEVEL_COLUMNS, METHODS, alarm_levels
+from .levels import LEVEL_COLUMNS, METHODS, alarm_levels, holdout_split
 from .plots import plot_detection_heatmap, plot_feature_levels, plot_harmonics_vs_load
-from .rates import GAIN_COLUMNS, RATE_COLUMNS, detection_rates, level_gain
+from .rates import FALSE_ALARM_COLUMNS, GAIN_COLUMNS, RATE_COLUMNS, detection_rates, false_alarm_rates, level_gain
 from .report import ThresholdReport, default_features, threshold_study
 from .stats import LevelEstimate, extreme_level, percentile_level, sigma_level
 
 __all__ = [
+    "FALSE_ALARM_COLUMNS",
     "GAIN_COLUMNS",
     "LEVEL_COLUMNS",
     "METHODS",
@@ -35,6 +39,8 @@ __all__ = [
     "default_features",
     "detection_rates",
     "extreme_level",
+    "false_alarm_rates",
+    "holdout_split",
     "level_gain",
     "percentile_level",
     "plot_detection_heatmap",

@@ -21,7 +21,7 @@ from cmsim.validation import check_int, check_real
 from . import _checks as ck
 from .stats import EXTREME_MIN_MAXIMA, extreme_level, percentile_level, sigma_level
 
-__all__ = ["LEVEL_COLUMNS", "METHODS", "alarm_levels"]
+__all__ = ["LEVEL_COLUMNS", "METHODS", "alarm_levels", "holdout_split"]
 
 METHODS = ("sigma", "percentile", "extreme")
 LEVEL_COLUMNS = (
@@ -206,3 +206,71 @@ def alarm_levels(
             f"(most: {int(levels['n_healthy'].max())}); allowed: at least one such bin",
         )
     return levels.astype({"n_healthy": "int64"})
+
+
+def holdout_split(
+    df: pd.DataFrame,
+    fraction: float,
+    *,
+    by: str | None = "torque_nm",
+    bins=None,
+    group: str | None = None,
+    seed: int = 0,
+    healthy: str = "healthy",
+    label: str = "fault_type",
+) -> np.ndarray:
+    """The healthy records held out of the levels: a seeded random ``fraction`` of the groups of each bin.
+
+    The healthy records of each bin of ``by`` (the bins of :func:`alarm_levels`, then the records in
+    no bin) are put in groups by ``group``; a random ``round(fraction * groups)`` of the groups (at
+    least one and at most all but one, where the bin has two groups or more; none where it has one) is
+    held out, whole: the repeats of one case never straddle the two parts. A group met in several bins
+    (a machine of a population run at several loads) is drawn in the first of them.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Features table, one row per record.
+    fraction : float
+        Part of the groups held out, in (0, 1).
+    by, bins, healthy, label
+        As in :func:`alarm_levels`.
+    group : str, optional
+        Column of the groups; None: ``group_id`` where the table has it (cmsim's datasets: the case,
+        all its repeats, or the unit of a population), else each record is its own group.
+    seed : int
+        Seed of the draw (``numpy.random.default_rng``), >= 0.
+
+    Returns
+    -------
+    numpy.ndarray of bool
+        True for the held-out healthy records; False for the others and every faulty record.
+    """
+    df = ck.check_frame(df)
+    fraction = check_real("holdout", fraction, gt=0, lt=1)
+    seed = check_int("holdout_seed", seed, ge=0)
+    hmask = ck.healthy_mask(df, label, healthy)
+    if group is None:
+        keys = df["group_id"].astype(str).to_numpy() if "group_id" in df.columns else np.arange(len(df)).astype(str)
+    else:
+        ck.check_column(df, "group", group, "group")
+        keys = df[group].astype(str).to_numpy()
+    table = _bin_table(df, by, bins)[:-1]  # the bins, not the pooled one
+    values = ck.by_values(df, by) if by is not None else np.zeros(len(df))
+    last_high = max((high for _, kind, _, high in table if kind == "range"), default=math.nan)
+    strata = [hmask & ck.bin_mask(values, kind, low, high, last_high) for _, kind, low, high in table]
+    in_bin = np.zeros(len(df), dtype=bool)
+    for stratum in strata:
+        in_bin |= stratum
+    strata.append(hmask & ~in_bin)
+    rng = np.random.default_rng(seed)
+    drawn: set[str] = set()
+    held: set[str] = set()
+    for stratum in strata:
+        groups = sorted(set(keys[stratum]) - drawn)
+        drawn.update(groups)
+        if len(groups) < 2:
+            continue
+        n_hold = min(max(int(round(fraction * len(groups))), 1), len(groups) - 1)
+        held.update(groups[i] for i in rng.permutation(len(groups))[:n_hold])
+    return hmask & np.fromiter((k in held for k in keys), dtype=bool, count=len(keys))

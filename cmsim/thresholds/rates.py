@@ -20,7 +20,7 @@ from cmsim.validation import check_real
 
 from . import _checks as ck
 
-__all__ = ["GAIN_COLUMNS", "RATE_COLUMNS", "detection_rates", "level_gain"]
+__all__ = ["FALSE_ALARM_COLUMNS", "GAIN_COLUMNS", "RATE_COLUMNS", "detection_rates", "false_alarm_rates", "level_gain"]
 
 PER_BIN = "per-bin"
 SINGLE = "single"
@@ -58,6 +58,24 @@ GAIN_COLUMNS = (
     "false_alarm_per_bin",
     "false_alarm_single",
 )
+FALSE_ALARM_COLUMNS = (
+    "feature",
+    "bin",
+    "bin_kind",
+    "bin_low",
+    "bin_high",
+    "level_kind",
+    "level",
+    "status",
+    "n_healthy",
+    "n_false_alarms",
+    "false_alarm_rate",
+    "false_alarm_ci_low",
+    "false_alarm_ci_high",
+)
+#: the false-alarm columns measured again on held-out healthy records get this suffix
+HELDOUT = "_heldout"
+_FALSE_ALARM_FIELDS = ("n_healthy", "n_false_alarms", "false_alarm_rate", "false_alarm_ci_low", "false_alarm_ci_high")
 _REQUIRED = ("feature", "by", "bin", "bin_kind", "bin_low", "bin_high", "level", "status")
 
 
@@ -253,6 +271,103 @@ def detection_rates(
     return rates.astype({"n": "int64", "n_healthy": "int64", "n_detected": "Int64", "n_false_alarms": "Int64"})
 
 
+def false_alarm_rates(
+    df: pd.DataFrame,
+    levels: pd.DataFrame,
+    *,
+    label: str = "fault_type",
+    healthy: str = "healthy",
+    confidence: float = 0.9,
+) -> pd.DataFrame:
+    """False-alarm rate of each feature and bin, for both kinds of level, over the healthy records of ``df``.
+
+    A healthy record (finite value) strictly above the level of its bin is a false alarm. Rates
+    measured on the records the levels came from are biased low (a record pulls the level towards
+    itself; with ``mean + k std`` a sample of n <= k^2 + 1 records cannot exceed its own level at all,
+    Samuelson 1968); on held-out records (:func:`~cmsim.thresholds.holdout_split`) they are not.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Features table; its healthy records are counted (faulty ones are ignored).
+    levels : pandas.DataFrame
+        The table of :func:`~cmsim.thresholds.alarm_levels`.
+    label, healthy : str
+        Records with ``df[label] == healthy`` are healthy.
+    confidence : float
+        Confidence of the Clopper-Pearson intervals, in (0, 1).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`FALSE_ALARM_COLUMNS`; per feature and bin two rows, ``level_kind``
+        ``"per-bin"`` (the bin's level) and ``"single"`` (the pooled level on the bin's records),
+        then the ``bin == "all"`` rows: ``"single"`` over every healthy record, ``"per-bin"`` each
+        record against its own bin's level over the bins with a level. NaN rates where there is no
+        level or no healthy record.
+
+    References
+    ----------
+    .. [1] C. J. Clopper & E. S. Pearson, Biometrika 26 (1934) 404-413 (the intervals).
+    .. [2] P. A. Samuelson, "How deviant can you be?", J. Am. Stat. Assoc. 63 (1968) 1522-1525.
+    """
+    df = ck.check_frame(df)
+    confidence = check_real("confidence", confidence, gt=0, lt=1)
+    levels, by = _check_levels(df, levels)
+    hmask = (df[label] == healthy).to_numpy(dtype=bool) if label in df.columns else np.zeros(len(df), dtype=bool)
+    values = ck.by_values(df, by) if by else np.zeros(len(df))
+    rows = []
+    for feature, lv in levels.groupby("feature", sort=False):
+        x = df[feature].to_numpy(dtype=float)
+        finite = np.isfinite(x) & hmask
+        single = lv[lv["bin_kind"] == ck.ALL_BIN]
+        single_level = float(single["level"].iloc[0]) if len(single) else math.nan
+        single_status = str(single["status"].iloc[0]) if len(single) else "no single level"
+        bins = lv[lv["bin_kind"] != ck.ALL_BIN]
+        ranges = bins.loc[bins["bin_kind"] == "range", "bin_high"]
+        last_high = float(ranges.max()) if len(ranges) else math.nan
+        pooled = [0, 0, False]  # healthy n, false alarms over the bins with a level, any such bin
+        for b in bins.itertuples():
+            mask = finite & ck.bin_mask(values, b.bin_kind, b.bin_low, b.bin_high, last_high)
+            where = {"feature": feature, "bin": b.bin, "bin_kind": b.bin_kind, "bin_low": b.bin_low}
+            where["bin_high"] = b.bin_high
+            for kind, lev, status in ((PER_BIN, float(b.level), b.status), (SINGLE, single_level, single_status)):
+                n, fa = _counts(x, mask, lev)
+                rows.append(
+                    {**where, "level_kind": kind, "level": lev, "status": status, "n_healthy": n, "n_false_alarms": fa}
+                    | _rate_fields("false_alarm", n, fa, confidence)
+                )
+                if kind == PER_BIN and fa is not None:
+                    pooled = [pooled[0] + n, pooled[1] + fa, True]
+        where = {"feature": feature, "bin": ck.ALL_BIN, "bin_kind": ck.ALL_BIN, "bin_low": math.nan}
+        where["bin_high"] = math.nan
+        n, fa = _counts(x, finite, single_level)
+        rows.append(
+            {**where, "level_kind": SINGLE, "level": single_level, "status": single_status}
+            | {"n_healthy": n, "n_false_alarms": fa}
+            | _rate_fields("false_alarm", n, fa, confidence)
+        )
+        if len(bins):
+            fa = pooled[1] if pooled[2] else None
+            rows.append(
+                {**where, "level_kind": PER_BIN, "level": math.nan}
+                | {"status": ck.STATUS_OK if pooled[2] else "no bin with a level", "n_healthy": pooled[0]}
+                | {"n_false_alarms": fa}
+                | _rate_fields("false_alarm", pooled[0], fa, confidence)
+            )
+    out = pd.DataFrame(rows, columns=list(FALSE_ALARM_COLUMNS))
+    return out.astype({"n_healthy": "int64", "n_false_alarms": "Int64"})
+
+
+def with_heldout(in_sample: pd.DataFrame, heldout: pd.DataFrame, keys) -> pd.DataFrame:
+    """``in_sample`` with the false-alarm columns of ``heldout`` (the same rows, other healthy records)
+    beside its own, suffixed ``_heldout``."""
+    keys = list(keys)
+    right = heldout[[*keys, *_FALSE_ALARM_FIELDS]].rename(columns={c: c + HELDOUT for c in _FALSE_ALARM_FIELDS})
+    merged = in_sample.merge(right, on=keys, how="left", validate="one_to_one")
+    return merged.astype({"n_healthy" + HELDOUT: "Int64", "n_false_alarms" + HELDOUT: "Int64"})
+
+
 def level_gain(rates: pd.DataFrame) -> pd.DataFrame:
     """Detection with the per-bin levels minus detection with the single level, per feature and fault class.
 
@@ -267,16 +382,22 @@ def level_gain(rates: pd.DataFrame) -> pd.DataFrame:
     -------
     pandas.DataFrame
         Columns ``feature``, the class columns of ``rates``, then
-        :data:`GAIN_COLUMNS` from ``fault_class`` on. NaN rates when no bin
-        qualifies (``n == 0``).
+        :data:`GAIN_COLUMNS` from ``fault_class`` on; where ``rates`` has held-out
+        false-alarm columns (:func:`~cmsim.thresholds.threshold_study` with ``holdout``), also
+        ``n_healthy_heldout``, ``false_alarm_per_bin_heldout`` and ``false_alarm_single_heldout``.
+        NaN rates when no bin qualifies (``n == 0``).
     """
     if not isinstance(rates, pd.DataFrame) or not {"level_kind", "bin", "n_detected"} <= set(rates.columns):
         raise InputError("rates", "allowed: the table of detection_rates")
-    class_columns = [c for c in rates.columns if c not in RATE_COLUMNS]
+    class_columns = [c for c in rates.columns if c not in RATE_COLUMNS and not c.endswith(HELDOUT)]
     keys = ["feature", *class_columns, "fault_class"]
+    heldout = "n_false_alarms" + HELDOUT in rates.columns
+    columns = [*keys, *GAIN_COLUMNS[2:]]
+    if heldout:
+        columns += ["n_healthy" + HELDOUT, "false_alarm_per_bin" + HELDOUT, "false_alarm_single" + HELDOUT]
     out = []
     if len(rates) == 0:
-        return pd.DataFrame(columns=[*keys, *GAIN_COLUMNS[2:]])
+        return pd.DataFrame(columns=columns)
     binned = rates[rates["bin"] != ck.ALL_BIN]
     for key, group in rates.groupby(keys, sort=False):
         part = binned.loc[group.index.intersection(binned.index)]
@@ -297,5 +418,10 @@ def level_gain(rates: pd.DataFrame) -> pd.DataFrame:
             false_alarm_single=ratio(one.loc[both, "n_false_alarms"].sum(), nh),
         )
         row["gain"] = row["detection_per_bin"] - row["detection_single"]
+        if heldout:
+            nh_out = int(per.loc[both, "n_healthy" + HELDOUT].sum())
+            row["n_healthy" + HELDOUT] = nh_out
+            row["false_alarm_per_bin" + HELDOUT] = ratio(per.loc[both, "n_false_alarms" + HELDOUT].sum(), nh_out)
+            row["false_alarm_single" + HELDOUT] = ratio(one.loc[both, "n_false_alarms" + HELDOUT].sum(), nh_out)
         out.append(row)
-    return pd.DataFrame(out, columns=[*keys, *GAIN_COLUMNS[2:]])
+    return pd.DataFrame(out, columns=columns)

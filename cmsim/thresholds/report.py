@@ -15,9 +15,9 @@ from cmsim.errors import InputError
 from cmsim.io.atomic import atomic_path
 
 from . import _checks as ck
-from .levels import alarm_levels
+from .levels import alarm_levels, holdout_split
 from .plots import plot_detection_heatmap, plot_feature_levels, plot_harmonics_vs_load
-from .rates import detection_rates, level_gain
+from .rates import RATE_COLUMNS, detection_rates, false_alarm_rates, level_gain, with_heldout
 
 __all__ = ["LABEL_COLUMNS", "NON_FEATURE_COLUMNS", "ThresholdReport", "default_features", "threshold_study"]
 
@@ -52,12 +52,20 @@ class ThresholdReport:
         :func:`~cmsim.thresholds.level_gain`.
     paths : tuple of pathlib.Path
         Files written (empty without ``out_dir``).
+    false_alarms : pandas.DataFrame or None
+        :func:`~cmsim.thresholds.false_alarm_rates` of the healthy records the levels came from,
+        with the same counts on the held-out records (columns suffixed ``_heldout``) when the study
+        had a ``holdout``.
+    heldout : numpy.ndarray or None
+        The held-out healthy records (:func:`~cmsim.thresholds.holdout_split`), None without ``holdout``.
     """
 
     levels: pd.DataFrame
     rates: pd.DataFrame
     gain: pd.DataFrame
     paths: tuple[Path, ...] = ()
+    false_alarms: pd.DataFrame | None = None
+    heldout: np.ndarray | None = None
 
 
 def default_features(df: pd.DataFrame, exclude: Sequence[str] = ()) -> list[str]:
@@ -115,6 +123,9 @@ def threshold_study(
     class_columns: Sequence[str] = ("fault_type", "fault_location", "severity_class"),
     out_dir: str | os.PathLike[str] | None = None,
     figures: bool = True,
+    holdout: float | None = None,
+    holdout_seed: int = 0,
+    group: str | None = None,
 ) -> ThresholdReport:
     """Alarm levels of features per bin of an operating point and pooled, their detection rates and gain.
 
@@ -138,6 +149,16 @@ def threshold_study(
         written under a temporary name and renamed into place.
     figures : bool
         Draw the figures when ``out_dir`` is given.
+    holdout : float, optional
+        Part of the healthy records, in (0, 1), kept out of the levels to measure the false-alarm
+        rates on (:func:`~cmsim.thresholds.holdout_split`: per bin, whole groups, seeded); the rates
+        then hold both the in-sample counts (the records the levels came from) and the held-out
+        ones (``*_heldout`` columns). None: every healthy record sets the levels and the
+        false-alarm rates are in-sample only (biased low).
+    holdout_seed : int
+        Seed of the held-out draw.
+    group : str, optional
+        Column of the groups that are held out whole (default ``group_id`` where present).
 
     Returns
     -------
@@ -147,7 +168,8 @@ def threshold_study(
         false-alarm rates per fault class with Clopper-Pearson intervals),
         ``gain`` (detection with the per-bin levels minus detection with the
         pooled level, per feature and fault class, with both false-alarm
-        rates) and the ``paths`` written.
+        rates), ``false_alarms`` (per feature and bin, in-sample and held-out) and the
+        ``paths`` written (``false_alarms.parquet`` besides the others).
 
     Raises
     ------
@@ -189,8 +211,15 @@ def threshold_study(
         features = default_features(df, exclude=[c for c in (by, label, *class_columns) if isinstance(c, str)])
         if not features:
             raise InputError("features", "the table has no float feature column; allowed: a list of feature columns")
+    held = None
+    fit = df
+    if holdout is not None:
+        held = holdout_split(
+            df, holdout, by=by, bins=bins, group=group, seed=holdout_seed, healthy=healthy, label=label
+        )
+        fit = df[~held]
     levels = alarm_levels(
-        df,
+        fit,
         features,
         by=by,
         bins=bins,
@@ -210,11 +239,24 @@ def threshold_study(
             f"(allowed: coarser bins or more repeats)",
         )
     rates = detection_rates(
-        df, levels, label=label, healthy=healthy, class_columns=class_columns, confidence=confidence
+        fit, levels, label=label, healthy=healthy, class_columns=class_columns, confidence=confidence
     )
+    false_alarms = false_alarm_rates(fit, levels, label=label, healthy=healthy, confidence=confidence)
+    if held is not None:
+        other = df[held | ck.faulty_mask(df, label, healthy)]
+        rates_out = detection_rates(
+            other, levels, label=label, healthy=healthy, class_columns=class_columns, confidence=confidence
+        )
+        class_keys = [c for c in rates.columns if c not in RATE_COLUMNS]
+        rates = with_heldout(rates, rates_out, ["feature", *class_keys, "fault_class", "bin", "level_kind"])
+        false_alarms = with_heldout(
+            false_alarms,
+            false_alarm_rates(df[held], levels, label=label, healthy=healthy, confidence=confidence),
+            ["feature", "bin", "level_kind"],
+        )
     gain = level_gain(rates)
     if out_dir is None:
-        return ThresholdReport(levels, rates, gain)
+        return ThresholdReport(levels, rates, gain, false_alarms=false_alarms, heldout=held)
 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -224,6 +266,7 @@ def threshold_study(
         _write_parquet(levels, out / "levels.parquet"),
         _write_parquet(rates, out / "rates.parquet"),
         _write_parquet(gain, out / "gain.parquet"),
+        _write_parquet(false_alarms, out / "false_alarms.parquet"),
     ]
     if figures:
         features = list(dict.fromkeys(levels["feature"]))
@@ -255,4 +298,4 @@ def threshold_study(
                         healthy=healthy,
                     )
                 )
-    return ThresholdReport(levels, rates, gain, tuple(paths))
+    return ThresholdReport(levels, rates, gain, tuple(paths), false_alarms=false_alarms, heldout=held)
