@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -19,6 +24,9 @@ __all__ = ["MODEL_VERSION", "build_mesh_table", "single_pair_stiffness", "table_
 
 #: bump when a change alters the numbers of a table (invalidates the cache)
 MODEL_VERSION = "ltca-4"
+
+#: with ``workers=None``, a pool is started when the contact analyses left are estimated longer than this [s]
+POOL_MIN_S = 2.0
 
 #: an unloaded pair gets the secant stiffness at this fraction of the full single-pair load
 ONSET_LOAD_FRACTION = 0.01
@@ -96,6 +104,8 @@ def build_mesh_table(
     fe: FESettings | None = None,
     influence=None,
     model: ContactModel | None = None,
+    workers: int | None = 1,
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> MeshTable:
     """LTCA at ``torque_nm`` on gear 1, as a :class:`MeshTable`.
 
@@ -122,6 +132,18 @@ def build_mesh_table(
         :class:`~cmsim.contact.ltca.ContactModel`).
     model : ContactModel, optional
         A contact model to reuse (its method, plane and faults then apply).
+    workers : int or None
+        Processes for the contact analyses of the pitch offsets of a per-tooth
+        table (Linux, where the pool's workers are forked with the model): 1 in
+        this process; None: the CPUs, when the analyses left after the first
+        are estimated to take more than :data:`POOL_MIN_S`. In a pool's worker
+        process (which cannot start another pool) always 1. The table is the
+        same bit for bit whatever the count.
+    progress : callable, optional
+        ``progress(done, total, estimate_s)``: called after the first contact
+        analysis with the estimated wall time of the whole build [s], then after
+        each analysis (``total`` of them: one per distinct placement of the
+        faulty teeth, see :func:`_placement`).
 
     Returns
     -------
@@ -160,23 +182,11 @@ def build_mesh_table(
     start = pair.gear1_rotation_for_contact_rad(pair.start_of_contact_m)
     theta = start + np.arange(positions) * pitch / positions
     periods = math.lcm(z1, z2) if model.faults is not None else 1
+    results = _solve_offsets(model, theta, float(torque_nm), periods, workers, progress)
     curves = None
     ste, rotation, loaded, torque_error = [], [], [], []
-    solved: dict = {}  # the solve of each distinct placement of the faulty teeth (see _placement)
-    slots = None
     for m in range(periods):
-        key = _placement(model, slots, m)
-        if key in solved:
-            res, values = solved[key]
-        else:
-            res = model.solve(theta, float(torque_nm), pitch_offset=m)
-            values = table_fields(res, z1 / z2, pair.center_distance_m)
-            onset = _onset_stiffness(model, res, m)
-            k_index = FIELDS.index("stiffness_n_per_m")
-            values[..., k_index] = np.where(res.force_n <= 0, onset, values[..., k_index])
-            slots = res.geometry
-            if key is not None:
-                solved[_placement(model, slots, m)] = res, values
+        res, values = results[m]
         geo = res.geometry
         offsets = np.unique(geo.tooth1)
         first = int(offsets.min()) * positions
@@ -215,6 +225,112 @@ def build_mesh_table(
             **({"fe": dataclasses.asdict(model.fe_settings)} if model.fe_settings is not None else {}),
         },
     )
+
+
+def _solve_offset(model: ContactModel, theta: np.ndarray, torque_nm: float, m: int):
+    """The LTCA at pitch offset ``m`` and its table fields (onset stiffness where a pair carries no load)."""
+    pair = model.pair
+    res = model.solve(theta, torque_nm, pitch_offset=m)
+    values = table_fields(res, pair.tooth1.teeth / pair.tooth2.teeth, pair.center_distance_m)
+    onset = _onset_stiffness(model, res, m)
+    k_index = FIELDS.index("stiffness_n_per_m")
+    values[..., k_index] = np.where(res.force_n <= 0, onset, values[..., k_index])
+    return res, values
+
+
+def _solve_plan(model: ContactModel, slots, periods: int) -> dict[int, int]:
+    """Pitch offset -> the offset whose analysis it reuses (itself where it is solved).
+
+    Offset 0 is solved first (its candidates give the placements); every later offset reuses the
+    first later offset of the same placement of the faulty teeth (:func:`_placement`), or is solved
+    where placements do not apply.
+    """
+    plan = {0: 0}
+    first: dict = {}
+    for m in range(1, periods):
+        key = _placement(model, slots, m)
+        if key is None:
+            plan[m] = m
+        else:
+            plan[m] = first.setdefault(key, m)
+    return plan
+
+
+#: the model of the build the pool's forked workers run (set in the driver just before the fork)
+_POOL_BUILD: tuple | None = None
+
+
+def _pool_solve(m: int):
+    model, theta, torque_nm = _POOL_BUILD
+    return m, _solve_offset(model, theta, torque_nm, m)
+
+
+def _init_worker() -> None:
+    """Initializer of a pool worker (Linux): SIGKILL when the building process dies; one BLAS thread
+    (the workers share the cores: BLAS threads of their own would only contend; with threadpoolctl)."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return
+    threadpool_limits(1)
+
+
+def _in_pool_worker() -> bool:
+    return multiprocessing.current_process().daemon
+
+
+def _solve_offsets(model, theta, torque_nm: float, periods: int, workers, progress) -> list:
+    """(LoadedContacts, fields) of every pitch offset: analyses shared between offsets of one placement,
+    run in this process or over a pool of forked workers (the same numbers either way)."""
+    global _POOL_BUILD
+    t0 = time.perf_counter()
+    results = {0: _solve_offset(model, theta, torque_nm, 0)}
+    first_s = time.perf_counter() - t0
+    plan = _solve_plan(model, results[0][0].geometry, periods)
+    todo = sorted({m for m in plan.values() if m != 0})
+    total = 1 + len(todo)
+    auto = workers is None
+    n_workers = os.cpu_count() or 1 if auto else int(workers)
+    if _in_pool_worker() or not sys.platform.startswith("linux"):
+        n_workers = 1
+    n_workers = max(1, min(n_workers, len(todo)))
+    if auto and first_s * len(todo) < POOL_MIN_S:
+        n_workers = 1
+    if progress is not None:
+        progress(1, total, first_s * (1 + math.ceil(len(todo) / n_workers)))
+    if n_workers == 1:
+        for done, m in enumerate(todo, start=2):
+            results[m] = _solve_offset(model, theta, torque_nm, m)
+            if progress is not None:
+                progress(done, total, math.nan)
+    else:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        _POOL_BUILD = (model, theta, torque_nm)
+        try:
+            ctx = multiprocessing.get_context("fork")  # the workers inherit the model, nothing is pickled
+            with ProcessPoolExecutor(n_workers, mp_context=ctx, initializer=_init_worker) as pool:
+                futures = [pool.submit(_pool_solve, m) for m in todo]
+                try:
+                    for done, fut in enumerate(as_completed(futures), start=2):
+                        m, result = fut.result()
+                        results[m] = result
+                        if progress is not None:
+                            progress(done, total, math.nan)
+                except BaseException:
+                    for fut in futures:
+                        fut.cancel()
+                    raise
+        finally:
+            _POOL_BUILD = None
+    return [results[plan[m]] for m in range(periods)]
 
 
 def _placement(model: ContactModel, slots, pitch_offset: int):
