@@ -39,6 +39,11 @@ Figures (keys of ``cmsim bench --json``):
 - ``feature_records_per_s``: feature extraction of 1 s records of four
   75 kHz channels (statistics, GMF harmonics and sidebands, envelope lines,
   TSA gear metrics).
+- ``fault_library_cold_s_1_worker``, ``fault_library_cold_s_2_workers``: a shortened copy of
+  ``scenarios/fault_library.toml`` (:func:`fault_library_short`: every fault at one severity,
+  two loads, one repeat, 50 ms records) generated with a cold table cache (a fresh temporary
+  folder: the per-tooth mesh tables of its gear faults built) on 1 and 2 workers, and
+  ``fault_library_cold_speedup_2_workers``, their ratio (``fault_library_cold_s`` is the 2-worker time).
 - ``driver_peak_memory_mb_100_cases``, ``driver_peak_memory_mb_1000_cases``:
   peak resident memory of the driver process (a fresh one each) generating
   100 and 1000 tiny records with 2 workers.
@@ -221,24 +226,95 @@ def bench_dynamics(folder: Path) -> dict:
     }
 
 
-def run_benchmarks(progress: Callable[[str], None] | None = None) -> dict:
-    """Run every benchmark; report each figure through ``progress`` as it comes."""
+BENCHES = ("mesh table", "fe compliance", "dynamics", "datasets", "fault library")
+
+
+def run_benchmarks(
+    progress: Callable[[str], None] | None = None,
+    *,
+    only: tuple[str, ...] | None = None,
+    stage: Callable[[int, int, str], None] | None = None,
+) -> dict:
+    """Run every benchmark (or those named in ``only``, of :data:`BENCHES`); report each figure through
+    ``progress`` as it comes, and ``stage(index, count, name)`` before each benchmark starts."""
     figures: dict[str, float] = {}
+    table = {
+        "mesh table": bench_mesh_table,
+        "fe compliance": bench_fe,
+        "dynamics": bench_dynamics,
+        "datasets": bench_datasets,
+        "fault library": bench_fault_library,
+    }
+    chosen = [name for name in BENCHES if only is None or name in only]
     with tempfile.TemporaryDirectory(prefix="cmsim-bench-") as tmp:
-        benches = (
-            ("mesh table", bench_mesh_table),
-            ("fe compliance", bench_fe),
-            ("dynamics", bench_dynamics),
-            ("datasets", bench_datasets),
-        )
-        for name, fn in benches:
-            result = fn(Path(tmp))
+        for i, name in enumerate(chosen):
+            if stage is not None:
+                stage(i, len(chosen), name)
+            result = table[name](Path(tmp))
             figures.update(result)
             if progress is not None:
                 for key, value in result.items():
                     progress(f"{name}: {key} = {value:.4g}")
+        if stage is not None:
+            stage(len(chosen), len(chosen), "done")
     figures["cpu_count"] = os.cpu_count()
     return figures
+
+
+#: the scenario file :func:`fault_library_short` shortens
+FAULT_LIBRARY = Path(__file__).resolve().parents[1] / "scenarios" / "fault_library.toml"
+
+
+def fault_library_short(path: Path = FAULT_LIBRARY):
+    """scenarios/fault_library.toml shortened: each fault at its middle severity, the lowest and highest
+    load, one repeat, 50 ms records after 20 ms of settling, no split."""
+    import copy
+    import tomllib
+
+    from .engine.scenario import scenario_from_mapping
+
+    with open(path, "rb") as fh:
+        data = tomllib.load(fh)
+    data = copy.deepcopy(data)
+    data["name"] = "fault_library_short"
+    data["record"].update(duration_s=0.05, settle_s=0.02)
+    torques = data["sweep"]["torque_nm"]
+    data["sweep"].update(torque_nm=[min(torques), max(torques)], repeats=1)
+    data["split"] = {"method": "none"}
+    for fault in data["faults"]:
+        for key, value in fault.items():
+            if isinstance(value, list):
+                fault[key] = value[len(value) // 2]
+    return scenario_from_mapping(data, folder=path.parent)
+
+
+def bench_fault_library(folder: Path) -> dict:
+    """Cold generation of the shortened fault library on 1 and 2 workers (fresh table caches)."""
+    from .engine.runner import generate
+
+    scenario = fault_library_short()
+    # the kernels loaded in this process first (both runs then start warm, tables cold)
+    generate(bench_scenario(1, 1, MEMORY_RECORD_S, "bench_warm"), folder / "fault_library_warm", workers=1, progress=False)
+    seconds = {}
+    for workers in (1, 2):
+        cache = folder / f"fault_library_cache{workers}"
+        old = os.environ.get("CMSIM_CACHE_DIR")
+        os.environ["CMSIM_CACHE_DIR"] = str(cache)
+        try:
+            t0 = time.perf_counter()
+            generate(scenario, folder / f"fault_library{workers}", workers=workers, progress=False)
+            seconds[workers] = time.perf_counter() - t0
+        finally:
+            if old is None:
+                del os.environ["CMSIM_CACHE_DIR"]
+            else:
+                os.environ["CMSIM_CACHE_DIR"] = old
+    return {
+        "fault_library_cold_s_1_worker": seconds[1],
+        "fault_library_cold_s_2_workers": seconds[2],
+        "fault_library_cold_s": seconds[2],
+        "fault_library_cold_speedup_2_workers": seconds[1] / seconds[2],
+    }
 
 
 #: record length of the driver-memory cases [s]: short, and long enough for the features of 1000 rpm

@@ -368,6 +368,9 @@ def _run_and_finalize(
         else:
             todo.append(k)
     skipped = len(entries)
+    n_workers = workers or os.cpu_count() or 1
+    if client is None and n_workers > 1 and todo:  # the tables first, each once, over the workers
+        build_tables(scenario, [c for k in todo for c in shards[k]], n_workers, progress=progress)
     bar = _progress(len(cases), f"{scenario.name}") if progress else None
     if bar is not None:
         bar.update(sum(len(shards[k]) for k in entries))
@@ -387,7 +390,7 @@ def _run_and_finalize(
             _run_dask(client, scenario, root, shards, todo, keep_going, finished)
         else:
             run_tasks(
-                workers or os.cpu_count() or 1,
+                n_workers,
                 run_shard,
                 ((k, (scenario, str(root), k, shards[k], keep_going)) for k in todo),
                 finished,
@@ -423,6 +426,144 @@ def _run_and_finalize(
         population=population_manifest(scenario),
     )
     return GenerateResult(root, sum(e["rows"] for e in ordered), len(shards), skipped, failures)
+
+
+def table_requests(scenario: Scenario, cases: list[Case]) -> list[tuple]:
+    """The mesh and compliance tables the cases read, each once, in the order first needed.
+
+    Each request is ``(kind, machine, torque_nm, gear_faults, settings)`` (kind ``"mesh"`` or
+    ``"compliance"``, torque None for the latter; settings: positions, plane, method, fe) and
+    ``cmsim.io.mesh_tables.mesh_table`` / ``compliance_table`` read or build it. Empty for a
+    drivetrain (its tables are obtained per mesh while it is packed).
+    """
+    from ..dynamics.simulate import mesh_tables_of
+    from ..io.mesh_tables import compliance_table_inputs, mesh_table_inputs
+    from ..io.table_cache import table_key
+    from .case_run import case_machine, case_unit, compliance_options, run_options
+
+    if scenario.train is not None:
+        return []
+    settings = {"positions": scenario.model["positions"], "plane": scenario.model["plane"]}
+    settings.update(compliance_options(scenario))
+    requests: dict[str, tuple] = {}
+    for case in cases:
+        unit = case_unit(scenario, case)
+        machine = case_machine(scenario, unit)
+        options = run_options(scenario, case, unit)
+        faults = tuple(options.gear_faults)
+        inputs = {"method": settings["method"], "plane": settings["plane"], "spacing_m": None}
+        inputs["fe"] = settings.get("fe")
+
+        def get_table(torque_nm, machine=machine, faults=faults, inputs=inputs):
+            key = table_key(mesh_table_inputs(machine, torque_nm, settings["positions"], faults=faults, **inputs))
+            requests.setdefault(key, ("mesh", machine, float(torque_nm), faults, settings))
+
+        def get_compliance(machine=machine, faults=faults, inputs=inputs):
+            key = table_key(compliance_table_inputs(machine, settings["positions"], faults=faults, **inputs))
+            requests.setdefault(key, ("compliance", machine, None, faults, settings))
+
+        mesh_tables_of(machine, options, get_table=get_table, get_compliance=get_compliance)
+    return [(key, *request) for key, request in requests.items()]
+
+
+def _build_table(kind: str, machine, torque_nm, faults: tuple, settings: dict, workers: int = 1) -> str:
+    """Read or build one table through the disk cache (runs in a pool's worker or in the driver)."""
+    from ..io.mesh_tables import compliance_table, mesh_table
+
+    if multiprocessing_worker():  # the workers share the cores: one BLAS thread each (the same numbers)
+        try:
+            from threadpoolctl import threadpool_limits
+
+            threadpool_limits(1)
+        except ImportError:
+            pass
+    if kind == "mesh":
+        mesh_table(machine, torque_nm, faults=faults, workers=workers, **settings)
+    else:
+        compliance_table(machine, faults=faults, **settings)
+    return kind
+
+
+def _table_cost(request: tuple) -> tuple:
+    """Sort key, most expensive first: per-tooth tables of whole-gear faults (every pitch offset
+    solved), then of single teeth, then the rest."""
+    kind, machine, faults = request[1], request[2], request[4]
+    if not faults or kind != "mesh":
+        return (0, 0)
+    import math
+
+    whole = any(not hasattr(f, "tooth") for f in faults)
+    return (-2 if whole else -1, -math.lcm(machine.gear1.teeth, machine.gear2.teeth))
+
+
+def build_tables(scenario: Scenario, cases: list[Case], workers: int, *, progress: bool = True) -> int:
+    """Build the tables the cases read that the disk cache lacks, over ``workers`` processes, before the
+    shards run; return how many were built.
+
+    Without it each shard builds the tables of its own cases: the cases are in shards by record id (a
+    hash), so every table is needed by several shards, the shards running at once build the same
+    tables side by side, and a long per-tooth table holds one worker while the other waits for the
+    shards behind it. Here each missing table is built once: the most expensive first, one table per
+    worker; with fewer tables than workers, each table in turn with its pitch offsets over the workers
+    (:func:`cmsim.stiffness.build_mesh_table`). Nothing is built without a cache folder.
+    """
+    import time
+
+    import click
+
+    from ..io.mesh_tables import LONG_BUILD_S
+    from ..io.table_cache import cache_dir
+
+    folder = cache_dir()
+    if folder is None:
+        return 0
+    missing = [r for r in table_requests(scenario, cases) if not (folder / "mesh_tables" / f"{r[0]}.npz").exists()]
+    if not missing:
+        return 0
+    missing.sort(key=_table_cost)
+    per_tooth = sum(1 for r in missing if r[1] == "mesh" and r[4])
+    say = progress and not multiprocessing_worker()
+    if say:
+        click.echo(
+            f"{len(missing)} mesh tables to build first ({per_tooth} per tooth, gear faults) on {workers} workers",
+            err=True,
+        )
+    if len(missing) < workers:
+        for r in missing:
+            _build_table(*r[1:], workers=workers)
+        return len(missing)
+    bar = _progress(len(missing), "mesh tables") if say else None
+    t0 = time.perf_counter()
+    count = [0]
+
+    def finished(_kind) -> None:
+        count[0] += 1
+        if bar is not None:
+            bar.update(1)
+        elif say and count[0] == min(workers, len(missing)):
+            left = (time.perf_counter() - t0) / count[0] * (len(missing) - count[0]) / workers
+            if left > LONG_BUILD_S:
+                click.echo(f"mesh tables: {count[0]} of {len(missing)} built, about {left:.0f} s left", err=True)
+
+    try:
+        run_tasks(
+            workers,
+            _build_table,
+            ((i, r[1:]) for i, r in enumerate(missing)),
+            finished,
+            describe=lambda i: f"the {missing[i][1]} table at {missing[i][3]} N m ({len(missing[i][4])} gear faults)",
+        )
+    finally:
+        if bar is not None:
+            bar.__exit__(None, None, None)
+    return len(missing)
+
+
+def multiprocessing_worker() -> bool:
+    """Whether this process is a pool's worker."""
+    import multiprocessing
+
+    return multiprocessing.current_process().daemon
 
 
 def _warm_up(scenario: Scenario, case: Case) -> None:

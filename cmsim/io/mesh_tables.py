@@ -28,7 +28,9 @@ if TYPE_CHECKING:
     from ..transmission import Transmission
 
 __all__ = [
+    "LONG_BUILD_S",
     "TABLE_VERSIONS",
+    "BuildReport",
     "compliance_table",
     "compliance_table_inputs",
     "mesh_table",
@@ -36,6 +38,57 @@ __all__ = [
     "table_getters",
     "train_table_getters",
 ]
+
+
+#: a table build estimated longer than this [s] says so on stderr before it starts
+LONG_BUILD_S = 20.0
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.1f} min"
+
+
+class BuildReport:
+    """What a long mesh-table build tells the user: its estimate on stderr and a progress bar on a terminal.
+
+    A callable ``(done, total, estimate_s)`` for :func:`cmsim.stiffness.build_mesh_table`'s ``progress``.
+    After the first contact analysis, a build estimated longer than :data:`LONG_BUILD_S` prints one
+    line (``label``, the analyses, the estimate); on a terminal a bar follows the analyses. Silent in
+    a worker process of a pool (the dataset runner reports there). :meth:`close` ends the bar.
+    """
+
+    def __init__(self, label: str, stream=None):
+        import multiprocessing
+        import sys
+
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.quiet = multiprocessing.current_process().daemon
+        self.bar = None
+
+    def __call__(self, done: int, total: int, estimate_s: float) -> None:
+        import click
+
+        if self.quiet:
+            return
+        if done == 1 and estimate_s > LONG_BUILD_S:
+            click.echo(
+                f"{self.label}: {total} contact analyses (one per placement of the faulty teeth), "
+                f"about {_duration(estimate_s)}",
+                file=self.stream,
+            )
+            if self.stream.isatty() and total > 1:
+                self.bar = click.progressbar(length=total, label=self.label, file=self.stream, show_eta=True)
+                self.bar.__enter__()
+                self.bar.update(1)
+            return
+        if self.bar is not None:
+            self.bar.update(done - self.bar.pos)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.__exit__(None, None, None)
+            self.bar = None
 
 
 def mesh_table_inputs(
@@ -93,6 +146,8 @@ def mesh_table(
     cache: bool = True,
     folder: str | os.PathLike[str] | None = None,
     influence: tuple[FEInfluence, FEInfluence] | None = None,
+    workers: int | None = None,
+    progress=None,
 ) -> tuple[MeshTable, bool]:
     """The mesh table of the loaded tooth contact analysis at one torque, from the disk cache when it holds it.
 
@@ -129,6 +184,14 @@ def mesh_table(
     influence : optional
         The FE influence tensors of both gears when the caller holds them;
         None: read through the FE cache (method "fe").
+    workers : int, optional
+        Processes for a per-tooth table's contact analyses (see
+        :func:`cmsim.stiffness.build_mesh_table`); None: the CPUs when the build
+        is long enough to gain from them.
+    progress : callable or False, optional
+        ``progress(done, total, estimate_s)`` of the build; None: :class:`BuildReport`
+        (an estimate on stderr before a build longer than :data:`LONG_BUILD_S`, a
+        progress bar on a terminal; silent in a pool's worker); False: silent.
 
     Returns
     -------
@@ -162,17 +225,24 @@ def mesh_table(
     """
 
     def compute():
-        return build_mesh_table(
-            transmission,
-            torque_nm,
-            positions=positions,
-            method=method,
-            plane=plane,
-            spacing_m=spacing_m,
-            faults=tuple(faults),
-            fe=fe,
-            influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
-        )
+        report = BuildReport(f"mesh table at {float(torque_nm):g} N m") if progress is None else progress or None
+        try:
+            return build_mesh_table(
+                transmission,
+                torque_nm,
+                positions=positions,
+                method=method,
+                plane=plane,
+                spacing_m=spacing_m,
+                faults=tuple(faults),
+                fe=fe,
+                influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
+                workers=workers,
+                progress=report,
+            )
+        finally:
+            if isinstance(report, BuildReport):
+                report.close()
 
     if not cache:
         return compute(), False
