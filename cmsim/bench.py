@@ -294,7 +294,8 @@ def bench_fault_library(folder: Path) -> dict:
 
     scenario = fault_library_short()
     # the kernels loaded in this process first (both runs then start warm, tables cold)
-    generate(bench_scenario(1, 1, MEMORY_RECORD_S, "bench_warm"), folder / "fault_library_warm", workers=1, progress=False)
+    warm = bench_scenario(1, 1, MEMORY_RECORD_S, "bench_warm")
+    generate(warm, folder / "fault_library_warm", workers=1, progress=False)
     seconds = {}
     for workers in (1, 2):
         cache = folder / f"fault_library_cache{workers}"
