@@ -825,7 +825,11 @@ def generate(scenario_file, output, max_bytes, **settings):
     scenario = load_scenario(scenario_file)
     from .engine.runner import generate as run_generate
 
-    result = run_generate(scenario, output, max_bytes=max_bytes, **settings)
+    try:
+        result = run_generate(scenario, output, max_bytes=max_bytes, **settings)
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: the finished shards are kept in {output}; the same command resumes", err=True)
+        raise
     from .engine.case_run import omitted_features
 
     omitted = omitted_features(scenario)
@@ -1307,11 +1311,34 @@ def paper(output, torques, duration_s, settle_s, workers):
 
 @cli.command(short_help="Benchmarks: speed and memory figures of the pipeline.")
 @_json_option()
-def bench(as_json):
-    """Measure the speed of the mesh-table build (cold and cached) on the paper's transmission."""
+@click.option(
+    "--only",
+    multiple=True,
+    type=click.Choice(["mesh table", "fe compliance", "dynamics", "datasets", "fault library"]),
+    help="Run this benchmark only (repeat; default: all).",
+)
+def bench(as_json, only):
+    """Measure the speed of the mesh-table build (cold and cached) on the paper's transmission, the
+    dynamics kernel, dataset generation (warm, and the shortened fault library with cold tables on 1 and
+    2 workers) and the driver's memory. On a terminal each benchmark's start and time go to stderr."""
+    import time
+
     from .bench import run_benchmarks
 
-    figures = run_benchmarks(progress=None if as_json else click.echo)
+    started = [time.perf_counter(), time.perf_counter(), ""]
+
+    def stage(index: int, count: int, name: str) -> None:
+        if not sys.stderr.isatty():
+            return
+        now = time.perf_counter()
+        took = f" ({started[2]} took {now - started[1]:.0f} s)" if index else ""
+        started[1:] = [now, name]
+        if index < count:
+            click.echo(f"[{index + 1}/{count}] {name}{took}", err=True)
+        else:
+            click.echo(f"benchmarks done in {now - started[0]:.0f} s{took}", err=True)
+
+    figures = run_benchmarks(progress=None if as_json else click.echo, only=only or None, stage=stage)
     if as_json:
         _emit_json(figures)
 

@@ -396,6 +396,7 @@ def _run_and_finalize(
                 finished,
                 describe=lambda k: _shard_label(k, shards[k]),
                 warm_up=lambda: _warm_up(scenario, shards[todo[0]][0]),
+                noun="shard",
             )
     finally:
         if bar is not None:
@@ -552,6 +553,7 @@ def build_tables(scenario: Scenario, cases: list[Case], workers: int, *, progres
             ((i, r[1:]) for i, r in enumerate(missing)),
             finished,
             describe=lambda i: f"the {missing[i][1]} table at {missing[i][3]} N m ({len(missing[i][4])} gear faults)",
+            noun="mesh table",
         )
     finally:
         if bar is not None:

@@ -41,7 +41,8 @@ __all__ = ["WATCH_PERIOD_S", "run_in_pool", "run_tasks"]
 WATCH_PERIOD_S = 0.25
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
-_slots = None  # the shared table (pid, shard) of this worker process
+_slots = None  # the shared table (pid, shard, start [ms]) of this worker process
+_ROW = 3  # columns of a row of the shared table
 _slot = -1  # this worker's row in it
 
 
@@ -64,18 +65,21 @@ def _watch_driver(driver_pid: int) -> None:
 
 
 def _bind_to_driver(driver_pid: int, slots) -> None:
-    """Initializer of each worker: die with the driver; take a row of the shared table."""
+    """Initializer of each worker: die with the driver; take a row of the shared table; leave SIGINT to
+    the driver (Ctrl-C on a terminal reaches the whole process group: the driver decides, see
+    :func:`run_in_pool`)."""
     global _slots, _slot
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if sys.platform.startswith("linux"):
         _set_parent_death_signal()
     if os.getppid() != driver_pid:  # the driver died before the death signal was set
         os._exit(1)
     threading.Thread(target=_watch_driver, args=(driver_pid,), name="cmsim-driver-watch", daemon=True).start()
     with slots.get_lock():
-        for row in range(len(slots) // 2):
-            if slots[2 * row] == 0:
-                slots[2 * row] = os.getpid()
-                slots[2 * row + 1] = -1
+        for row in range(len(slots) // _ROW):
+            if slots[_ROW * row] == 0:
+                slots[_ROW * row] = os.getpid()
+                slots[_ROW * row + 1] = -1
                 _slots, _slot = slots, row
                 break
 
@@ -83,22 +87,31 @@ def _bind_to_driver(driver_pid: int, slots) -> None:
 def _run_task(task: Callable, key: int, args: tuple):
     """Run ``task(*args)`` in a worker with ``key`` (the shard index) in this worker's row while it runs."""
     if _slots is not None:
-        _slots[2 * _slot + 1] = key
+        _slots[_ROW * _slot + 2] = int(time.time() * 1000)
+        _slots[_ROW * _slot + 1] = key
+    t0 = time.perf_counter()
     try:
-        return task(*args)
+        result = task(*args)
+        return time.perf_counter() - t0, result
     finally:
         if _slots is not None:
-            _slots[2 * _slot + 1] = -1
+            _slots[_ROW * _slot + 1] = -1
 
 
 def _start_method() -> str:
     return "fork" if sys.platform.startswith("linux") else "spawn"
 
 
+def _running(slots) -> list[tuple[int, int, float]]:
+    """(pid, key, start [s since the epoch]) of each worker running a task."""
+    rows = [tuple(slots[_ROW * r : _ROW * r + _ROW]) for r in range(len(slots) // _ROW)]
+    return [(pid, key, start / 1000.0) for pid, key, start in rows if pid and key >= 0]
+
+
 def _dead_keys(slots, processes: dict) -> list[int]:
     """Keys the dead worker was running: rows with a task whose process was killed (not stopped by the pool,
     which sends SIGTERM to the others); all running keys when that cannot be told."""
-    running = {slots[2 * r]: slots[2 * r + 1] for r in range(len(slots) // 2) if slots[2 * r] and slots[2 * r + 1] >= 0}
+    running = {pid: key for pid, key, _ in _running(slots)}
     killed = [
         key
         for pid, key in running.items()
@@ -113,46 +126,100 @@ def run_in_pool(
     jobs: Iterable[tuple[int, tuple]],
     finished: Callable[[object], None],
     describe: Callable[[int], str],
+    noun: str = "task",
 ) -> None:
     """Run ``task(*args)`` for every ``(key, args)`` of ``jobs`` on ``workers`` processes; call ``finished``
     with each result in the driver as it arrives.
 
     An exception of a task reaches the caller unchanged; a worker that dies makes an
     :class:`EnvironmentFailure` naming ``describe(key)`` of the task it was running.
+
+    Ctrl-C (SIGINT, which the workers ignore) cancels the tasks not started, prints on stderr which
+    tasks are running (``describe(key)``; ``noun`` names them) and about how long they have left (the
+    median time of the tasks finished so far, less the time they have run), waits for them, stops
+    the workers and raises KeyboardInterrupt; a second Ctrl-C stops the running tasks at once.
     """
     jobs = list(jobs)
     ctx = multiprocessing.get_context(_start_method())
-    slots = ctx.Array("q", 2 * workers)
+    slots = ctx.Array("q", _ROW * workers)
     broken = False
-    with ProcessPoolExecutor(
+    durations: list[float] = []
+    pool = ProcessPoolExecutor(
         max_workers=workers, mp_context=ctx, initializer=_bind_to_driver, initargs=(os.getpid(), slots)
-    ) as pool:
-        pending = {pool.submit(_run_task, task, key, args) for key, args in jobs}
-        # the executor's table of its processes (pid -> Process; private, hence the default): once the pool
-        # is shut down their exit codes tell a killed worker from those the pool stopped
-        processes = getattr(pool, "_processes", None)
-        if not isinstance(processes, dict):
-            processes = {}
-        try:
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in done:
-                    try:
-                        result = fut.result()
-                    except BrokenProcessPool:
-                        broken = True
-                        break
-                    finished(result)
-                if broken:
+    )
+    keys = {pool.submit(_run_task, task, key, args): key for key, args in jobs}
+    pending = set(keys)
+    # the executor's table of its processes (pid -> Process; private, hence the default): once the pool
+    # is shut down their exit codes tell a killed worker from those the pool stopped
+    processes = getattr(pool, "_processes", None)
+    if not isinstance(processes, dict):
+        processes = {}
+    try:
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                try:
+                    seconds, result = fut.result()
+                except BrokenProcessPool:
+                    broken = True
                     break
-        except BaseException:
-            for fut in pending:
-                fut.cancel()
-            raise
+                durations.append(seconds)
+                finished(result)
+            if broken:
+                break
+    except KeyboardInterrupt:
+        for fut in pending:
+            fut.cancel()
+        _finish_running(keys, pending, slots, processes, durations, describe, noun)
+        raise
+    except BaseException:
+        for fut in pending:
+            fut.cancel()
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
     if broken:
         keys = _dead_keys(slots, processes)
         where = " or ".join(describe(k) for k in keys) if keys else "a task"
         raise EnvironmentFailure("", f"a worker process died while running {where}: killed or out of memory")
+
+
+def _finish_running(keys: dict, pending, slots, processes: dict, durations: list[float], describe, noun) -> None:
+    """After Ctrl-C: say which tasks are still running and about how long they take, wait for them (a
+    shard's worker writes and journals it: a resume keeps it), or stop them at a second Ctrl-C; then stop
+    the workers (a task queued to one of them is dropped)."""
+    try:
+        _wait_running(keys, pending, slots, durations, describe, noun)
+    except KeyboardInterrupt:
+        print(f"interrupted again: stopping the running {noun}s", file=sys.stderr, flush=True)
+    for process in list(processes.values()):
+        if process.is_alive():
+            process.kill()
+
+
+def _wait_running(keys: dict, pending, slots, durations: list[float], describe, noun: str) -> None:
+    running = _running(slots)
+    if not running:
+        return
+    now = time.time()
+    typical = sorted(durations)[len(durations) // 2] if durations else None
+    parts = []
+    for _pid, key, start in sorted(running, key=lambda r: r[1]):
+        elapsed = now - start
+        if typical is None:
+            parts.append(f"{describe(key)}, running for {elapsed:.0f} s")
+        else:
+            parts.append(f"{describe(key)}, about {max(typical - elapsed, 0.0):.0f} s left")
+    longest = f" (the {noun}s so far took {typical:.0f} s each, median)" if typical is not None else ""
+    plural = "s" if len(running) > 1 else ""
+    print(
+        f"interrupted: waiting for the {len(running)} running {noun}{plural} to finish{longest}: "
+        f"{'; '.join(parts)}. Ctrl-C again stops them now.",
+        file=sys.stderr,
+        flush=True,
+    )
+    started = {key for _, key, _ in running}
+    wait([f for f in pending if keys[f] in started])
 
 
 def run_tasks(
@@ -162,6 +229,7 @@ def run_tasks(
     finished: Callable[[object], None],
     describe: Callable[[int], str],
     warm_up: Callable[[], None] | None = None,
+    noun: str = "task",
 ) -> None:
     """Run ``task(*args)`` for every ``(key, args)`` of ``jobs`` and call ``finished`` with each result: in
     this process, in order, when ``workers`` or the number of jobs is at most 1; else on
@@ -176,4 +244,4 @@ def run_tasks(
         return
     if warm_up is not None:
         warm_up()
-    run_in_pool(workers, task, jobs, finished, describe)
+    run_in_pool(workers, task, jobs, finished, describe, noun)
