@@ -76,3 +76,33 @@ def test_healthy_table_has_one_analysis_and_no_pool():
         paper_transmission(), 60.0, positions=16, workers=None, progress=lambda *a: calls.append(a)
     )
     assert table.curves.shape[1] == 1 and [c[:2] for c in calls] == [(1, 1)]
+
+
+def test_a_long_build_prints_its_estimate_first_and_a_short_one_nothing():
+    import io
+
+    from cmsim.io.mesh_tables import LONG_BUILD_S, BuildReport
+
+    out = io.StringIO()
+    report = BuildReport("mesh table at 60 N m", stream=out)
+    report(1, 40, 3 * LONG_BUILD_S)
+    for done in range(2, 41):
+        report(done, 40, math.nan)
+    report.close()
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 1 and "mesh table at 60 N m: 40 contact analyses" in lines[0] and "about 60 s" in lines[0]
+    quiet = io.StringIO()
+    short = BuildReport("mesh table", stream=quiet)
+    short(1, 40, 0.5 * LONG_BUILD_S)
+    short.close()
+    assert quiet.getvalue() == ""
+
+
+def test_mesh_table_reports_a_long_build_on_stderr(monkeypatch, capsys):
+    from cmsim.io import mesh_tables
+
+    monkeypatch.setattr(mesh_tables, "LONG_BUILD_S", 0.0)  # every build is "long"
+    faults = (gf.RootCrack(gear=1, tooth=0, depth_m=1e-3),)
+    mesh_tables.mesh_table(_coprime(), 60.0, positions=16, faults=faults, cache=False, workers=1)
+    err = capsys.readouterr().err
+    assert "mesh table at 60 N m:" in err and "contact analyses" in err and "about" in err

@@ -31,7 +31,7 @@ import pandas as pd
 from ..dynamics.options import RunOptions
 from ..errors import EnvironmentFailure, InputError
 from ..io.dataset import finalize_dataset, read_journal, write_journal, write_shard
-from ..io.mesh_tables import TABLE_VERSIONS
+from ..io.mesh_tables import TABLE_VERSIONS, table_workers
 from ..io.ownership import claim_directory, release_claim
 from ..validation import field_default
 from .case_run import (
@@ -338,7 +338,8 @@ def generate(
     try:
         claim = claim_directory(root, scenario.hash, scenario.name, force)
         try:
-            return _run_and_finalize(root, scenario, cases, shards, client, workers, keep_going, progress, on_shard)
+            with table_workers(workers or os.cpu_count() or 1):
+                return _run_and_finalize(root, scenario, cases, shards, client, workers, keep_going, progress, on_shard)
         except InputError:
             release_claim(claim)  # a refused run leaves a directory it made as it found it
             raise

@@ -6,6 +6,7 @@ With the FE compliance the influence tensors of the gears come through the same 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
 from typing import TYPE_CHECKING
@@ -36,12 +37,26 @@ __all__ = [
     "mesh_table",
     "mesh_table_inputs",
     "table_getters",
+    "table_workers",
     "train_table_getters",
 ]
 
 
 #: a table build estimated longer than this [s] says so on stderr before it starts
 LONG_BUILD_S = 20.0
+
+_default_workers: list[int | None] = [None]  # the processes of a build given no ``workers`` (None: the CPUs)
+
+
+@contextlib.contextmanager
+def table_workers(workers: int | None):
+    """Within the block, a mesh table given no ``workers`` is built on at most ``workers`` processes
+    (the dataset runner's ``--workers 1`` holds for its tables too)."""
+    _default_workers.append(workers)
+    try:
+        yield
+    finally:
+        _default_workers.pop()
 
 
 def _duration(seconds: float) -> str:
@@ -237,7 +252,7 @@ def mesh_table(
                 faults=tuple(faults),
                 fe=fe,
                 influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
-                workers=workers,
+                workers=workers if workers is not None else _default_workers[-1],
                 progress=report,
             )
         finally:
