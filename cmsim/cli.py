@@ -825,11 +825,7 @@ def generate(scenario_file, output, max_bytes, **settings):
     scenario = load_scenario(scenario_file)
     from .engine.runner import generate as run_generate
 
-    try:
-        result = run_generate(scenario, output, max_bytes=max_bytes, **settings)
-    except KeyboardInterrupt:
-        click.echo(f"interrupted: the finished shards are kept in {output}; the same command resumes", err=True)
-        raise
+    result = run_generate(scenario, output, max_bytes=max_bytes, **settings)
     from .engine.case_run import omitted_features
 
     omitted = omitted_features(scenario)

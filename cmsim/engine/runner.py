@@ -398,6 +398,7 @@ def _run_and_finalize(
                 describe=lambda k: _shard_label(k, shards[k]),
                 warm_up=lambda: _warm_up(scenario, shards[todo[0]][0]),
                 noun="shard",
+                note="Finished shards are kept: the same command resumes.",
             )
     finally:
         if bar is not None:

@@ -127,6 +127,7 @@ def run_in_pool(
     finished: Callable[[object], None],
     describe: Callable[[int], str],
     noun: str = "task",
+    note: str = "",
 ) -> None:
     """Run ``task(*args)`` for every ``(key, args)`` of ``jobs`` on ``workers`` processes; call ``finished``
     with each result in the driver as it arrives.
@@ -136,8 +137,8 @@ def run_in_pool(
 
     Ctrl-C (SIGINT, which the workers ignore) cancels the tasks not started, prints on stderr which
     tasks are running (``describe(key)``; ``noun`` names them) and about how long they have left (the
-    median time of the tasks finished so far, less the time they have run), waits for them, stops
-    the workers and raises KeyboardInterrupt; a second Ctrl-C stops the running tasks at once.
+    median time of the tasks finished so far, less the time they have run) and ``note``, waits for
+    them, stops the workers and raises KeyboardInterrupt; a second Ctrl-C stops the running tasks at once.
     """
     jobs = list(jobs)
     ctx = multiprocessing.get_context(_start_method())
@@ -170,7 +171,7 @@ def run_in_pool(
     except KeyboardInterrupt:
         for fut in pending:
             fut.cancel()
-        _finish_running(keys, pending, slots, processes, durations, describe, noun)
+        _finish_running(keys, pending, slots, processes, durations, describe, noun, note)
         raise
     except BaseException:
         for fut in pending:
@@ -184,12 +185,12 @@ def run_in_pool(
         raise EnvironmentFailure("", f"a worker process died while running {where}: killed or out of memory")
 
 
-def _finish_running(keys: dict, pending, slots, processes: dict, durations: list[float], describe, noun) -> None:
+def _finish_running(keys: dict, pending, slots, processes: dict, durations, describe, noun, note) -> None:
     """After Ctrl-C: say which tasks are still running and about how long they take, wait for them (a
     shard's worker writes and journals it: a resume keeps it), or stop them at a second Ctrl-C; then stop
     the workers (a task queued to one of them is dropped)."""
     try:
-        _wait_running(keys, pending, slots, durations, describe, noun)
+        _wait_running(keys, pending, slots, durations, describe, noun, note)
     except KeyboardInterrupt:
         print(f"interrupted again: stopping the running {noun}s", file=sys.stderr, flush=True)
     for process in list(processes.values()):
@@ -197,7 +198,7 @@ def _finish_running(keys: dict, pending, slots, processes: dict, durations: list
             process.kill()
 
 
-def _wait_running(keys: dict, pending, slots, durations: list[float], describe, noun: str) -> None:
+def _wait_running(keys: dict, pending, slots, durations: list[float], describe, noun: str, note: str) -> None:
     running = _running(slots)
     if not running:
         return
@@ -214,7 +215,7 @@ def _wait_running(keys: dict, pending, slots, durations: list[float], describe, 
     plural = "s" if len(running) > 1 else ""
     print(
         f"interrupted: waiting for the {len(running)} running {noun}{plural} to finish{longest}: "
-        f"{'; '.join(parts)}. Ctrl-C again stops them now.",
+        f"{'; '.join(parts)}. Ctrl-C again stops them now.{' ' + note if note else ''}",
         file=sys.stderr,
         flush=True,
     )
@@ -230,6 +231,7 @@ def run_tasks(
     describe: Callable[[int], str],
     warm_up: Callable[[], None] | None = None,
     noun: str = "task",
+    note: str = "",
 ) -> None:
     """Run ``task(*args)`` for every ``(key, args)`` of ``jobs`` and call ``finished`` with each result: in
     this process, in order, when ``workers`` or the number of jobs is at most 1; else on
@@ -244,4 +246,4 @@ def run_tasks(
         return
     if warm_up is not None:
         warm_up()
-    run_in_pool(workers, task, jobs, finished, describe, noun)
+    run_in_pool(workers, task, jobs, finished, describe, noun, note)
