@@ -13,7 +13,8 @@ before the output directory is touched; the directory is then claimed
 refused later (a failing case without ``keep_going``) removes what it wrote in a
 directory it found empty; an interrupted or killed run keeps its finished
 shards for the resume. Pool workers die with their driver
-(:mod:`cmsim.engine.worker_pool`).
+(:mod:`cmsim.engine.worker_pool`). With several workers the mesh tables the
+cases lack are built first, each once, over the workers (:func:`build_tables`).
 """
 
 from __future__ import annotations
