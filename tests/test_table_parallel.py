@@ -106,3 +106,17 @@ def test_mesh_table_reports_a_long_build_on_stderr(monkeypatch, capsys):
     mesh_tables.mesh_table(_coprime(), 60.0, positions=16, faults=faults, cache=False, workers=1)
     err = capsys.readouterr().err
     assert "mesh table at 60 N m:" in err and "contact analyses" in err and "about" in err
+
+
+def test_one_worker_starts_no_pool(monkeypatch):
+    import concurrent.futures
+
+    def no_pool(*args, **kwargs):
+        raise AssertionError("a pool was started")
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", no_pool)
+    faults = (gf.Eccentricity(gear=1, eccentricity_m=20e-6),)
+    table = build_mesh_table(paper_transmission(), 60.0, positions=16, faults=faults, workers=1)
+    assert table.curves.shape[1] == 28
+    with pytest.raises(AssertionError, match="a pool was started"):
+        build_mesh_table(paper_transmission(), 60.0, positions=16, faults=faults, workers=2)

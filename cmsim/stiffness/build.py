@@ -297,7 +297,7 @@ def _solve_offsets(model, theta, torque_nm: float, periods: int, workers, progre
     todo = sorted({m for m in plan.values() if m != 0})
     total = 1 + len(todo)
     auto = workers is None
-    n_workers = os.cpu_count() or 1 if auto else int(workers)
+    n_workers = (os.cpu_count() or 1) if auto else int(workers)
     if _in_pool_worker() or not sys.platform.startswith("linux"):
         n_workers = 1
     n_workers = max(1, min(n_workers, len(todo)))
