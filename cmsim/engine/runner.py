@@ -339,7 +339,7 @@ def generate(
     try:
         claim = claim_directory(root, scenario.hash, scenario.name, force)
         try:
-            with table_workers(workers or os.cpu_count() or 1):
+            with table_workers(workers or os.cpu_count() or 1, report=progress):
                 return _run_and_finalize(root, scenario, cases, shards, client, workers, keep_going, progress, on_shard)
         except InputError:
             release_claim(claim)  # a refused run leaves a directory it made as it found it

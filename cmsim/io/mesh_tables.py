@@ -45,18 +45,19 @@ __all__ = [
 #: a table build estimated longer than this [s] says so on stderr before it starts
 LONG_BUILD_S = 20.0
 
-_default_workers: list[int | None] = [None]  # the processes of a build given no ``workers`` (None: the CPUs)
+#: (processes, report) of a build given no ``workers`` / ``progress`` (None: the CPUs; True: BuildReport)
+_defaults: list[tuple[int | None, bool]] = [(None, True)]
 
 
 @contextlib.contextmanager
-def table_workers(workers: int | None):
-    """Within the block, a mesh table given no ``workers`` is built on at most ``workers`` processes
-    (the dataset runner's ``--workers 1`` holds for its tables too)."""
-    _default_workers.append(workers)
+def table_workers(workers: int | None, report: bool = True):
+    """Within the block, a mesh table given no ``workers`` is built on at most ``workers`` processes (the
+    dataset runner's ``--workers 1`` holds for its tables too), and reports its build only with ``report``."""
+    _defaults.append((workers, report))
     try:
         yield
     finally:
-        _default_workers.pop()
+        _defaults.pop()
 
 
 def _duration(seconds: float) -> str:
@@ -88,7 +89,7 @@ class BuildReport:
             return
         if done == 1 and estimate_s > LONG_BUILD_S:
             click.echo(
-                f"{self.label}: {total} contact analyses (one per placement of the faulty teeth), "
+                f"{self.label}: {total} contact analyses (pitch offsets of distinct faulty-tooth placements), "
                 f"about {_duration(estimate_s)}",
                 file=self.stream,
             )
@@ -240,7 +241,11 @@ def mesh_table(
     """
 
     def compute():
-        report = BuildReport(f"mesh table at {float(torque_nm):g} N m") if progress is None else progress or None
+        default_workers, default_report = _defaults[-1]
+        if progress is None:
+            report = BuildReport(f"mesh table at {float(torque_nm):g} N m") if default_report else None
+        else:
+            report = progress or None
         try:
             return build_mesh_table(
                 transmission,
@@ -252,7 +257,7 @@ def mesh_table(
                 faults=tuple(faults),
                 fe=fe,
                 influence=influence or _influences(transmission, method, plane, spacing_m, fe, cache, folder),
-                workers=workers if workers is not None else _default_workers[-1],
+                workers=workers if workers is not None else default_workers,
                 progress=report,
             )
         finally:
