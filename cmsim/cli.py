@@ -1134,7 +1134,11 @@ def _echo_false_alarms(table, heldout) -> None:
         return
     rows = table[table["bin"] == "all"]
     if heldout is not None:
-        click.echo(f"false alarms: levels from {int((~heldout).sum())} records, {int(heldout.sum())} healthy held out")
+        first = rows[rows["level_kind"] == "single"].iloc[0]
+        click.echo(
+            f"false alarms: levels from {int(first['n_healthy'])} healthy records, "
+            f"{int(first['n_healthy_heldout'])} held out ({first['feature']})"
+        )
     for kind, name in (("per-bin", "per-load levels"), ("single", "one level")):
         part = rows[rows["level_kind"] == kind].dropna(subset=["n_false_alarms"])
         if not len(part):
