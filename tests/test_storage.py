@@ -388,3 +388,37 @@ def test_a_memory_dataset_is_generated_in_process_and_reads_back(local):
     assert {k: v for k, v in stored.items() if not k.startswith(".work/")} == tree_bytes(local)
     assert verify_dataset(url) == []
     fs.rm("/cmsim-test", recursive=True)
+
+
+def test_force_on_s3_removes_only_the_keys_the_journal_lists(s3, on_s3, capsys):
+    """A shard a killed run wrote before its journal entry (here: ``part-00009``, named like a shard, listed by
+    no entry) is left alone and reported; every key the journal and the fixed names list is removed."""
+    _copy_prefix(s3, "runs/small", "runs/unlisted")
+    s3.put_object(Bucket=BUCKET, Key="runs/unlisted/records/part-00009.parquet", Body=b"an unlisted shard")
+    s3.put_object(Bucket=BUCKET, Key="runs/unlisted/.work/features-00009.parquet", Body=b"its rows")
+    url = f"s3://{BUCKET}/runs/unlisted"
+    from cmsim.io.storage import as_location, listed_keys
+
+    listed = listed_keys(as_location(url))
+    assert "records/part-00009.parquet" not in listed and ".work/features-00009.parquet" not in listed
+    assert {"records/part-00003.parquet", ".work/shard-00003.json", ".work/features-00003.parquet"} <= listed
+    assert {"manifest.json", "cases.parquet", "features.parquet", ".cmsim-dataset", ".work/scenario.json"} <= listed
+    # a run of another scenario with one shard: what it does not rewrite shows what force removed
+    other = small(seed=13)
+    capsys.readouterr()
+    result = generate(other, url, workers=1, progress=False, records_per_shard=8, force=True)
+    assert result.shards == 1
+    left = keys(s3, "runs/unlisted")
+    assert "records/part-00009.parquet" in left and ".work/features-00009.parquet" in left
+    assert s3.get_object(Bucket=BUCKET, Key="runs/unlisted/records/part-00009.parquet")["Body"].read() == (
+        b"an unlisted shard"
+    )
+    # the old run's listed shards 1-3 and their journal are gone; shard 0 is the new run's
+    for k in (1, 2, 3):
+        assert f"records/part-{k:05d}.parquet" not in left and f".work/shard-{k:05d}.json" not in left
+    manifest = json.loads(s3.get_object(Bucket=BUCKET, Key="runs/unlisted/manifest.json")["Body"].read())
+    assert manifest["root_seed"] == 13
+    # the key left alone is not hidden: verify names it until it is removed by hand
+    assert "records/part-00009.parquet: present but not listed in the manifest" in verify_dataset(url)
+    err = capsys.readouterr().err
+    assert "2 key(s)" in err and "records/part-00009.parquet" in err and len(err.strip().splitlines()) == 1

@@ -420,6 +420,8 @@ def generate(
         remote = isinstance(root, ObjectPath)
         if remote:
             claim = claim_store(root, scenario.hash, scenario.name, force)
+            if claim.unlisted:
+                _report_unlisted(root, claim.unlisted)
         else:
             claim = claim_directory(root, scenario.hash, scenario.name, force)
         try:
@@ -434,6 +436,18 @@ def generate(
     finally:
         if client is not None:
             client.close()
+
+
+def _report_unlisted(root: ObjectPath, unlisted: tuple[str, ...]) -> None:
+    """One line on stderr: the keys ``--force`` left below ``root`` because no journal entry lists them."""
+    import click
+
+    shown = ", ".join(unlisted[:3]) + (f" and {len(unlisted) - 3} more" if len(unlisted) > 3 else "")
+    click.echo(
+        f"--force left {len(unlisted)} key(s) in '{root}' that no journal entry lists: {shown} "
+        "(cmsim removes no key it did not list; verify reports them until they are removed by hand)",
+        err=True,
+    )
 
 
 def _run_and_finalize(

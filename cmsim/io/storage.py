@@ -16,9 +16,13 @@ On object storage a file is committed by a single PUT of its finished bytes
 its upload completed, so a reader never sees a partial file and a killed
 run leaves no temporary key. The order of the local layout is kept: the
 marker first, each shard's journal entry after its shard and feature rows,
-the manifest last. Removing (``--force``, or undoing a refused run in a
-prefix that was empty) touches only the keys the layout names
-(:func:`cmsim.io.layout.owned_entries`), never any other key.
+the manifest last. ``--force`` removes only the keys a listing of cmsim's
+names (:func:`listed_keys`: the fixed files, and the shards, feature rows and
+exports the journal lists), never a key by its name's pattern alone: a key an
+earlier run wrote and did not list (a shard written by a run killed before
+its journal entry) is left where it is and reported, and the new run
+overwrites it if it writes that key. Undoing a refused run in a prefix that
+was empty before it removes the keys the layout names, all of them this run's.
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ __all__ = [
     "claim_store",
     "is_remote",
     "is_url",
+    "listed_keys",
     "parse_storage_options",
     "release_store_claim",
 ]
@@ -228,6 +233,8 @@ class StoreClaim:
 
     root: ObjectPath
     was_empty: bool
+    #: keys ``force`` left alone: named like cmsim's but listed by no journal entry (sorted, relative)
+    unlisted: tuple[str, ...] = ()
 
 
 def claim_store(root: ObjectPath, scenario_hash: str, name: str, force: bool = False) -> StoreClaim:
@@ -235,7 +242,8 @@ def claim_store(root: ObjectPath, scenario_hash: str, name: str, force: bool = F
     :func:`cmsim.io.ownership.claim_directory` does a folder).
 
     An empty prefix gets the marker first; a marked one is resumed, or with ``force`` emptied of the keys
-    the layout names (and only those); a prefix holding any key cmsim did not write is refused.
+    cmsim listed (:func:`listed_keys`, and only those: the others are returned in ``unlisted``); a prefix
+    holding any key cmsim did not write is refused.
     """
     from . import layout
     from .ownership import MARKER_TEXT, check_marked_directory, one_of
@@ -247,6 +255,7 @@ def claim_store(root: ObjectPath, scenario_hash: str, name: str, force: bool = F
     except Exception as exc:  # noqa: BLE001 - a missing bucket, refused credentials: one line naming the prefix
         raise EnvironmentFailure("-o", f"cannot list '{root}': {' '.join(str(exc).split())[:200]}") from None
     was_empty = not keys
+    unlisted: tuple[str, ...] = ()
     if not was_empty:
         if not layout.is_marked(root):
             raise InputError(
@@ -256,11 +265,71 @@ def claim_store(root: ObjectPath, scenario_hash: str, name: str, force: bool = F
             )
         check_marked_directory(root, scenario_hash, force)
         if force:
-            remove_owned_keys(root, keep=(layout.MARKER,))
+            listed = listed_keys(root)
+            remove_listed_keys(root, listed, keep=(layout.MARKER,))
+            unlisted = tuple(sorted(set(layout.owned_entries(root)) - listed))
     if not layout.is_marked(root):
         (root / layout.MARKER).write_bytes(MARKER_TEXT)
     (root / layout.SCENARIO).write_bytes(json.dumps({"scenario_hash": scenario_hash, "name": name}).encode())
-    return StoreClaim(root, was_empty)
+    return StoreClaim(root, was_empty, unlisted)
+
+
+def listed_keys(root: ObjectPath) -> set[str]:
+    """The keys below ``root`` that cmsim listed as its own: the only ones ``--force`` removes.
+
+    They are the fixed files (marker, manifest, cases, features, card, ``.work/scenario.json`` and
+    ``.work/exports.json``), the exports ``.work/exports.json`` lists, the card's split files of the
+    ``split`` values in ``features.parquet``, and for each journal entry ``.work/shard-NNNNN.json`` that
+    reads as one: the entry, the records shard it names (``path``) and its ``.work/features-NNNNN.parquet``.
+    Relative keys, of keys that exist.
+    """
+    from . import layout
+
+    present = set(root.walk_files())
+    listed = set(layout._FIXED) | layout.listed_exports(root)
+    if layout.FEATURES in present:
+        try:
+            import io
+
+            import pandas as pd
+
+            from .card import split_file_name
+
+            splits = pd.read_parquet(io.BytesIO((root / layout.FEATURES).read_bytes()), columns=["split"])
+            listed |= {split_file_name(str(v)) for v in set(splits["split"])}
+        except Exception:  # noqa: BLE001 - unreadable or without a split column: no split file is listed
+            pass
+    journal = re.compile(r"\.work/shard-(\d{5})\.json")
+    for rel in present:
+        m = journal.fullmatch(rel)
+        if m is None:
+            continue
+        try:
+            entry = json.loads((root / rel).read_text())
+        except (OSError, ValueError, UnicodeDecodeError):
+            continue
+        if not isinstance(entry, dict) or entry.get("shard") != int(m[1]):
+            continue
+        listed |= {rel, layout.feature_part_name(int(m[1]))}
+        path = entry.get("path")
+        if isinstance(path, str) and path == layout.shard_name(int(m[1])):
+            listed.add(path)
+    return listed & present
+
+
+def remove_listed_keys(root: ObjectPath, listed: set[str], keep: tuple[str, ...] = ()) -> int:
+    """Remove the keys ``listed`` (relative to ``root``, from :func:`listed_keys`) except ``keep``; how many."""
+    count = 0
+    for rel in sorted(listed):
+        if rel not in keep:
+            try:
+                (root / rel).unlink()
+            except FileNotFoundError:
+                continue
+            except OSError as exc:
+                raise EnvironmentFailure("--force", f"cannot remove '{root / rel}': {exc}") from None
+            count += 1
+    return count
 
 
 def remove_owned_keys(root: ObjectPath, keep: tuple[str, ...] = ()) -> int:
