@@ -422,3 +422,78 @@ def test_force_on_s3_removes_only_the_keys_the_journal_lists(s3, on_s3, capsys):
     assert "records/part-00009.parquet: present but not listed in the manifest" in verify_dataset(url)
     err = capsys.readouterr().err
     assert "2 key(s)" in err and "records/part-00009.parquet" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.fixture
+def apart(s3, tmp_path_factory):
+    """A LocalCluster-like cluster of two worker processes, each with its own local directory, working
+    directory and TMPDIR, none of them the driver's; closed at the end (no process left)."""
+    distributed = pytest.importorskip("distributed")
+    homes = [tmp_path_factory.mktemp(f"apart{i}") for i in range(2)]
+    workers = {
+        i: {
+            "cls": distributed.Nanny,
+            "options": {"nthreads": 1, "local_directory": str(h), "env": {"TMPDIR": str(h)}, "host": "127.0.0.1"},
+        }
+        for i, h in enumerate(homes)
+    }
+    scheduler = {"cls": distributed.Scheduler, "options": {"host": "127.0.0.1", "dashboard_address": None}}
+    with distributed.SpecCluster(scheduler=scheduler, workers=workers) as c, distributed.Client(c) as client:
+        client.wait_for_workers(2)
+        pids = []
+        for worker, home in zip(sorted(client.scheduler_info()["workers"]), homes, strict=True):
+            client.run(os.chdir, str(home), workers=[worker])
+            pids.append(client.run(os.getpid, workers=[worker])[worker])
+        cwds = client.run(os.getcwd)
+        assert len(set(cwds.values())) == 2 and os.getcwd() not in cwds.values()
+        assert set(client.run(lambda: os.environ["TMPDIR"]).values()) == {str(h) for h in homes}
+        yield c, client
+    for pid in pids:  # the workers are gone with the cluster
+        with pytest.raises(ProcessLookupError):
+            os.kill(pid, 0)
+
+
+@pytest.mark.slow
+def test_dask_driver_killed_then_resumed_on_s3_gives_the_local_bytes(s3, apart, tmp_path):
+    cluster, client = apart
+    scenario_path = tmp_path / "bigger.toml"
+    scenario_path.write_text(_to_toml(json.loads(json.dumps(BIGGER))))
+    bigger = small(**{k: BIGGER[k] for k in ("name", "sweep")})
+    reference = tmp_path / "local"
+    generate(bigger, reference, workers=1, progress=False, records_per_shard=1)
+    url = f"s3://{BUCKET}/dask-killed"
+    args = ["generate", str(scenario_path), "-o", url, "--records-per-shard", "1"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cmsim", *args, "--scheduler", cluster.scheduler_address],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.time() + 300
+        while time.time() < deadline and not any(k.startswith(".work/shard-") for k in keys(s3, "dask-killed")):
+            time.sleep(0.02)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=60)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+    after_kill = keys(s3, "dask-killed")
+    journal = [k for k in after_kill if k.startswith(".work/shard-")]
+    assert 1 <= len(journal) < 20 and "manifest.json" not in after_kill  # killed mid-run
+    seen = []
+    result = generate(
+        bigger,
+        url,
+        scheduler=cluster.scheduler_address,
+        progress=False,
+        records_per_shard=1,
+        on_shard=lambda e: seen.append(e["shard"]),
+    )
+    assert result.records == 20 and result.skipped_shards >= 1 and len(seen) == len(set(seen))
+    assert result.skipped_shards + len(seen) == 20
+    assert verify_dataset(url) == []
+    assert s3_tree(s3, "dask-killed") == tree_bytes(reference)
