@@ -497,3 +497,48 @@ def test_dask_driver_killed_then_resumed_on_s3_gives_the_local_bytes(s3, apart, 
     assert result.skipped_shards + len(seen) == 20
     assert verify_dataset(url) == []
     assert s3_tree(s3, "dask-killed") == tree_bytes(reference)
+
+
+@pytest.mark.slow
+def test_a_worker_lost_mid_shard_is_retried_without_a_duplicate(s3, apart, tmp_path):
+    import threading
+
+    cluster, client = apart
+    bigger = small(**{k: BIGGER[k] for k in ("name", "sweep")})
+    reference = tmp_path / "local"
+    generate(bigger, reference, workers=1, progress=False, records_per_shard=5)
+    url = f"s3://{BUCKET}/dask-lost"
+    seen, outcome = [], {}
+
+    def drive():
+        try:
+            outcome["result"] = generate(
+                bigger,
+                url,
+                scheduler=cluster.scheduler_address,
+                progress=False,
+                records_per_shard=5,
+                on_shard=lambda e: seen.append(e["shard"]),
+            )
+        except BaseException as exc:  # noqa: BLE001 - reported below
+            outcome["error"] = exc
+
+    driver = threading.Thread(target=drive)
+    driver.start()
+    killed = None
+    deadline = time.time() + 300
+    while killed is None and time.time() < deadline and driver.is_alive():
+        for worker, tasks in client.processing().items():
+            if any(str(t).startswith("run_shard") for t in tasks):
+                killed = client.run(os.getpid, workers=[worker])[worker]
+                os.kill(killed, signal.SIGKILL)
+                break
+        time.sleep(0.01)
+    driver.join(timeout=600)
+    assert killed is not None and "error" not in outcome, outcome
+    assert sorted(seen) == [0, 1, 2, 3]  # each shard once
+    assert [k for k in keys(s3, "dask-lost") if k.startswith(".work/shard-")] == [
+        f".work/shard-{k:05d}.json" for k in range(4)
+    ]
+    assert outcome["result"].records == 20
+    assert s3_tree(s3, "dask-lost") == tree_bytes(reference)
