@@ -13,12 +13,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from cli_helpers import cmsim
 
 from cmsim.engine.reader import Dataset
 from cmsim.errors import InputError
 from cmsim.plots.dataset import KINDS, dataset_figure
 from cmsim.plots.dataset_spectra import DYNAMIC_RANGE_DB
-from tests.cli_helpers import cmsim
 
 UNIT = re.compile(r"\[[^\]]+\]")
 FS = 10240.0
