@@ -55,6 +55,8 @@ def test_sigint_waits_for_the_running_shards_says_so_and_leaves_no_process(tmp_p
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        # Ctrl-C's default action, even where this test runs in a background job (which ignores SIGINT)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         deadline = time.monotonic() + 300

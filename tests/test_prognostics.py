@@ -238,6 +238,8 @@ def as_run_to_failure(source, target, units=3):
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from cmsim.io.card import write_card
+
     shutil.copytree(source, target)
     cases, features = pd.read_parquet(target / "cases.parquet"), pd.read_parquet(target / "features.parquet")
     ids = sorted(cases["record_id"])
@@ -259,6 +261,7 @@ def as_run_to_failure(source, target, units=3):
         data = (target / name).read_bytes()
         manifest["files"][name] = {"rows": len(merged), "sha256": hashlib.sha256(data).hexdigest()}
     (target / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True))
+    write_card(target, manifest, pd.read_parquet(target / "features.parquet"))  # its split files follow
     return target
 
 
