@@ -1,24 +1,25 @@
 """generate builds the missing mesh tables first, each once, over the workers."""
 
 import json
+from pathlib import Path
 
 import pytest
 
-from cmsim.bench import FAULT_LIBRARY, fault_library_short
+from cmsim.bench import fault_library_short
 from cmsim.engine.cases import expand_cases
 from cmsim.engine.runner import build_tables, table_requests
 from cmsim.engine.scenario import scenario_from_mapping
 from cmsim.io.mesh_tables import mesh_table
 from cmsim.io.table_cache import cache_dir
 
+#: the repository's fault library (the tests run from the repository, the package may be installed elsewhere)
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "fault_library.toml"
 GEAR_FAULTS = {"root_crack", "spall", "chipped_tip", "missing_tooth", "eccentricity", "flank_wear", "profile_errors"}
 
 
 def test_the_requests_are_one_table_per_load_and_gear_fault():
     pytest.importorskip("tomllib")
-    if not FAULT_LIBRARY.exists():
-        pytest.skip("scenarios/fault_library.toml is not next to the package")
-    scenario = fault_library_short()
+    scenario = fault_library_short(SCENARIO)
     cases = expand_cases(scenario)
     requests = table_requests(scenario, cases)
     # the faults of the file: those of a gear make a table each; all others run on the healthy table
