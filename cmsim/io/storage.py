@@ -336,17 +336,7 @@ def remove_owned_keys(root: ObjectPath, keep: tuple[str, ...] = ()) -> int:
     """Remove the keys below ``root`` that the layout names, except ``keep``; returns how many."""
     from . import layout
 
-    count = 0
-    for rel in layout.owned_entries(root):
-        if rel not in keep:
-            try:
-                (root / rel).unlink()
-            except FileNotFoundError:
-                continue
-            except OSError as exc:
-                raise EnvironmentFailure("--force", f"cannot remove '{root / rel}': {exc}") from None
-            count += 1
-    return count
+    return remove_listed_keys(root, set(layout.owned_entries(root)), keep)
 
 
 def release_store_claim(claim: StoreClaim) -> None:
